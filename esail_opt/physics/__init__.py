@@ -1,0 +1,1 @@
+"""Physical models of the E-sail, written once for symbolic and numeric use."""

@@ -1,0 +1,1 @@
+"""Solar wind: radial scaling, observed (OMNI) and synthetic records."""

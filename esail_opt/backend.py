@@ -114,7 +114,24 @@ def scale(s, v):
     """Scalar (or per-point array) times a 3-vector."""
     if is_symbolic(s, v):
         return s * v
-    return np.asarray(s, dtype=float) * np.asarray(v, dtype=float)
+    s = np.asarray(s, dtype=float)
+    v = np.asarray(v, dtype=float)
+    missing = s.ndim - (v.ndim - 1)
+    if missing > 0:  # a single vector times many scalars: broadcast the vector over the points
+        v = v.reshape(v.shape + (1,) * missing)
+    return s[None, ...] * v
+
+
+def add(*vectors):
+    """Sum of 3-vectors, broadcasting a single vector ``(3,)`` against point sets ``(3, n)``."""
+    if is_symbolic(*vectors):
+        total = vectors[0]
+        for v in vectors[1:]:
+            total = total + v
+        return total
+    arrays = [np.asarray(v, dtype=float) for v in vectors]
+    ndim = max(a.ndim for a in arrays)
+    return sum(a.reshape(a.shape + (1,) * (ndim - a.ndim)) for a in arrays)
 
 
 def check_range(

@@ -1,0 +1,74 @@
+"""Figures of the physics layer (matplotlib, written to files; no screen needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from esail_opt.baseline import BASELINE_VOLTAGES_V, DESIGN_WIND, baseline_design  # noqa: E402
+from esail_opt.physics import coned_sail as cs  # noqa: E402
+
+
+def acceleration_profiles(path: Path) -> Path:
+    """Acceleration versus density, speed and electron temperature for 10-40 kV (T&J 2009, Fig. 4)."""
+    w = DESIGN_WIND
+    density = np.linspace(0.5e6, 20e6, 300)
+    speed = np.linspace(250e3, 850e3, 300)
+    temperature = np.linspace(2.0, 30.0, 300)
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), sharey=True)
+    for v0 in BASELINE_VOLTAGES_V:
+        d = baseline_design(v0)
+        label = f"{v0 / 1e3:.0f} kV (eta = {d.payload_fraction:.3f})"
+        axes[0].plot(density / 1e6, 1e3 * d.acceleration_m_s2(density, w.speed_m_s, w.electron_temperature_ev), label=label)
+        axes[1].plot(speed / 1e3, 1e3 * d.acceleration_m_s2(w.density_m3, speed, w.electron_temperature_ev))
+        axes[2].plot(temperature, 1e3 * d.acceleration_m_s2(w.density_m3, w.speed_m_s, temperature))
+    for ax, ref, xl in zip(
+        axes, (w.density_m3 / 1e6, w.speed_m_s / 1e3, w.electron_temperature_ev),
+        ("density (cm$^{-3}$)", "speed (km/s)", "electron temperature (eV)"),
+    ):
+        ax.axvline(ref, ls="--", color="0.5")
+        ax.set_xlabel(xl)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("acceleration (mm/s$^2$)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("E-sail acceleration in the design wind (Toivanen & Janhunen 2009, Fig. 4)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def thrust_vectoring(path: Path) -> Path:
+    """Thrust angle and transverse thrust versus sail angle for flat and coned sails (T&J 2017 Eqs. 42-44)."""
+    alpha = np.radians(np.linspace(0.0, 85.0, 400))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for k in (0.0, 0.1, 0.2, 0.3):
+        u_s = -k * np.cos(alpha)
+        radial, transverse = cs.radial_transverse_thrust(alpha, u_s)
+        axes[0].plot(np.degrees(alpha), np.degrees(cs.thrust_angle_rad(alpha, u_s)), label=f"k = {k:.1f}")
+        axes[1].plot(np.degrees(alpha), transverse)
+    axes[0].set_ylabel("thrust angle psi (deg)")
+    axes[1].set_ylabel("transverse thrust / (N xi L v)")
+    for ax in axes:
+        ax.set_xlabel("sail angle alpha (deg)")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Torque-free coned sail (Toivanen & Janhunen 2017)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def physics_figures(out_dir: Path) -> list[Path]:
+    """Write the physics-layer figures into ``out_dir`` and return their paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return [
+        acceleration_profiles(out_dir / "acceleration_profiles.png"),
+        thrust_vectoring(out_dir / "thrust_vectoring.png"),
+    ]

@@ -72,3 +72,78 @@ def physics_figures(out_dir: Path) -> list[Path]:
         acceleration_profiles(out_dir / "acceleration_profiles.png"),
         thrust_vectoring(out_dir / "thrust_vectoring.png"),
     ]
+
+
+def solution_figures(solution, out_dir: Path) -> list[Path]:
+    """Trajectory (coast arcs highlighted), controls and Sun distance of a Solution."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / "trajectory.png", out_dir / "controls.png", out_dir / "sun_distance.png"]
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    for p in solution.phases:
+        x = p.states
+        if solution.frame == "planar":
+            px, py = x[0] * np.cos(x[1]), x[0] * np.sin(x[1])
+        else:
+            px, py = x[0], x[1]
+        style = dict(color="tab:gray", ls="--", lw=1.5, label="coast") if p.kind == "coast" else dict(color="tab:red", lw=1.8, label="thrust")
+        ax.plot(px, py, **style)
+    ax.plot(0, 0, "o", color="gold", ms=10)
+    ring = np.linspace(0, 2 * np.pi, 200)
+    for spec in (solution.problem.departure, solution.problem.arrival):
+        if spec.kind == "circular":
+            ax.plot(spec.radius_au * np.cos(ring), spec.radius_au * np.sin(ring), color="0.75", lw=0.8)
+    handles, labels = ax.get_legend_handles_labels()
+    ax.legend(dict(zip(labels, handles)).values(), dict(zip(labels, handles)).keys(), loc="upper right")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (au)")
+    ax.set_ylabel("y (au)")
+    ax.set_title(f"{solution.problem.name}: t_f = {solution.tf_days:.2f} days")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(paths[0], dpi=120)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    n_att = 2 if solution.frame == "planar" else 3
+    for p in solution.phases:
+        t = p.control_times_days
+        if p.kind == "coast":
+            axes[0].plot(t, np.zeros_like(t), color="tab:gray")
+            continue
+        att = p.controls[:n_att]
+        norm = np.linalg.norm(att, axis=0)
+        if solution.law == "cone":
+            throttle = norm
+        elif p.controls.shape[0] > n_att:
+            throttle = p.controls[n_att]
+        else:
+            throttle = np.ones_like(t)
+        angle = np.degrees(np.arctan2(np.linalg.norm(att[1:], axis=0), att[0]))
+        axes[0].plot(t, throttle, color="tab:red")
+        axes[1].plot(t, angle, color="tab:blue")
+    axes[0].set_ylabel("throttle")
+    axes[0].set_ylim(-0.05, 1.05)
+    axes[1].set_ylabel("cone / pitch angle (deg)")
+    axes[1].ticklabel_format(useOffset=False)
+    axes[1].set_ylim(0.0, 90.0 if solution.law != "cone" else max(solution.problem.sail.max_cone_angle_deg * 1.2, 5.0))
+    axes[1].set_xlabel("time from departure (days)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        for a, b in solution.coast_arcs_days:
+            ax.axvspan(a, b, color="0.9")
+    fig.tight_layout()
+    fig.savefig(paths[1], dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 3))
+    t, r = solution.sun_distance_au()
+    ax.plot(t, r, color="tab:green")
+    for a, b in solution.coast_arcs_days:
+        ax.axvspan(a, b, color="0.9")
+    ax.set_xlabel("time from departure (days)")
+    ax.set_ylabel("Sun distance (au)")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(paths[2], dpi=120)
+    plt.close(fig)
+    return paths

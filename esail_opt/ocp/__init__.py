@@ -1,0 +1,1 @@
+"""Minimum-time E-sail transfers by direct collocation (IPOPT through CasADi)."""

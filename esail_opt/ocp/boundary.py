@@ -1,0 +1,104 @@
+"""Departure and arrival conditions as CasADi expressions (canonical units).
+
+Times: the problem's epoch is the departure date (the window start when it is free); ``t_dep`` is
+the departure time after it and ``t_arr`` the arrival time after it, both in TU.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from esail_opt.dynamics import CANONICAL
+from esail_opt.ephemeris import OrbitalElements, jd_from_iso, planet_elements
+from esail_opt.ocp.problem import EndpointSpec, Problem
+from esail_opt.ocp.symbolic_ephemeris import body_state_function
+from esail_opt.units import AU_M, DAY_S
+
+
+def epoch_jd(problem: Problem) -> float:
+    """Julian date of the problem's epoch (departure date, or J2000 when no date is given)."""
+    for spec in (problem.departure, problem.arrival):
+        if spec.kind == "body" and spec.date:
+            return jd_from_iso(spec.date)
+    if problem.departure.kind == "elements":
+        return jd_from_iso(problem.departure.epoch)
+    return 2451545.0
+
+
+def endpoint_elements(spec: EndpointSpec, jd0: float) -> OrbitalElements | None:
+    """Elements of the body an endpoint refers to (planets: mean elements at the epoch)."""
+    if spec.kind == "body":
+        return planet_elements(spec.body, jd0)
+    if spec.kind == "elements":
+        return OrbitalElements(
+            spec.semi_major_axis_au * AU_M, spec.eccentricity, math.radians(spec.inclination_deg),
+            math.radians(spec.raan_deg), math.radians(spec.argument_of_perihelion_deg),
+            math.radians(spec.mean_anomaly_deg), jd_from_iso(spec.epoch),
+        )
+    return None
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A resolved endpoint: a Function of time for moving targets, or fixed conditions."""
+
+    spec: EndpointSpec
+    state_function: ca.Function | None  # t [TU after the problem epoch] -> 6-state
+    planar: bool
+
+    def state_at(self, t_tu: float) -> np.ndarray:
+        return np.array(self.state_function(t_tu)).ravel()
+
+
+def resolve_endpoint(spec: EndpointSpec, problem: Problem) -> Endpoint:
+    jd0 = epoch_jd(problem)
+    elements = endpoint_elements(spec, jd0)
+    fn = None
+    if elements is not None:
+        base = body_state_function(elements)
+        offset = (jd0 - elements.epoch_jd) * DAY_S / CANONICAL.time_s
+        t = ca.SX.sym("t")
+        fn = ca.Function("target", [t], [base(t + offset)])
+    return Endpoint(spec, fn, problem.frame == "planar")
+
+
+def fixed_state(spec: EndpointSpec) -> np.ndarray:
+    pos = np.array(spec.position_au, dtype=float)
+    vel = np.array(spec.velocity_km_s, dtype=float) * 1e3 / CANONICAL.speed_m_s
+    return np.concatenate([pos, vel])
+
+
+def circular_start(radius_au: float, planar: bool) -> np.ndarray:
+    v = 1.0 / math.sqrt(radius_au)
+    return np.array([radius_au, 0.0, 0.0, v]) if planar else np.array([radius_au, 0.0, 0.0, 0.0, v, 0.0])
+
+
+def departure_constraint(ep: Endpoint, x0, t_dep):
+    """Equality constraint g(x0, t_dep) = 0 of the departure."""
+    kind = ep.spec.kind
+    if kind == "circular":
+        return x0 - circular_start(ep.spec.radius_au, ep.planar)
+    if kind == "state":
+        return x0 - fixed_state(ep.spec)
+    return x0 - ep.state_function(t_dep)
+
+
+def arrival_constraint(ep: Endpoint, xf, t_arr):
+    """Equality constraint g(xf, t_arr) = 0 of the arrival."""
+    kind, r1 = ep.spec.kind, ep.spec.radius_au
+    if ep.planar:
+        if kind == "circular":
+            return ca.vertcat(xf[0] - r1, xf[2], xf[3] - 1.0 / math.sqrt(r1))
+        return xf[0] - r1  # distance
+    pos, vel = xf[0:3], xf[3:6]
+    if kind == "circular":
+        return ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2])
+    if kind == "distance":
+        return ca.sumsqr(pos) - r1**2
+    if kind == "state":
+        return xf - fixed_state(ep.spec)
+    return xf - ep.state_function(t_arr)

@@ -1,0 +1,243 @@
+"""Automatic initial guesses: a time-of-flight estimate and a spiral between the endpoints.
+
+The flight time is estimated from the speed change between the endpoints' orbits and the largest
+transverse acceleration the law can give at the mean distance (for the cone model a_c sin(cone)).
+The state guess interpolates radius, longitude (with the number of revolutions that the mean
+motion suggests) and out-of-plane height; the control guess points at the largest transverse
+thrust. An outbound ("distance") arrival is guessed by integrating that control forward.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from esail_opt.dynamics import CANONICAL
+from esail_opt.ocp.boundary import Endpoint, circular_start, fixed_state
+from esail_opt.ocp.model import TransferModel
+
+
+@dataclass
+class Guess:
+    """A guess as functions of normalized time s in [0, 1] of the whole transfer."""
+
+    tf: float  # TU
+    t_dep: float  # TU after the epoch
+    times: np.ndarray  # TU after departure, increasing
+    states: np.ndarray  # (nx, n)
+    controls: np.ndarray  # (nu, n) at the same times
+
+    def at(self, t: np.ndarray, which: str) -> np.ndarray:
+        data = self.states if which == "x" else self.controls
+        return np.vstack([np.interp(t, self.times, row) for row in data])
+
+
+def best_transverse_attitude(model: TransferModel, sign: float) -> tuple[np.ndarray, float]:
+    """Attitude (RTN) of the largest transverse acceleration at 1 au, and that acceleration / a_c."""
+    law = model.law
+    a_c = law.characteristic_acceleration_m_s2
+    if model.is_cone:
+        ang = model.max_angle_rad
+        return np.array([math.cos(ang), sign * math.sin(ang), 0.0]), math.sin(ang)
+    pitch = np.linspace(0.0, model.max_angle_rad, 400)
+    normals = np.vstack([np.cos(pitch), np.sin(pitch), 0 * pitch])
+    transverse = law.acceleration_rtn(normals, 1.0, CANONICAL.length_m)[1] / a_c
+    i = int(np.argmax(transverse))
+    return np.array([math.cos(pitch[i]), sign * math.sin(pitch[i]), 0.0]), float(transverse[i])
+
+
+def _control_vector(model: TransferModel, attitude: np.ndarray, coasting_relaxed: bool) -> np.ndarray:
+    u = list(attitude[: model.n_attitude])
+    if coasting_relaxed and not model.is_cone:
+        u.append(1.0)
+    return np.array(u)
+
+
+def _cyl(state6: np.ndarray) -> tuple[float, float, float]:
+    return math.hypot(state6[0], state6[1]), math.atan2(state6[1], state6[0]), state6[2]
+
+
+def endpoint_state_guess(ep: Endpoint, t: float, planar: bool, radius_hint: float) -> np.ndarray:
+    kind = ep.spec.kind
+    if kind in ("circular", "distance"):
+        return circular_start(ep.spec.radius_au if kind == "circular" else radius_hint, planar)
+    if kind == "state":
+        return fixed_state(ep.spec)
+    return ep.state_at(t)
+
+
+def initial_guess(model: TransferModel, departure: Endpoint, arrival: Endpoint, coasting_relaxed: bool,
+                  t_dep: float = 0.0, n: int = 200) -> Guess:
+    """A guess for the whole transfer (see the module docstring)."""
+    planar = model.planar
+    x0 = endpoint_state_guess(departure, t_dep, planar, 1.0)
+    r0 = x0[0] if planar else float(np.linalg.norm(x0[:3]))
+    a_c = model.law.characteristic_acceleration_m_s2 / CANONICAL.acceleration_m_s2
+    if arrival.spec.kind == "distance":
+        return outbound_guesses(model, departure, arrival.spec.radius_au, coasting_relaxed)[0]
+    xt = endpoint_state_guess(arrival, t_dep, planar, r0)
+    r1 = xt[0] if planar else float(np.linalg.norm(xt[:3]))
+    sign = 1.0 if r1 >= r0 else -1.0
+    attitude, transverse = best_transverse_attitude(model, sign)
+    r_mean = 0.5 * (r0 + r1)
+    a_mean = a_c * r_mean ** (-getattr(model.law, "radial_exponent", 1.0))
+    dv = abs(1.0 / math.sqrt(r0) - 1.0 / math.sqrt(r1))
+    if not planar:
+        dv = math.hypot(dv, abs(xt[5] - x0[5]) + math.sqrt(1.0 / r_mean) * abs(_inclination(xt) - _inclination(x0)))
+    tf = max(1.2 * dv / (a_mean * transverse), 0.5)
+    s = np.linspace(0.0, 1.0, n)
+    r = r0 + (r1 - r0) * s
+    dtheta = np.concatenate([[0.0], np.cumsum(np.diff(s) * tf * (0.5 * (r[1:] + r[:-1])) ** -1.5)])
+    if planar:
+        states = np.vstack([r, dtheta, np.full(n, (r1 - r0) / tf), 1.0 / np.sqrt(r)])
+    else:
+        xt = endpoint_state_guess(arrival, t_dep + tf, planar, r0)
+        _, th0, z0 = _cyl(x0)
+        _, th1, z1 = _cyl(xt)
+        sweep = dtheta[-1]
+        revs = round((th0 + sweep - th1) / (2 * math.pi))
+        th_end = th1 + 2 * math.pi * revs
+        theta = th0 + (th_end - th0) * dtheta / max(sweep, 1e-9)
+        z = z0 + (z1 - z0) * s
+        vt = 1.0 / np.sqrt(r)
+        vr = (r1 - r0) / tf
+        c, sn = np.cos(theta), np.sin(theta)
+        states = np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, np.full(n, (z1 - z0) / tf)])
+    u = _control_vector(model, attitude, coasting_relaxed)
+    return Guess(tf, t_dep, s * tf, states, np.repeat(u[:, None], n, axis=1))
+
+
+def _inclination(x6: np.ndarray) -> float:
+    h = np.cross(x6[:3], x6[3:6])
+    return math.acos(max(-1.0, min(1.0, h[2] / np.linalg.norm(h))))
+
+
+def outbound_guesses(model: TransferModel, departure: Endpoint, radius: float, coasting_relaxed: bool,
+                     n: int = 400) -> list[Guess]:
+    """Guesses for reaching a Sun distance, by forward integration of simple steering laws.
+
+    The first spirals straight out with the largest transverse thrust; the others first brake
+    (transverse thrust against the motion) down to a dive radius, then spiral out, for a "solar
+    dive" optimum. With ``solver.multistart`` = m there are m dive radii spread between the
+    minimum Sun distance and the start. All are flown with the problem's own dynamics.
+    """
+    x0 = endpoint_state_guess(departure, 0.0, model.planar, 1.0)
+    f = model.dynamics(coasting_relaxed)
+    out = _control_vector(model, best_transverse_attitude(model, 1.0)[0], coasting_relaxed)
+    brake = _control_vector(model, best_transverse_attitude(model, -1.0)[0], coasting_relaxed)
+    dist = (lambda x: x[0]) if model.planar else (lambda x: np.linalg.norm(x[:3]))
+    r_min, r_start = model.problem.path.min_sun_distance_au, dist(x0)
+    m = model.problem.solver.multistart
+    dives = [None] + ([r_min + (r_start - r_min) * (k + 0.25) / m for k in range(m)] if 0.0 < r_min < r_start else [])
+    guesses = []
+    for r_dive in dives:
+        legs = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []
+        legs.append((out, lambda t, x: dist(x) - radius))
+        t0, x, ts, xs, us = 0.0, x0, [], [], []
+        for u, event in legs:
+            event.terminal = True
+            sol = solve_ivp(lambda t, y, u=u: np.array(f(y, u)).ravel(), (t0, t0 + 3000.0), x, events=event,
+                            rtol=1e-8, atol=1e-10, dense_output=True)
+            tt = np.linspace(t0, sol.t[-1], n // len(legs))
+            ts.append(tt)
+            xs.append(sol.sol(tt))
+            us.append(np.repeat(u[:, None], len(tt), axis=1))
+            t0, x = float(sol.t[-1]), sol.y[:, -1]
+        times = np.concatenate(ts)
+        times, idx = np.unique(times, return_index=True)
+        guesses.append(Guess(t0, 0.0, times, np.hstack(xs)[:, idx], np.hstack(us)[:, idx]))
+    return guesses
+
+
+# --- 3-D guesses from a planar template --------------------------------------------------------
+
+def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
+    """The planar circle-to-circle problem between the endpoint radii (same sail, same settings)."""
+    from esail_opt.ocp.problem import EndpointSpec, Problem
+
+    return Problem(
+        name=f"{problem.name}_planar_template", frame="planar",
+        departure=EndpointSpec(kind="circular", radius_au=r_dep_au),
+        arrival=EndpointSpec(kind="circular", radius_au=r_arr_au),
+        sail=problem.sail, path=problem.path, coasting=problem.coasting, objective=problem.objective,
+        solver=dataclasses_replace(problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)),
+        source=problem.source,
+    )
+
+
+def dataclasses_replace(obj, **changes):
+    import dataclasses
+
+    return dataclasses.replace(obj, **changes)
+
+
+def _longitude(state6: np.ndarray) -> float:
+    return math.atan2(state6[1], state6[0])
+
+
+def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoint, window: float,
+                     count: int) -> list[Guess]:
+    """3-D guesses built on the planar minimum-time transfer between the endpoint radii.
+
+    The planar solution gives the flight time, the longitude swept and the controls. Departure
+    dates are chosen in the window where the target's longitude at arrival best matches the swept
+    longitude (the phasing of a rendezvous); ``count`` best-matching dates are returned.
+    """
+    from esail_opt.ocp.solve import solve
+
+    problem = model.problem
+    x_dep0 = endpoint_state_guess(departure, 0.0, False, 1.0)
+    x_arr0 = endpoint_state_guess(arrival, 0.0, False, float(np.linalg.norm(x_dep0[:3])))
+    r_dep = float(np.linalg.norm(x_dep0[:3]))
+    r_arr = float(np.linalg.norm(x_arr0[:3]))
+    if arrival.state_function is not None:
+        from esail_opt.ocp.boundary import endpoint_elements, epoch_jd
+
+        el = endpoint_elements(arrival.spec, epoch_jd(problem))
+        r_arr = el.semi_major_axis_m / CANONICAL.length_m
+    template = solve(planar_template_problem(problem, r_dep, r_arr))
+    tu = CANONICAL.time_days
+    t_tpl = np.concatenate([p.state_times_days for p in template.phases]) / tu
+    x_tpl = np.hstack([p.states for p in template.phases])
+    t_tpl, idx = np.unique(t_tpl, return_index=True)
+    x_tpl = x_tpl[:, idx]
+    tf = template.tf_days / tu
+    sweep = x_tpl[1, -1]
+    guess_planar = template.as_guess_planar()
+
+    candidates = np.linspace(0.0, window, max(2, int(window * tu) + 1)) if window > 0 else np.array([0.0])
+    mismatch = []
+    for td in candidates:
+        lon_dep = _longitude(endpoint_state_guess(departure, td, False, r_dep))
+        if arrival.state_function is not None:
+            lon_arr = _longitude(arrival.state_at(td + tf))
+            mismatch.append(abs(math.remainder(lon_arr - lon_dep - sweep, 2 * math.pi)))
+        else:
+            mismatch.append(0.0)
+    order = np.argsort(mismatch)
+    chosen: list[float] = []
+    for i in order:  # distinct dates (at least a tenth of the window apart)
+        if all(abs(candidates[i] - c) > 0.1 * max(window, 1e-9) for c in chosen) or not chosen:
+            chosen.append(float(candidates[i]))
+        if len(chosen) >= count:
+            break
+    guesses = []
+    for td in chosen:
+        x0 = endpoint_state_guess(departure, td, False, r_dep)
+        lon0 = _longitude(x0)
+        xt = endpoint_state_guess(arrival, td + tf, False, r_arr)
+        s = t_tpl / tf
+        r, th, vr, vt = x_tpl
+        lon = lon0 + th
+        c, sn = np.cos(lon), np.sin(lon)
+        z = x0[2] + (xt[2] - x0[2]) * s
+        vz = np.full_like(s, (xt[5] - x0[5]) * 0.0 + (xt[2] - x0[2]) / tf)
+        states = np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz])
+        u = guess_planar.at(t_tpl, "u")
+        n_att = model.n_attitude
+        u3 = np.vstack([u[:2], np.zeros((1, u.shape[1])), u[2:]]) if n_att == 3 else u
+        guesses.append(Guess(tf, td, t_tpl, states, u3))
+    return guesses

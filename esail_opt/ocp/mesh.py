@@ -1,0 +1,69 @@
+"""Mesh refinement driven by a local error estimate.
+
+For every segment, the dynamics are integrated (scipy DOP853, tight tolerances) from the segment's
+first state with the transcription's own control interpolant; the difference from the collocated
+end state is the segment's error (canonical units, max norm). Segments above ``solver.mesh_tol`` are
+split into ceil((error / tol)^(1/4)) + 1 equal parts (the state error of both transcriptions falls
+at least as h^4) and the problem is re-solved warm, up to ``solver.mesh_iterations`` times.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
+from esail_opt.ocp.transcription import interpolate_controls
+
+
+def segment_errors(model, transcription, phase) -> np.ndarray:
+    """Local state error of each segment of a solved phase (canonical units)."""
+    coast = phase.kind == "coast"
+    f = model.dynamics(phase.kind == "relaxed", coast=coast)
+    nodes = np.concatenate([[0.0], np.cumsum(phase.mesh)])
+    nodes[-1] = 1.0
+    # state index of each segment boundary
+    d = getattr(transcription, "degree", 1)
+    errors = np.zeros(len(phase.mesh))
+    for k in range(len(phase.mesh)):
+        i0, i1 = k * d, (k + 1) * d
+        x0, x1 = phase.states[:, i0], phase.states[:, i1]
+
+        def rhs(tau, x):
+            u = np.zeros(0) if coast else interpolate_controls(transcription, phase.mesh, phase.controls, np.array([tau]))[:, 0]
+            return phase.duration * np.array(f(x, u)).ravel()
+
+        sol = solve_ivp(rhs, (nodes[k], nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
+        errors[k] = float(np.max(np.abs(sol.y[:, -1] - x1)))
+    return errors
+
+
+def refined_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float) -> np.ndarray:
+    parts = []
+    for h, e in zip(mesh, errors):
+        n = 1 if e <= tol else int(math.ceil((e / tol) ** 0.25)) + 1
+        parts.extend([h / n] * n)
+    out = np.array(parts)
+    return out / out.sum()
+
+
+def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
+    """Refine until every segment error is below ``solver.mesh_tol``; returns (result, totals)."""
+    from esail_opt.ocp.solve import guess_from_result
+
+    tol = model.problem.solver.mesh_tol
+    totals = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
+    for _ in range(model.problem.solver.mesh_iterations):
+        errs = [segment_errors(model, transcription, p) for p in result.phases]
+        worst = max(float(e.max()) for e in errs)
+        totals["max_segment_error"] = worst
+        if worst <= tol:
+            break
+        specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
+        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window)
+        totals["iterations"] += result.iterations
+        totals["build_seconds"] += result.build_seconds
+        totals["solve_seconds"] += result.solve_seconds
+    return result, totals

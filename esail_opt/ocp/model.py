@@ -1,0 +1,148 @@
+"""From a Problem to the pieces of an optimal control problem: dynamics, controls and their limits.
+
+Controls, per thrust-vector law (d = 2 in the planar frame, 3 in 3-D; components in R, T(, N)):
+
+* cone model: the *thrust vector fraction* w (d components): acceleration a_c (r0/r)^k w with
+  |w| <= 1 and w inside the cone of half-angle ``max_cone_angle`` about R. This convex set holds
+  both thrusting (|w| = 1) and coasting (w = 0), which lets the relaxed solve find the structure.
+* sail laws (flat, shaped, coned): the unit sail normal n (d components, |n| = 1, pitch at most
+  ``max_cone_angle``), followed by the throttle in [0, 1] when coasting is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from esail_opt.dynamics import CANONICAL, cartesian_rhs, polar_rhs
+from esail_opt.ocp.problem import Problem, SailSpec
+from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail, ThrustLaw
+
+
+def build_law(spec: SailSpec) -> ThrustLaw:
+    """The thrust-vector law of a [sail] section (a physical design becomes a flat sail)."""
+    a_c = spec.characteristic_acceleration_mm_s2 * 1e-3
+    if spec.max_voltage_kv:
+        a_c = design_characteristic_acceleration(spec)
+    if spec.law == "cone":
+        return ConeModel(a_c, spec.radial_exponent, math.radians(spec.max_cone_angle_deg))
+    if spec.law == "flat":
+        return FlatSail(a_c, radial_exponent=spec.radial_exponent)
+    if spec.law == "shaped":
+        return ShapedSail(a_c, spec.p_coefficient, spec.m_coefficient, spec.radial_exponent)
+    return ConedSail(a_c, spec.force_ratio_k, spec.radial_exponent)
+
+
+def design_characteristic_acceleration(spec: SailSpec) -> float:
+    """a_c of a physical design in the T&J (2009) design wind (Eqs. 2-7)."""
+    from esail_opt.baseline import DESIGN_WIND
+    from esail_opt.physics.thrust_law import SailDesign
+
+    design = SailDesign(max_voltage_v=spec.max_voltage_kv * 1e3, payload_fraction=spec.payload_fraction)
+    w = DESIGN_WIND
+    return float(design.acceleration_m_s2(w.density_m3, w.speed_m_s, w.electron_temperature_ev))
+
+
+@dataclass(frozen=True)
+class TransferModel:
+    """Dynamics and control limits of one problem, in canonical units."""
+
+    problem: Problem
+    law: ThrustLaw
+    planar: bool
+    nx: int
+    n_attitude: int
+    has_throttle_control: bool
+
+    @property
+    def is_cone(self) -> bool:
+        return isinstance(self.law, ConeModel)
+
+    @property
+    def max_angle_rad(self) -> float:
+        return math.radians(self.problem.sail.max_cone_angle_deg)
+
+    def nu(self, coasting_relaxed: bool) -> int:
+        """Control count of a thrust (or relaxed) phase."""
+        return self.n_attitude + (1 if (coasting_relaxed and not self.is_cone) else 0)
+
+    # --- symbolic pieces --------------------------------------------------------------------------
+    def attitude3(self, u):
+        """Attitude (cone: thrust-vector fraction; sails: normal) as an RTN 3-vector."""
+        return ca.vertcat(u[0], u[1], u[2] if self.n_attitude == 3 else 0.0)
+
+    def throttle(self, u, coasting_relaxed: bool):
+        if self.is_cone:
+            return ca.sqrt(ca.sumsqr(u[: self.n_attitude]) + 1e-16)
+        return u[self.n_attitude] if coasting_relaxed else 1.0
+
+    def sun_distance(self, x):
+        return x[0] if self.planar else ca.norm_2(x[0:3])
+
+    def acceleration_rtn(self, x, u, coasting_relaxed: bool):
+        """Propulsive acceleration in RTN, canonical units."""
+        r_m = self.sun_distance(x) * CANONICAL.length_m
+        if self.is_cone:
+            acc = self.law.acceleration_rtn(self.attitude3(u), 1.0, r_m)
+        else:
+            acc = self.law.acceleration_rtn(self.attitude3(u), self.throttle(u, coasting_relaxed), r_m)
+        return acc / CANONICAL.acceleration_m_s2
+
+    def rhs(self, x, accel_rtn):
+        return polar_rhs(x, accel_rtn) if self.planar else cartesian_rhs(x, accel_rtn)
+
+    def dynamics(self, coasting_relaxed: bool, coast: bool = False) -> ca.Function:
+        """CasADi Function (x, u) -> dx/dt (u is empty for a coast phase)."""
+        x = ca.SX.sym("x", self.nx)
+        if coast:
+            u = ca.SX.sym("u", 0)
+            acc = ca.DM.zeros(3)
+        else:
+            u = ca.SX.sym("u", self.nu(coasting_relaxed))
+            acc = self.acceleration_rtn(x, u, coasting_relaxed)
+        return ca.Function("f", [x, u], [self.rhs(x, acc)])
+
+    def control_constraints(self, coasting_relaxed: bool, thrusting: bool) -> tuple[ca.Function, list, list]:
+        """Path constraints on one control point: Function u -> g, with bounds (lbg, ubg)."""
+        u = ca.SX.sym("u", self.nu(coasting_relaxed))
+        a = u[: self.n_attitude]
+        lateral = ca.sumsqr(a[1:])
+        tan2 = math.tan(self.max_angle_rad) ** 2
+        if self.is_cone:
+            g = [ca.sumsqr(a), lateral - tan2 * a[0] ** 2]
+            lb = [1.0 if thrusting and not coasting_relaxed else 0.0, -ca.inf]
+            ub = [1.0, 0.0]
+        else:
+            g = [ca.sumsqr(a), a[0] - math.cos(self.max_angle_rad) * ca.sqrt(ca.sumsqr(a) + 1e-16)]
+            lb = [1.0, 0.0]
+            ub = [1.0, ca.inf]
+        return ca.Function("path_u", [u], [ca.vertcat(*g)]), lb, ub
+
+    def control_bounds(self, coasting_relaxed: bool) -> tuple[list, list]:
+        n = self.n_attitude
+        lb = [0.0] + [-1.0] * (n - 1)
+        ub = [1.0] * n
+        if coasting_relaxed and not self.is_cone:
+            lb.append(0.0)
+            ub.append(1.0)
+        return lb, ub
+
+
+def build_model(problem: Problem) -> TransferModel:
+    """The TransferModel of a validated problem."""
+    planar = problem.frame == "planar"
+    law = build_law(problem.sail)
+    cone = isinstance(law, ConeModel)
+    return TransferModel(
+        problem=problem,
+        law=law,
+        planar=planar,
+        nx=4 if planar else 6,
+        n_attitude=2 if planar else 3,
+        has_throttle_control=problem.coasting.allowed and not cone,
+    )
+
+
+__all__ = ["TransferModel", "build_model", "build_law", "ConeModel", "FlatSail", "ShapedSail", "ConedSail"]

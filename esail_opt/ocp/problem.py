@@ -1,0 +1,355 @@
+"""Transfer problems: one documented schema, read from TOML files or built in Python.
+
+A problem file has the sections below; every key is optional except where marked. Units are in
+the key names. ``esail-opt solve FILE --set section.key=value`` overrides any key.
+
+``name``, ``description``, ``frame`` ("planar": polar coordinates in the ecliptic; "3d": Cartesian
+heliocentric ecliptic J2000).
+
+``[departure]`` and ``[arrival]``: ``kind`` is one of
+  * "circular": a circular ecliptic orbit of ``radius_au`` (phase free);
+  * "body": a planet of the embedded ephemeris (``body``), at ``date`` (ISO) for the departure, with
+    ``window_days`` > 0 making the departure date free in [date, date + window]; on arrival the
+    spacecraft meets the body at the arrival date (rendezvous);
+  * "elements": a small body given by ``semi_major_axis_au``, ``eccentricity``, ``inclination_deg``,
+    ``raan_deg``, ``argument_of_perihelion_deg``, ``mean_anomaly_deg`` at ``epoch`` (ISO); rendezvous;
+  * "state": fixed ``position_au`` and ``velocity_km_s`` (3-vectors);
+  * "distance" (arrival only): reach Sun distance ``radius_au``, any velocity.
+
+``[sail]``: ``law`` in "cone", "flat", "shaped", "coned" (see :mod:`esail_opt.physics.vectoring`),
+``characteristic_acceleration_mm_s2`` (at 1 au), ``radial_exponent``, ``max_cone_angle_deg`` (cone:
+thrust direction from the Sun line; sail laws: pitch of the sail normal), ``p_coefficient``,
+``m_coefficient``, ``force_ratio_k``; or a physical design: ``max_voltage_kv`` with
+``payload_fraction`` and the wind of :class:`esail_opt.physics.thrust_law.SailDesign` (then the
+characteristic acceleration follows from T&J 2009 Eqs. 2-7 in the design wind).
+
+``[path]``: ``min_sun_distance_au``. ``[coasting]``: ``allowed``. ``[objective]``: ``kind`` =
+"minimum_time". ``[solver]``: see :class:`SolverSpec`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+from esail_opt.errors import ProblemError
+
+FRAMES = ("planar", "3d")
+DEPARTURE_KINDS = ("circular", "body", "elements", "state")
+ARRIVAL_KINDS = ("circular", "body", "elements", "state", "distance")
+LAWS = ("cone", "flat", "shaped", "coned")
+TRANSCRIPTIONS = ("hermite_simpson", "radau")
+
+
+@dataclass(frozen=True)
+class EndpointSpec:
+    """Departure or arrival condition."""
+
+    kind: str = "circular"
+    radius_au: float = 1.0
+    body: str = ""
+    date: str = ""
+    window_days: float = 0.0
+    position_au: tuple = ()
+    velocity_km_s: tuple = ()
+    semi_major_axis_au: float = 0.0
+    eccentricity: float = 0.0
+    inclination_deg: float = 0.0
+    raan_deg: float = 0.0
+    argument_of_perihelion_deg: float = 0.0
+    mean_anomaly_deg: float = 0.0
+    epoch: str = ""
+
+
+@dataclass(frozen=True)
+class SailSpec:
+    """The sail: a thrust-vector law and its parameters, or a physical design."""
+
+    law: str = "cone"
+    characteristic_acceleration_mm_s2: float = 1.0
+    radial_exponent: float = 7.0 / 6.0
+    max_cone_angle_deg: float = 35.0
+    p_coefficient: float = 1.0
+    m_coefficient: float = 0.0
+    force_ratio_k: float = 0.1
+    max_voltage_kv: float = 0.0
+    payload_fraction: float = 0.0
+
+
+@dataclass(frozen=True)
+class PathSpec:
+    min_sun_distance_au: float = 0.0
+
+
+@dataclass(frozen=True)
+class CoastingSpec:
+    allowed: bool = True
+
+
+@dataclass(frozen=True)
+class ObjectiveSpec:
+    kind: str = "minimum_time"
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    """Transcription and IPOPT settings.
+
+    ``segments``: collocation segments of the relaxed solve (the phased re-solve splits them over
+    the phases in proportion to their durations); ``radau_degree``: LGR points per segment;
+    ``max_tf_days``: upper bound of the final time (a problem that needs more is infeasible);
+    ``mesh_tol``: largest allowed local state error (canonical units) for mesh refinement, 0 = off;
+    ``multistart``: number of departure dates tried when the date is free; ``ipopt``: options passed
+    to IPOPT unchanged (for example ``linear_solver = "ma57"`` with HSL).
+    """
+
+    transcription: str = "hermite_simpson"
+    segments: int = 40
+    radau_degree: int = 3
+    tol: float = 1e-8
+    max_iter: int = 3000
+    linear_solver: str = "mumps"
+    max_tf_days: float = 5000.0
+    mesh_tol: float = 0.0
+    mesh_iterations: int = 3
+    multistart: int = 1
+    print_level: int = 0
+    ipopt: dict = field(default_factory=dict)
+
+
+_SECTIONS = {
+    "departure": EndpointSpec,
+    "arrival": EndpointSpec,
+    "sail": SailSpec,
+    "path": PathSpec,
+    "coasting": CoastingSpec,
+    "objective": ObjectiveSpec,
+    "solver": SolverSpec,
+}
+_TOP_KEYS = ("name", "description", "frame")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A minimum-time E-sail transfer. Build it with :meth:`from_file`, :meth:`from_dict` or directly."""
+
+    name: str = "unnamed"
+    description: str = ""
+    frame: str = "planar"
+    departure: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.0)
+    arrival: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.524)
+    sail: SailSpec = SailSpec()
+    path: PathSpec = PathSpec()
+    coasting: CoastingSpec = CoastingSpec()
+    objective: ObjectiveSpec = ObjectiveSpec()
+    solver: SolverSpec = SolverSpec()
+    source: str = "<python>"
+
+    # --- construction -----------------------------------------------------------------------------
+    @classmethod
+    def from_file(cls, path: str | Path, overrides: list[str] | None = None) -> "Problem":
+        """Read a TOML problem file and apply ``section.key=value`` overrides."""
+        path = Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError as exc:
+            raise ProblemError(f"{path}: problem file not found") from exc
+        except tomllib.TOMLDecodeError as exc:
+            raise ProblemError(f"{path}: not valid TOML: {exc}") from exc
+        for item in overrides or []:
+            apply_override(data, item, str(path))
+        return cls.from_dict(data, source=str(path))
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "<dict>") -> "Problem":
+        """Build and validate a problem from nested dictionaries (the TOML layout)."""
+        kwargs: dict[str, Any] = {"source": source}
+        for key, value in data.items():
+            if key in _TOP_KEYS:
+                if not isinstance(value, str):
+                    raise ProblemError(f"{source}: key '{key}' = {value!r} must be a string")
+                kwargs[key] = value
+            elif key in _SECTIONS:
+                if not isinstance(value, dict):
+                    raise ProblemError(f"{source}: '{key}' must be a table [{key}], got {value!r}")
+                kwargs[key] = _build_section(_SECTIONS[key], value, key, source)
+            else:
+                allowed = ", ".join(_TOP_KEYS + tuple(_SECTIONS))
+                raise ProblemError(f"{source}: unknown key '{key}'; allowed top-level keys: {allowed}")
+        problem = cls(**kwargs)
+        problem.validate()
+        return problem
+
+    def with_overrides(self, overrides: list[str]) -> "Problem":
+        """A copy with ``section.key=value`` overrides applied."""
+        data = self.to_dict()
+        for item in overrides:
+            apply_override(data, item, self.source)
+        return Problem.from_dict(data, source=self.source)
+
+    def to_dict(self) -> dict:
+        """The problem in the TOML layout."""
+        out: dict[str, Any] = {k: getattr(self, k) for k in _TOP_KEYS}
+        for key in _SECTIONS:
+            out[key] = dataclasses.asdict(getattr(self, key))
+        return out
+
+    # --- validation -------------------------------------------------------------------------------
+    def validate(self) -> None:
+        """Raise :class:`ProblemError` naming the key, value and what is allowed."""
+        src = self.source
+        _choice(src, "frame", self.frame, FRAMES)
+        _choice(src, "departure.kind", self.departure.kind, DEPARTURE_KINDS)
+        _choice(src, "arrival.kind", self.arrival.kind, ARRIVAL_KINDS)
+        _choice(src, "sail.law", self.sail.law, LAWS)
+        _choice(src, "objective.kind", self.objective.kind, ("minimum_time",))
+        _choice(src, "solver.transcription", self.solver.transcription, TRANSCRIPTIONS)
+        for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
+            self._validate_endpoint(name, spec)
+        if self.frame == "planar":
+            for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
+                if spec.kind not in ("circular", "distance"):
+                    raise ProblemError(
+                        f"{src}: {name}.kind = '{spec.kind}' needs frame = '3d'; planar problems allow "
+                        "'circular' and (arrival) 'distance'"
+                    )
+        s = self.sail
+        if s.max_voltage_kv:
+            _range(src, "sail.max_voltage_kv", s.max_voltage_kv, 1.0, 100.0)
+            _range(src, "sail.payload_fraction", s.payload_fraction, 0.0, 0.99)
+        else:
+            _range(src, "sail.characteristic_acceleration_mm_s2", s.characteristic_acceleration_mm_s2, 1e-3, 100.0, low_open=True)
+        _range(src, "sail.radial_exponent", s.radial_exponent, 0.0, 3.0)
+        _range(src, "sail.max_cone_angle_deg", s.max_cone_angle_deg, 0.0, 89.0, low_open=True)
+        _range(src, "sail.p_coefficient", s.p_coefficient, 0.0, 1.0)
+        _range(src, "sail.m_coefficient", s.m_coefficient, 0.0, 1.0)
+        _range(src, "sail.force_ratio_k", s.force_ratio_k, 0.0, 1.0)
+        _range(src, "path.min_sun_distance_au", self.path.min_sun_distance_au, 0.0, 10.0)
+        v = self.solver
+        _range(src, "solver.segments", v.segments, 4, 2000)
+        _range(src, "solver.radau_degree", v.radau_degree, 1, 9)
+        _range(src, "solver.tol", v.tol, 1e-14, 1e-2)
+        _range(src, "solver.max_iter", v.max_iter, 1, 100000)
+        _range(src, "solver.max_tf_days", v.max_tf_days, 1.0, 1e6)
+        _range(src, "solver.mesh_tol", v.mesh_tol, 0.0, 1.0)
+        _range(src, "solver.mesh_iterations", v.mesh_iterations, 0, 20)
+        _range(src, "solver.multistart", v.multistart, 1, 50)
+
+    def _validate_endpoint(self, name: str, e: EndpointSpec) -> None:
+        src = self.source
+        if e.kind in ("circular", "distance"):
+            _range(src, f"{name}.radius_au", e.radius_au, 0.05, 1000.0)
+        elif e.kind == "body":
+            from esail_opt.ephemeris import PLANETS
+
+            _choice(src, f"{name}.body", e.body.lower(), PLANETS)
+            if name == "departure":
+                _date(src, f"{name}.date", e.date)
+                _range(src, f"{name}.window_days", e.window_days, 0.0, 20000.0)
+        elif e.kind == "elements":
+            _range(src, f"{name}.semi_major_axis_au", e.semi_major_axis_au, 0.05, 1000.0, low_open=True)
+            _range(src, f"{name}.eccentricity", e.eccentricity, 0.0, 0.99)
+            _date(src, f"{name}.epoch", e.epoch)
+        elif e.kind == "state":
+            for key in ("position_au", "velocity_km_s"):
+                vec = getattr(e, key)
+                if len(vec) != 3 or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in vec):
+                    raise ProblemError(f"{src}: {name}.{key} = {list(vec)!r} must be three finite numbers")
+        if self.departure.kind == "body" and self.departure.window_days < 0:
+            raise ProblemError(f"{src}: departure.window_days must be >= 0")
+
+    @property
+    def has_free_departure_date(self) -> bool:
+        return self.departure.kind == "body" and self.departure.window_days > 0
+
+
+def _build_section(cls, values: dict, section: str, source: str):
+    known = {f.name: f for f in fields(cls)}
+    kwargs = {}
+    for key, value in values.items():
+        if key not in known:
+            raise ProblemError(
+                f"{source}: unknown key '{section}.{key}'; allowed keys in [{section}]: {', '.join(known)}"
+            )
+        default = known[key].default if known[key].default is not dataclasses.MISSING else known[key].default_factory()
+        kwargs[key] = _coerce(value, default, f"{section}.{key}", source)
+    return cls(**kwargs)
+
+
+def _coerce(value, default, key: str, source: str):
+    if isinstance(default, bool):
+        if isinstance(value, bool):
+            return value
+        raise ProblemError(f"{source}: {key} = {value!r} must be true or false")
+    if isinstance(default, int):
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        raise ProblemError(f"{source}: {key} = {value!r} must be an integer")
+    if isinstance(default, float):
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+            return float(value)
+        raise ProblemError(f"{source}: {key} = {value!r} must be a finite number")
+    if isinstance(default, str):
+        if isinstance(value, str):
+            return value
+        raise ProblemError(f"{source}: {key} = {value!r} must be a string")
+    if isinstance(default, tuple):
+        if isinstance(value, (list, tuple)):
+            return tuple(value)
+        raise ProblemError(f"{source}: {key} = {value!r} must be a list of numbers")
+    if isinstance(default, dict):
+        if isinstance(value, dict):
+            return dict(value)
+        raise ProblemError(f"{source}: {key} = {value!r} must be a table")
+    return value
+
+
+def _choice(source: str, key: str, value, allowed) -> None:
+    if value not in allowed:
+        raise ProblemError(f"{source}: {key} = {value!r} is not allowed; choose one of: {', '.join(allowed)}")
+
+
+def _range(source: str, key: str, value, low, high, low_open: bool = False) -> None:
+    ok = (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        lb = "(" if low_open else "["
+        raise ProblemError(f"{source}: {key} = {value!r} is out of range; allowed: {lb}{low}, {high}]")
+
+
+def _date(source: str, key: str, value: str) -> None:
+    from esail_opt.ephemeris import jd_from_iso
+
+    if not value:
+        raise ProblemError(f"{source}: {key} is required (an ISO date such as '2030-01-15')")
+    try:
+        jd_from_iso(value)
+    except ProblemError as exc:
+        raise ProblemError(f"{source}: {key}: {exc}") from exc
+
+
+def apply_override(data: dict, item: str, source: str) -> None:
+    """Apply one ``section.key=value`` override (value read as a TOML literal, else a string)."""
+    if "=" not in item:
+        raise ProblemError(f"{source}: override {item!r} must read section.key=value")
+    key, raw = item.split("=", 1)
+    key = key.strip()
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    parts = key.split(".")
+    if len(parts) == 1:
+        if key not in _TOP_KEYS:
+            raise ProblemError(f"{source}: override key '{key}' unknown; use section.key (sections: {', '.join(_SECTIONS)})")
+        data[key] = value
+        return
+    if len(parts) != 2 or parts[0] not in _SECTIONS:
+        raise ProblemError(f"{source}: override key '{key}' unknown; sections: {', '.join(_SECTIONS)}")
+    known = [f.name for f in fields(_SECTIONS[parts[0]])]
+    if parts[1] not in known:
+        raise ProblemError(f"{source}: unknown key '{key}'; allowed keys in [{parts[0]}]: {', '.join(known)}")
+    data.setdefault(parts[0], {})[parts[1]] = value

@@ -1,0 +1,239 @@
+"""The Solution of a transfer: states, controls, times, arcs and solver statistics; save and load.
+
+States are stored in canonical units (au, TU) with their layout named by ``frame`` (planar polar
+(r, theta, v_r, v_theta) or Cartesian (x, y, z, v_x, v_y, v_z)); the summary and accessors give SI
+and days. A Solution only exists for a converged solve.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from esail_opt import __version__
+from esail_opt.dynamics import CANONICAL
+from esail_opt.errors import EsailError
+from esail_opt.ocp.problem import Problem
+
+SOLUTION_SCHEMA = 1
+
+
+@dataclass
+class SolvedPhase:
+    kind: str
+    t_start_days: float
+    t_end_days: float
+    mesh: np.ndarray
+    state_tau: np.ndarray
+    control_tau: np.ndarray
+    states: np.ndarray
+    controls: np.ndarray
+
+    @property
+    def state_times_days(self) -> np.ndarray:
+        return self.t_start_days + (self.t_end_days - self.t_start_days) * self.state_tau
+
+    @property
+    def control_times_days(self) -> np.ndarray:
+        return self.t_start_days + (self.t_end_days - self.t_start_days) * self.control_tau
+
+
+@dataclass
+class Solution:
+    """A converged minimum-time transfer."""
+
+    problem: Problem
+    frame: str
+    law: str
+    transcription: str
+    radau_degree: int
+    epoch_jd: float
+    departure_offset_days: float
+    phases: list[SolvedPhase]
+    iterations: int
+    build_seconds: float
+    solve_seconds: float
+    wall_seconds: float
+    max_violation: float
+    ipopt_status: str
+    status: str = "solved"
+    extra: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_result(cls, problem, model, result, transcription, epoch_jd, iterations, build_seconds, solve_seconds, wall_seconds):
+        tu = CANONICAL.time_days
+        phases = [
+            SolvedPhase(p.kind, p.t_start * tu, (p.t_start + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls)
+            for p in result.phases
+        ]
+        return cls(
+            problem=problem, frame=problem.frame, law=problem.sail.law, transcription=transcription.name,
+            radau_degree=getattr(transcription, "degree", 0), epoch_jd=epoch_jd,
+            departure_offset_days=result.t_dep * tu, phases=phases, iterations=iterations,
+            build_seconds=build_seconds, solve_seconds=solve_seconds, wall_seconds=wall_seconds,
+            max_violation=result.max_violation, ipopt_status=result.status,
+        )
+
+    # --- derived quantities -------------------------------------------------------------------------
+    @property
+    def tf_days(self) -> float:
+        return self.phases[-1].t_end_days
+
+    @property
+    def coast_arcs_days(self) -> list[list[float]]:
+        return [[p.t_start_days, p.t_end_days] for p in self.phases if p.kind == "coast"]
+
+    @property
+    def nodes(self) -> int:
+        """Number of state points over all phases (shared phase boundaries counted once)."""
+        return sum(p.states.shape[1] for p in self.phases) - (len(self.phases) - 1)
+
+    @property
+    def departure_jd(self) -> float:
+        return self.epoch_jd + self.departure_offset_days
+
+    def states_si(self) -> tuple[np.ndarray, np.ndarray]:
+        """All state points: (times in days, states with lengths in m and speeds in m/s)."""
+        t = np.concatenate([p.state_times_days for p in self.phases])
+        x = np.hstack([p.states for p in self.phases]).copy()
+        if self.frame == "planar":
+            x[0] *= CANONICAL.length_m
+            x[2:4] *= CANONICAL.speed_m_s
+        else:
+            x[0:3] *= CANONICAL.length_m
+            x[3:6] *= CANONICAL.speed_m_s
+        return t, x
+
+    def sun_distance_au(self) -> tuple[np.ndarray, np.ndarray]:
+        t = np.concatenate([p.state_times_days for p in self.phases])
+        x = np.hstack([p.states for p in self.phases])
+        return t, (x[0] if self.frame == "planar" else np.linalg.norm(x[0:3], axis=0))
+
+    def summary(self) -> dict:
+        """The JSON summary (keys of ``solution.json``)."""
+        return {
+            "status": self.status,
+            "problem": self.problem.name,
+            "tf_days": self.tf_days,
+            "coast_arcs_days": self.coast_arcs_days,
+            "phases": [p.kind for p in self.phases],
+            "departure_jd": self.departure_jd,
+            "iterations": self.iterations,
+            "build_seconds": self.build_seconds,
+            "solve_seconds": self.solve_seconds,
+            "wall_seconds": self.wall_seconds,
+            "max_constraint_violation": self.max_violation,
+            "ipopt_status": self.ipopt_status,
+            "nodes": self.nodes,
+            "transcription": self.transcription,
+            "law": self.law,
+            "frame": self.frame,
+            "esail_opt_version": __version__,
+            **self.extra,
+        }
+
+    def as_guess(self, model):
+        """A warm-start guess (for any mesh) from this solution."""
+        from esail_opt.ocp.guess import Guess
+
+        tu = CANONICAL.time_days
+        tx = np.concatenate([p.state_times_days for p in self.phases]) / tu
+        x = np.hstack([p.states for p in self.phases])
+        nu = model.nu(model.problem.coasting.allowed)
+        us = []
+        for p in self.phases:
+            c = p.controls
+            if c.shape[0] == 0:
+                c = np.zeros((nu, len(p.control_tau)))
+            elif c.shape[0] < nu:
+                c = np.vstack([c, np.ones((nu - c.shape[0], c.shape[1]))])
+            us.append((p.control_times_days / tu, c[:nu]))
+        tu_all = np.concatenate([t for t, _ in us])
+        u_all = np.hstack([c for _, c in us])
+        order = np.argsort(tu_all, kind="stable")
+        u = np.vstack([np.interp(tx, tu_all[order], row[order]) for row in u_all])
+        return Guess(self.tf_days / tu, self.departure_offset_days / tu, tx, x, u)
+
+    def as_guess_planar(self):
+        """Warm-start data of a planar solution: times (TU), states, controls (cone: w; sails: n, throttle)."""
+        from esail_opt.ocp.guess import Guess
+
+        tu = CANONICAL.time_days
+        tx = np.concatenate([p.state_times_days for p in self.phases]) / tu
+        x = np.hstack([p.states for p in self.phases])
+        nu = max(p.controls.shape[0] for p in self.phases)
+        tus, us = [], []
+        for p in self.phases:
+            c = p.controls if p.controls.shape[0] else np.zeros((nu, len(p.control_tau)))
+            if p.kind == "coast" and nu > 2:
+                c[2:] = 0.0  # throttle off on coasts
+            if c.shape[0] < nu:
+                c = np.vstack([c, np.ones((nu - c.shape[0], c.shape[1]))])
+            tus.append(p.control_times_days / tu)
+            us.append(c)
+        tu_all, u_all = np.concatenate(tus), np.hstack(us)
+        order = np.argsort(tu_all, kind="stable")
+        u = np.vstack([np.interp(tx, tu_all[order], row[order]) for row in u_all])
+        return Guess(self.tf_days / tu, 0.0, tx, x, u)
+
+    # --- persistence ----------------------------------------------------------------------------------
+    def save(self, directory: str | Path) -> Path:
+        """Write ``solution.json`` (summary, problem, phase layout) and ``solution.npz`` (arrays)."""
+        from esail_opt.io_atomic import write_bytes_atomic, write_text_atomic
+
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        meta = {
+            "schema": SOLUTION_SCHEMA,
+            "summary": self.summary(),
+            "problem": self.problem.to_dict(),
+            "epoch_jd": self.epoch_jd,
+            "departure_offset_days": self.departure_offset_days,
+            "radau_degree": self.radau_degree,
+            "phases": [{"kind": p.kind, "t_start_days": p.t_start_days, "t_end_days": p.t_end_days} for p in self.phases],
+        }
+        arrays = {}
+        for i, p in enumerate(self.phases):
+            for name in ("mesh", "state_tau", "control_tau", "states", "controls"):
+                arrays[f"p{i}_{name}"] = getattr(p, name)
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        write_bytes_atomic(d / "solution.npz", buf.getvalue())
+        path = write_text_atomic(d / "solution.json", json.dumps(meta, indent=2, default=_json_default))
+        return path
+
+    @classmethod
+    def load(cls, directory: str | Path) -> "Solution":
+        d = Path(directory)
+        try:
+            meta = json.loads((d / "solution.json").read_text())
+            arrays = np.load(d / "solution.npz")
+        except (OSError, ValueError) as exc:
+            raise EsailError(f"{d}: cannot read solution.json / solution.npz: {exc}") from exc
+        if meta.get("schema") != SOLUTION_SCHEMA:
+            raise EsailError(f"{d / 'solution.json'}: schema = {meta.get('schema')!r}; this version reads {SOLUTION_SCHEMA}")
+        s = meta["summary"]
+        phases = [
+            SolvedPhase(ph["kind"], ph["t_start_days"], ph["t_end_days"],
+                        *(arrays[f"p{i}_{n}"] for n in ("mesh", "state_tau", "control_tau", "states", "controls")))
+            for i, ph in enumerate(meta["phases"])
+        ]
+        problem = Problem.from_dict(meta["problem"], source=str(d / "solution.json"))
+        return cls(problem, s["frame"], s["law"], s["transcription"], meta["radau_degree"], meta["epoch_jd"],
+                   meta["departure_offset_days"], phases, s["iterations"], s["build_seconds"], s["solve_seconds"],
+                   s["wall_seconds"], s["max_constraint_violation"], s["ipopt_status"])
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, tuple):
+        return list(o)
+    raise TypeError(type(o))

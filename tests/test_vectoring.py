@@ -112,7 +112,7 @@ def test_numerical_sail_load_agrees_with_second_order_closed_forms():
     alpha, u_s = math.radians(45.0), -0.05
     a = cs.torque_free_amplitude(alpha, u_s)
     load = cs.integrated_sail_load(alpha, u_s, a)
-    x, z = cs.coned_thrust_coefficients(math.cos(alpha), math.sin(alpha), u_s, a)
+    x, z = cs.coned_thrust_coefficients(math.cos(alpha), math.sin(alpha), u_s)
     assert load.thrust[0] == pytest.approx(x * math.sin(alpha), abs=5e-4)
     assert load.thrust[2] == pytest.approx(z, abs=5e-4)
     assert cs.torque_free_amplitude_numerical(alpha, u_s) == pytest.approx(a, rel=2e-3)
@@ -123,7 +123,7 @@ def test_table1_fx_second_order_sign_follows_integration_not_print():
     # REFERENCE.md: integrating Eq. (33) with Eq. (37) gives the F_x second-order term +0.019
     # (printed -0.019) at 45 deg, |u_s| = 0.15. F_x / (1/2 N xi L v sin a (1 + u_s tan a)) - 1.
     alpha, u_s = math.radians(45.0), -0.15
-    x, _ = cs.coned_thrust_coefficients(math.cos(alpha), math.sin(alpha), u_s, cs.torque_free_amplitude(alpha, u_s))
+    x, _ = cs.coned_thrust_coefficients(math.cos(alpha), math.sin(alpha), u_s)
     second = (-x) / (0.5 * (1.0 - 0.15)) - 1.0
     assert second == pytest.approx(0.019, abs=3e-3)
 

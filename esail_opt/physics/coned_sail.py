@@ -80,14 +80,18 @@ def angular_torque_density(phi, g, v_x, v_z, u_s, xi=1.0, length=1.0):
 
 # --- closed-form azimuthal integrals of Eqs. (33), (36) with the modulation of Eq. (37) ------------
 
+def torque_free_amplitude_over_sin(cos_alpha, sin_alpha, u_s):
+    """a / sin(alpha) of the torque-free modulation, smooth at alpha = 0 (see below)."""
+    return u_s / (sin_alpha * u_s - cos_alpha * (1.0 - u_s**2 / 6.0))
+
+
 def torque_free_amplitude(alpha_rad, u_s):
     """Exact root of Eq. (38): the amplitude a that makes the total torque vanish.
 
-    a = v_x u_s / (v_x u_s - s v_z (1 - u_s^2/6)) with v_x/v_z = s tan(alpha); written without the
-    division by sin(alpha) so that it is smooth at alpha = 0. ``alpha_rad`` in [0, pi/2).
+    a = v_x u_s / (v_x u_s - s v_z (1 - u_s^2/6)) with v_x/v_z = s tan(alpha), written as
+    sin(alpha) times a smooth factor so that it is regular at alpha = 0. ``alpha_rad`` in [0, pi/2).
     """
-    sa, ca_ = bk.sin(alpha_rad), bk.cos(alpha_rad)
-    return sa * u_s / (sa * u_s - ca_ * (1.0 - u_s**2 / 6.0))
+    return bk.sin(alpha_rad) * torque_free_amplitude_over_sin(bk.cos(alpha_rad), bk.sin(alpha_rad), u_s)
 
 
 def torque_free_amplitude_first_order(alpha_rad, u_s):
@@ -101,15 +105,16 @@ def modulation_efficiency(alpha_rad, u_s):
     return 1.0 - torque_free_amplitude(alpha_rad, u_s)
 
 
-def coned_thrust_coefficients(cos_alpha, sin_alpha, u_s, amplitude):
-    """Total thrust of the modulated coned sail, in units of N xi L v (azimuthal integral of Eq. 33).
+def coned_thrust_coefficients(cos_alpha, sin_alpha, u_s):
+    """Total thrust of the torque-free coned sail, in units of N xi L v (azimuthal integral of Eq. 33).
 
     Returns (X, Z) with X = F_x / (N xi L v s sin alpha) and Z = F_z / (N xi L v): integrating Eq. (33)
     with g of Eq. (37) gives F_x = N xi L [v_x (1 - a)(1 + u_s^2/3)/2 + s a u_s v_z / 4] and
-    F_z = N xi L [v_z (1 - a)(1 - u_s^2/3) + s a u_s v_x / 4].
+    F_z = N xi L [v_z (1 - a)(1 - u_s^2/3) + s a u_s v_x / 4], with a the torque-free amplitude
+    (Eq. 38). The division by sin(alpha) is carried by a / sin(alpha), so X is smooth at alpha = 0.
     """
-    a = amplitude
-    a_over_sin = u_s / (sin_alpha * u_s - cos_alpha * (1.0 - u_s**2 / 6.0))
+    a_over_sin = torque_free_amplitude_over_sin(cos_alpha, sin_alpha, u_s)
+    a = sin_alpha * a_over_sin
     x = -0.5 * (1.0 - a) * (1.0 + u_s**2 / 3.0) - 0.25 * cos_alpha * u_s * a_over_sin
     z = -cos_alpha * (1.0 - u_s**2 / 3.0) * (1.0 - a) - 0.25 * a * u_s * sin_alpha
     return x, z
@@ -123,7 +128,7 @@ def radial_transverse_thrust(alpha_rad, u_s):
     F_transverse = |F_parallel|.
     """
     ca_, sa = bk.cos(alpha_rad), bk.sin(alpha_rad)
-    x, z = coned_thrust_coefficients(ca_, sa, u_s, torque_free_amplitude(alpha_rad, u_s))
+    x, z = coned_thrust_coefficients(ca_, sa, u_s)
     # In (R, normal) components: F = -X R + (c X - Z) n, with n = c R + s e_perp.
     along_n = ca_ * x - z
     radial = -x + ca_ * along_n

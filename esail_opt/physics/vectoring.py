@@ -139,8 +139,7 @@ class ConedSail:
         c = bk.dot(r_hat, attitude_rtn)
         s = bk.sqrt(bk.fmax(1.0 - c * c, 0.0) + _SIN_EPS)
         u_s = cs.signed_coning_tangent(self.force_ratio_k * factor, c)
-        amplitude = s * u_s / (s * u_s - c * (1.0 - u_s**2 / 6.0))  # Eq. (38), see coned_sail
-        x, z = cs.coned_thrust_coefficients(c, s, u_s, amplitude)
+        x, z = cs.coned_thrust_coefficients(c, s, u_s)  # torque-free modulation, Eqs. (33), (37)-(38)
         # F = -X r_hat + (c X - Z) n  (sail frame z = -n, x = (c n - r_hat)/sin alpha)
         a = self.characteristic_acceleration_m_s2 * factor
         return bk.add(bk.scale(-a * x, r_hat), bk.scale(a * (c * x - z), attitude_rtn))

@@ -1,0 +1,167 @@
+"""Minimum-time transfers: the published Earth-Mars optimum, every shipped problem, failures, persistence."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from esail_opt.dynamics import CANONICAL
+from esail_opt.ephemeris import planet_elements
+from esail_opt.errors import SolveError
+from esail_opt.ocp.boundary import epoch_jd
+from esail_opt.ocp.problem import Problem
+from esail_opt.ocp.solution import Solution
+from esail_opt.ocp.solve import solve
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+@pytest.fixture(scope="module")
+def earth_mars():
+    return solve(Problem.from_file(PROBLEMS / "earth_mars.toml"))
+
+
+def test_earth_mars_reproduces_mengali_2008(earth_mars):
+    # Mengali et al. (2008) via T&J (2009) Sec. 1: 587 days, thrust-coast-thrust, coast of about 88 days.
+    s = earth_mars
+    assert s.status == "solved" and s.ipopt_status == "Solve_Succeeded"
+    assert s.tf_days == pytest.approx(587.0, abs=1.0)
+    assert [p.kind for p in s.phases] == ["thrust", "coast", "thrust"]
+    (start, end), = s.coast_arcs_days
+    assert end - start == pytest.approx(88.0, abs=2.0)
+    assert s.max_violation < 1e-6
+
+
+def test_earth_mars_radau_agrees_with_hermite_simpson(earth_mars):
+    s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="radau"', "solver.segments=20"]))
+    assert s.transcription == "radau"
+    assert s.tf_days == pytest.approx(earth_mars.tf_days, abs=0.01)
+    assert s.coast_arcs_days[0][0] == pytest.approx(earth_mars.coast_arcs_days[0][0], abs=0.1)
+
+
+def test_final_time_converges_with_the_mesh():
+    tf = [solve(Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.segments={n}"])).tf_days for n in (20, 40, 80)]
+    assert abs(tf[2] - tf[1]) < abs(tf[1] - tf[0]) and abs(tf[2] - tf[1]) < 0.01
+
+
+def test_coast_phase_is_a_kepler_arc(earth_mars):
+    from esail_opt import kepler
+    from esail_opt.dynamics import polar_to_cartesian
+
+    coast = next(p for p in earth_mars.phases if p.kind == "coast")
+    xs = polar_to_cartesian(coast.states[:, [0, -1]])
+    dt = (coast.t_end_days - coast.t_start_days) / CANONICAL.time_days
+    r, v = kepler.propagate(xs[:3, 0], xs[3:, 0], dt, 1.0)
+    assert np.max(np.abs(r - xs[:3, 1])) * CANONICAL.length_m < 50e3  # collocated coast within 50 km of Kepler
+
+
+def test_save_load_round_trip_and_warm_start(earth_mars, tmp_path):
+    earth_mars.save(tmp_path)
+    loaded = Solution.load(tmp_path)
+    assert loaded.tf_days == earth_mars.tf_days
+    assert loaded.coast_arcs_days == earth_mars.coast_arcs_days
+    np.testing.assert_array_equal(loaded.phases[1].states, earth_mars.phases[1].states)
+    warm = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.segments=60"]), warm_start=loaded)
+    assert warm.tf_days == pytest.approx(earth_mars.tf_days, abs=0.01)
+    assert warm.iterations < earth_mars.iterations
+
+
+def test_mesh_refinement_meets_its_tolerance():
+    from esail_opt.ocp.mesh import segment_errors
+    from esail_opt.ocp.model import build_model
+    from esail_opt.ocp.transcription import HermiteSimpson
+
+    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.segments=16", "solver.mesh_tol=1e-7"])
+    s = solve(p)
+    model = build_model(p)
+    from esail_opt.ocp.nlp import PhaseResult
+
+    worst = 0.0
+    for ph in s.phases:
+        pr = PhaseResult(ph.kind, ph.mesh, 0.0, (ph.t_end_days - ph.t_start_days) / CANONICAL.time_days,
+                         ph.state_tau, ph.control_tau, ph.states, ph.controls)
+        worst = max(worst, float(segment_errors(model, HermiteSimpson(), pr).max()))
+    assert worst < 1e-7
+    assert s.nodes > 17
+
+
+def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
+    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ["sail.characteristic_acceleration_mm_s2=0.02", "solver.max_tf_days=400.0"])
+    with pytest.raises(SolveError, match=r"IPOPT did not converge \(status \w+.*hint:"):
+        solve(p)
+
+
+@pytest.mark.parametrize(
+    "name, tf_range",
+    [
+        ("earth_mars_1mm", (300, 587)),
+        ("earth_venus", (200, 500)),
+        ("earth_mars_flat", (587, 900)),
+        ("asteroid_rendezvous", (200, 1500)),
+        ("earth_mars_3d", (400, 800)),
+        ("outbound_100au", (10 * 365.25, 23 * 365.25)),
+    ],
+)
+def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
+    problem = Problem.from_file(PROBLEMS / f"{name}.toml")
+    s = solve(problem)
+    assert s.status == "solved" and s.max_violation < 1e-6
+    assert tf_range[0] < s.tf_days < tf_range[1]
+    if problem.frame == "3d" and problem.arrival.kind in ("body", "elements"):
+        # the arrival state is the target's state at the arrival date (rendezvous)
+        from esail_opt.ocp.boundary import resolve_endpoint
+
+        target = resolve_endpoint(problem.arrival, problem)
+        t_arr = (s.departure_offset_days + s.tf_days) / CANONICAL.time_days
+        miss_km = np.linalg.norm(s.phases[-1].states[:3, -1] - target.state_at(t_arr)[:3]) * CANONICAL.length_m / 1e3
+        assert miss_km < 1.0
+    if problem.has_free_departure_date:
+        assert 0.0 <= s.departure_offset_days <= problem.departure.window_days
+    if name == "outbound_100au":
+        _, r = s.sun_distance_au()
+        assert r.min() == pytest.approx(problem.path.min_sun_distance_au, abs=1e-3)  # the limit is active
+
+
+def test_cli_solve_json_and_out(tmp_path):
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", str(PROBLEMS / "earth_mars.toml"), "--out", str(tmp_path), "--json"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    saved = json.loads((tmp_path / "solution.json").read_text())["summary"]
+    for s in (out, saved):
+        assert s["status"] == "solved" and abs(s["tf_days"] - 587.0) <= 1.0
+        assert len(s["coast_arcs_days"]) == 1
+        for key in ("iterations", "solve_seconds", "nodes", "transcription", "figures"):
+            assert key in s
+    assert all(Path(f).exists() for f in out["figures"])
+
+
+def test_cli_reports_bad_problem_key_without_traceback(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text('[sail]\nlaw = "cone"\ncone_deg = 20\n')
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", str(f)], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert "unknown key 'sail.cone_deg'" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_cli_lists_shipped_problems():
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "problems"], capture_output=True, text=True, timeout=120)
+    names = [line.split()[0] for line in res.stdout.splitlines()]
+    assert sorted(names) == sorted(p.stem for p in PROBLEMS.glob("*.toml"))
+
+
+def test_ephemeris_matches_known_j2000_positions():
+    # Heliocentric ecliptic J2000 positions at JD 2451545.0 (JPL Horizons, rounded): Earth and Mars.
+    from esail_opt.ephemeris import planet_state
+    from esail_opt.units import AU_M
+
+    earth, _ = planet_state("earth", 2451545.0)
+    mars, _ = planet_state("mars", 2451545.0)
+    np.testing.assert_allclose(earth / AU_M, [-0.1771, 0.9672, 0.0], atol=2e-3)
+    np.testing.assert_allclose(mars / AU_M, [1.3907, -0.0134, -0.0345], atol=2e-3)

@@ -119,7 +119,10 @@ def interpolate_controls(transcription, mesh: np.ndarray, controls: np.ndarray, 
     nodes = np.concatenate([[0.0], np.cumsum(mesh)])
     nodes[-1] = 1.0
     tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
-    seg = np.clip(np.searchsorted(nodes, tau, side="right") - 1, 0, len(mesh) - 1)
+    # A segment boundary belongs to the segment it ends for Radau (its last collocation point) and
+    # to either for Hermite-Simpson (the interpolant is continuous there).
+    side = "right" if isinstance(transcription, HermiteSimpson) else "left"
+    seg = np.clip(np.searchsorted(nodes, tau, side=side) - 1, 0, len(mesh) - 1)
     s = (tau - nodes[seg]) / mesh[seg]
     out = np.empty((controls.shape[0], len(tau)))
     if isinstance(transcription, HermiteSimpson):

@@ -36,15 +36,16 @@ def test_earth_mars_reproduces_mengali_2008(earth_mars):
     assert s.max_violation < 1e-6
 
 
-def test_earth_mars_radau_agrees_with_hermite_simpson(earth_mars):
-    s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="radau"', "solver.segments=20"]))
-    assert s.transcription == "radau"
+def test_earth_mars_hermite_simpson_agrees_with_radau(earth_mars):
+    assert earth_mars.transcription == "radau"
+    s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="hermite_simpson"', "solver.segments=40"]))
+    assert s.transcription == "hermite_simpson"
     assert s.tf_days == pytest.approx(earth_mars.tf_days, abs=0.01)
     assert s.coast_arcs_days[0][0] == pytest.approx(earth_mars.coast_arcs_days[0][0], abs=0.1)
 
 
 def test_final_time_converges_with_the_mesh():
-    tf = [solve(Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.segments={n}"])).tf_days for n in (20, 40, 80)]
+    tf = [solve(Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.segments={n}"])).tf_days for n in (10, 20, 40)]
     assert abs(tf[2] - tf[1]) < abs(tf[1] - tf[0]) and abs(tf[2] - tf[1]) < 0.01
 
 
@@ -75,7 +76,7 @@ def test_mesh_refinement_meets_its_tolerance():
     from esail_opt.ocp.model import build_model
     from esail_opt.ocp.transcription import HermiteSimpson
 
-    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.segments=16", "solver.mesh_tol=1e-7"])
+    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="hermite_simpson"', "solver.segments=16", "solver.mesh_tol=1e-7"])
     s = solve(p)
     model = build_model(p)
     from esail_opt.ocp.nlp import PhaseResult

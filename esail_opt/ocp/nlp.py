@@ -96,8 +96,13 @@ def solve_phases(
     arrival: Endpoint,
     guess: Guess,
     free_departure_window: float = 0.0,
+    warm: bool = False,
 ) -> NlpResult:
-    """Build and solve the NLP of ``phases``; raises SolveError when IPOPT does not converge."""
+    """Build and solve the NLP of ``phases``; raises SolveError when IPOPT does not converge.
+
+    ``warm``: the guess is a converged solution (of another mesh), so IPOPT starts with a small
+    barrier parameter instead of pushing the point far into the interior.
+    """
     t_build = time.perf_counter()
     nx = model.nx
     tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
@@ -174,7 +179,11 @@ def solve_phases(
     ubg.append(tf_max)
 
     nlp = {"x": ca.vertcat(*w), "f": tf, "g": ca.vertcat(*g)}
-    solver = ca.nlpsol("transfer", "ipopt", nlp, {"ipopt": ipopt_options(model), "print_time": False})
+    options = ipopt_options(model)
+    if warm:
+        options = {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+                   "warm_start_mult_bound_push": 1e-9, **options}
+    solver = ca.nlpsol("transfer", "ipopt", nlp, {"ipopt": options, "print_time": False})
     build_seconds = time.perf_counter() - t_build
     t0 = time.perf_counter()
     sol = solver(x0=ca.DM(w0), lbx=ca.DM(lbw), ubx=ca.DM(ubw), lbg=ca.DM(lbg), ubg=ca.DM(ubg))

@@ -150,20 +150,25 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
     best, errors, total_iter, total_build, total_solve = None, [], 0, 0.0, 0.0
     for guess in starts:
         try:
-            relaxed = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", uniform, guess.tf)],
-                                   departure, arrival, guess, window)
+            if warm_start is not None and relax:
+                # the warm solution already knows the thrust/coast structure: go to the phased solve
+                result = None
+                arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days) for p in warm_start.phases]
+            else:
+                result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", uniform, guess.tf)],
+                                      departure, arrival, guess, window, warm=warm_start is not None)
+                total_iter += result.iterations
+                total_build += result.build_seconds
+                total_solve += result.solve_seconds
+                arcs = detect_arcs(model, result) if relax else None
         except SolveError as exc:
             errors.append(str(exc))
             continue
-        total_iter += relaxed.iterations
-        total_build += relaxed.build_seconds
-        total_solve += relaxed.solve_seconds
-        result = relaxed
         if relax:
-            arcs = detect_arcs(model, relaxed)
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
+                seed = guess if result is None else guess_from_result(result)
                 result = solve_phases(model, transcription, phases_from_arcs(arcs, n), departure, arrival,
-                                      guess_from_result(result), window)
+                                      seed, window, warm=warm_start is not None)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds

@@ -15,7 +15,8 @@ $(BIN)/.installed: pyproject.toml
 	touch $@
 
 demo: $(BIN)/.installed
-	$(BIN)/esail-opt summary --out $(OUT)
+	$(BIN)/esail-opt summary --out $(OUT)/physics
+	$(BIN)/esail-opt run earth_mars --out $(OUT)/earth_mars
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -m "not slow" -q

@@ -61,26 +61,121 @@ def _cmd_problems(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_solve(args: argparse.Namespace) -> int:
+def _solve_and_write(args: argparse.Namespace):
+    """Solve (optionally refining until the replay meets --replay-tol-km); write files under --out."""
+    from esail_opt.nav.io import save_plan
+    from esail_opt.nav.plan import plan_from_solution
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solution import Solution
     from esail_opt.ocp.solve import solve
 
     problem = Problem.from_file(resolve_problem_path(args.file), args.set)
-    warm = Solution.load(args.warm_start) if args.warm_start else None
-    solution = solve(problem, warm_start=warm)
+    refinement = None
+    if getattr(args, "replay_tol_km", None):
+        from esail_opt.nav.refine import solve_to_replay_tolerance
+
+        refinement = solve_to_replay_tolerance(problem, args.replay_tol_km)
+        solution, plan = refinement.solution, refinement.plan
+    else:
+        warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
+        solution = solve(problem, warm_start=warm)
+        plan = plan_from_solution(solution)
     summary = solution.summary()
+    if refinement is not None:
+        summary["replay_refinement"] = {
+            "tolerance_km": refinement.tolerance_km, "reached": refinement.reached, "message": refinement.message(),
+            "rounds": [{"segments": h[0], "miss_position_km": h[1], "miss_velocity_m_s": h[2], "solve_seconds": h[3]}
+                       for h in refinement.history],
+        }
     if args.out:
         from esail_opt.plots import solution_figures
 
         out = Path(args.out)
         summary["figures"] = [str(p) for p in solution_figures(solution, out)]
-        solution.extra["figures"] = summary["figures"]
+        solution.extra.update({k: summary[k] for k in ("figures", "replay_refinement") if k in summary})
         solution.save(out)
+        summary["plan"] = str(save_plan(plan, out / "plan.json"))
+    return solution, plan, summary, refinement
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    _, _, summary, refinement = _solve_and_write(args)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(format_solution(summary))
+        if refinement is not None:
+            print(f"replay           {refinement.message()}")
+    return 0 if refinement is None or refinement.reached else 3
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.propagate import replay
+
+    plan = load_plan(args.plan)
+    result = replay(plan, integrator=args.integrator)
+    summary = {"plan": str(args.plan), "problem": plan.problem, **result.summary(),
+               "coast_arcs_days": plan.coast_arcs_days}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(format_replay(summary))
+    return 0
+
+
+def format_replay(s: dict) -> str:
+    return "\n".join([
+        f"plan                 {s['plan']} ({s['problem']})",
+        f"tf_days              {s['tf_days']:.4f}",
+        f"miss_position_km     {s['miss_position_km']:.3f}",
+        f"miss_velocity_m_s    {s['miss_velocity_m_s']:.5f}",
+        f"max_deviation_km     {s['max_deviation_from_nominal_km']:.3f} (from the plan's nominal nodes)",
+        f"integrator           {s['integrator']}, {s['replay_seconds']:.3f} s",
+    ])
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import export_csv, export_oem, load_plan
+
+    plan = load_plan(args.plan)
+    target = Path(args.out) if args.out else Path(args.plan).with_suffix(f".{args.format}")
+    path = export_csv(plan, target) if args.format == "csv" else export_oem(plan, target)
+    print(path)
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    """The main job: solve, write the plan, replay it, print the summary table and write plots."""
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.propagate import replay
+    from esail_opt.plots import replay_figure
+
+    args.set = args.set or []
+    out = Path(args.out)
+    solution, _, summary, _ = _solve_and_write(args)
+    plan = load_plan(out / "plan.json")  # fly what was written, as a user would
+    result = replay(plan)
+    figure = replay_figure(plan, result, out / "replay.png")
+    rows = [
+        ("problem", summary["problem"]),
+        ("status", f"{summary['status']} ({summary['ipopt_status']})"),
+        ("tf_days", f"{summary['tf_days']:.3f}"),
+        ("coast_arcs_days", ", ".join(f"[{a:.2f}, {b:.2f}]" for a, b in summary["coast_arcs_days"]) or "none"),
+        ("transcription", f"{summary['transcription']}, {summary['nodes']} nodes, {summary['iterations']} iterations"),
+        ("solve_seconds", f"{summary['build_seconds'] + summary['solve_seconds']:.3f} (build + solve)"),
+        ("plan", summary["plan"]),
+        ("replay_miss_km", f"{result.miss_position_km:.3f}"),
+        ("replay_miss_m_s", f"{result.miss_velocity_m_s:.5f}"),
+        ("max_deviation_km", f"{result.max_deviation_km:.3f}"),
+        ("replay_seconds", f"{result.replay_seconds:.3f}"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    print("esail_opt main job: solve -> plan -> replay")
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")
+    for f in summary.get("figures", []) + [str(figure)]:
+        print(f"  {'figure':<{width}}  {f}")
     return 0
 
 
@@ -124,7 +219,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="write solution.json, solution.npz and the figures here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--warm-start", metavar="DIR", help="start from the solution saved in DIR")
+    p.add_argument("--replay-tol-km", type=float, metavar="X",
+                   help="refine the mesh until the replayed arrival miss is below X km (exit code 3 if not reached)")
     p.set_defaults(func=_cmd_solve)
+
+    p = sub.add_parser("replay", help="replay a plan in the validating propagator and print the arrival miss")
+    p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out`")
+    p.add_argument("--integrator", choices=("cvodes", "dop853"), default="cvodes")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_cmd_replay)
+
+    p = sub.add_parser("export", help="export a plan's nominal trajectory as CSV or CCSDS OEM")
+    p.add_argument("plan", metavar="PLAN")
+    p.add_argument("--format", choices=("csv", "oem"), required=True)
+    p.add_argument("--out", metavar="FILE", help="output file (default: beside the plan)")
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("run", help="the main job: solve a problem, write its plan, replay it, print and plot")
+    p.add_argument("file", metavar="FILE", nargs="?", default="earth_mars", help="problem (default: earth_mars)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--out", metavar="DIR", default="out", help="output directory (default: out)")
+    p.add_argument("--replay-tol-km", type=float, metavar="X")
+    p.set_defaults(func=_cmd_run)
     return parser
 
 

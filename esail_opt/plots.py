@@ -147,3 +147,37 @@ def solution_figures(solution, out_dir: Path) -> list[Path]:
     fig.savefig(paths[2], dpi=120)
     plt.close(fig)
     return paths
+
+
+def replay_figure(plan, result, path: Path) -> Path:
+    """The replayed trajectory over the plan's nominal one, and their distance along the way."""
+    nt, ns = plan.nominal()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    au = 1.495978707e11
+    axes[0].plot(ns[0] / au, ns[1] / au, "o", ms=3, color="tab:blue", label="plan nodes (collocation)")
+    xs = result.dense_states if result.dense_states is not None else result.states
+    axes[0].plot(xs[0] / au, xs[1] / au, "-", color="tab:red", lw=1, label=f"replay ({result.integrator})")
+    axes[0].plot(0, 0, "o", color="gold", ms=9)
+    axes[0].set_aspect("equal")
+    axes[0].set_xlabel("x (au)")
+    axes[0].set_ylabel("y (au)")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(f"{plan.problem}: replayed miss {result.miss_position_km:.1f} km, {result.miss_velocity_m_s:.3f} m/s")
+    common = [(t, i) for i, t in enumerate(result.times_s)]
+    dist = []
+    for t, i in common:
+        j = int(np.argmin(np.abs(nt - t)))
+        if abs(nt[j] - t) < 1e-6 * max(1.0, t):
+            dist.append((t / 86400.0, np.linalg.norm(result.states[:3, i] - ns[:3, j]) / 1e3))
+    if dist:
+        d = np.array(dist)
+        axes[1].semilogy(d[:, 0], np.maximum(d[:, 1], 1e-6), "o-", ms=3)
+    for a, b in plan.coast_arcs_days:
+        axes[1].axvspan(a, b, color="0.9")
+    axes[1].set_xlabel("time from departure (days)")
+    axes[1].set_ylabel("replay - plan (km)")
+    axes[1].grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

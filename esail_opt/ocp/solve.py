@@ -136,7 +136,9 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
     window = problem.departure.window_days / CANONICAL.time_days if problem.has_free_departure_date else 0.0
     relax = problem.coasting.allowed
     n = settings.segments
-    uniform = np.full(n, 1.0 / n)
+    # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
+    n_relaxed = max(8, n // 2) if relax else n
+    uniform = np.full(n_relaxed, 1.0 / n_relaxed)
 
     if warm_start is not None:
         starts = [warm_start.as_guess(model)]

@@ -1,0 +1,1 @@
+"""Navigation plans: the schedule a spacecraft flies, its files, and its validating replay."""

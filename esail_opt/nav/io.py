@@ -1,0 +1,219 @@
+"""Plan files: JSON (schema-versioned, validated on load), CSV (one row per node), CCSDS OEM.
+
+All writers are atomic (:mod:`esail_opt.io_atomic`): an interrupted export never leaves a
+half-written file where a good one was. Readers refuse, with a PlanError that names the file and
+field, anything they cannot read exactly: a missing field, a wrong type, NaN, non-increasing times,
+an unknown model, or a plan written under another schema version (no silent migration exists yet:
+schema 1 is the first).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import asdict, fields
+from pathlib import Path
+
+import numpy as np
+
+from esail_opt.errors import PlanError
+from esail_opt.io_atomic import write_text_atomic
+from esail_opt.nav.plan import PLAN_SCHEMA_VERSION, NavigationPlan, PlanSegment, validate_plan
+from esail_opt.units import DAY_S
+
+CSV_COLUMNS = ("time_s", "time_days", "segment", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
+
+
+# --- JSON --------------------------------------------------------------------------------------------
+
+def plan_to_dict(plan: NavigationPlan) -> dict:
+    d = asdict(plan)
+    d["segments"] = [asdict(s) for s in plan.segments]
+    return d
+
+
+def save_plan(plan: NavigationPlan, path: str | Path) -> Path:
+    """Write the plan as JSON, atomically."""
+    text = json.dumps(plan_to_dict(plan), indent=1, allow_nan=False, default=_json_default)
+    return write_text_atomic(path, text)
+
+
+def load_plan(path: str | Path) -> NavigationPlan:
+    """Read and validate a JSON plan; PlanError names the file and the field at fault."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(), parse_constant=_refuse_constant)
+    except FileNotFoundError as exc:
+        raise PlanError(f"{path}: plan file not found") from exc
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise PlanError(f"{path}: not a JSON plan ({exc})") from exc
+    except ValueError as exc:
+        raise PlanError(f"{path}: {exc}") from exc
+    return plan_from_dict(data, str(path))
+
+
+def _refuse_constant(name: str):
+    raise ValueError(f"the plan contains {name}; plans hold finite numbers only")
+
+
+def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
+    if not isinstance(data, dict):
+        raise PlanError(f"{source}: a plan is a JSON object, got {type(data).__name__}")
+    version = data.get("schema_version")
+    if version != PLAN_SCHEMA_VERSION:
+        raise PlanError(f"{source}: field 'schema_version' = {version!r}; this esail_opt reads schema "
+                        f"{PLAN_SCHEMA_VERSION} and knows no migration from {version!r}")
+    names = {f.name for f in fields(NavigationPlan)}
+    required = names - {"frame", "attitude_frame", "schema_version", "esail_opt_version", "metadata"}
+    for key in sorted(required):
+        if key not in data:
+            raise PlanError(f"{source}: required field '{key}' is missing")
+    unknown = set(data) - names
+    if unknown:
+        raise PlanError(f"{source}: unknown field(s) {sorted(unknown)}; allowed: {sorted(names)}")
+    seg_fields = {f.name for f in fields(PlanSegment)}
+    segments = []
+    if not isinstance(data["segments"], list):
+        raise PlanError(f"{source}: field 'segments' must be a list")
+    for i, s in enumerate(data["segments"]):
+        if not isinstance(s, dict) or "kind" not in s or "t_start_s" not in s or "t_end_s" not in s:
+            raise PlanError(f"{source}: field 'segments[{i}]' needs kind, t_start_s and t_end_s")
+        extra = set(s) - seg_fields
+        if extra:
+            raise PlanError(f"{source}: unknown field(s) {sorted(extra)} in 'segments[{i}]'")
+        s = dict(s)
+        for key in ("mesh", "control_tau"):
+            s[key] = tuple(s.get(key, ()))
+        s["controls"] = tuple(tuple(row) for row in s.get("controls", ()))
+        segments.append(PlanSegment(**s))
+    kwargs = dict(data)
+    kwargs["segments"] = tuple(segments)
+    for key in ("control_layout", "departure_state", "nominal_times_s"):
+        if not isinstance(kwargs[key], list):
+            raise PlanError(f"{source}: field '{key}' must be a list")
+        kwargs[key] = tuple(kwargs[key])
+    kwargs["nominal_states"] = tuple(tuple(row) for row in kwargs["nominal_states"])
+    for key in ("sail", "target"):
+        if not isinstance(kwargs[key], dict):
+            raise PlanError(f"{source}: field '{key}' must be an object")
+    try:
+        plan = NavigationPlan.__new__(NavigationPlan)
+        for k, v in {f.name: f.default for f in fields(NavigationPlan) if f.default is not f.default_factory}.items():
+            object.__setattr__(plan, k, v)
+        object.__setattr__(plan, "metadata", {})
+        for k, v in kwargs.items():
+            object.__setattr__(plan, k, v)
+        validate_plan(plan, source)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, PlanError):
+            raise
+        raise PlanError(f"{source}: {exc}") from exc
+    return plan
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"cannot write {type(o).__name__} to a plan")
+
+
+# --- CSV ---------------------------------------------------------------------------------------------
+
+def _segment_index(plan: NavigationPlan, t: float) -> int:
+    for i, s in enumerate(plan.segments):
+        if t <= s.t_end_s * (1 + 1e-15):
+            return i
+    return len(plan.segments) - 1
+
+
+def export_csv(plan: NavigationPlan, path: str | Path) -> Path:
+    """One row per nominal node; units in the column names."""
+    t, x = plan.nominal()
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for i in range(t.size):
+        seg = _segment_index(plan, t[i])
+        w.writerow([repr(float(t[i])), repr(float(t[i] / DAY_S)), f"{seg}:{plan.segments[seg].kind}", *(repr(float(v)) for v in x[:, i])])
+    return write_text_atomic(path, buf.getvalue())
+
+
+def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s) and states (6, n) of a CSV export."""
+    path = Path(path)
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    if not rows or tuple(rows[0]) != CSV_COLUMNS:
+        raise PlanError(f"{path}: header {rows[0] if rows else []} is not the esail_opt CSV header {list(CSV_COLUMNS)}")
+    try:
+        t = np.array([float(r[0]) for r in rows[1:]])
+        x = np.array([[float(v) for v in r[3:9]] for r in rows[1:]]).T
+    except (ValueError, IndexError) as exc:
+        raise PlanError(f"{path}: malformed row ({exc})") from exc
+    if np.any(~np.isfinite(t)) or np.any(np.diff(t) < 0):
+        raise PlanError(f"{path}: column 'time_s' must be finite and non-decreasing")
+    return t, x
+
+
+# --- CCSDS OEM ------------------------------------------------------------------------------------------
+
+def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL") -> Path:
+    """The nominal trajectory as a CCSDS OEM 2.0 (KVN) message, one segment per plan segment.
+
+    Written with the ``oem`` library; frame ECLIPJ2000 centred on the Sun, TDB, km and km/s.
+    Repeated node times at the segment boundaries start the next OEM segment.
+    """
+    import warnings
+
+    from astropy.time import Time
+    from oem import OrbitEphemerisMessage
+    from oem.components import EphemerisSegment, HeaderSection, MetaDataSection
+
+    t, x = plan.nominal()
+    header = HeaderSection({"CCSDS_OEM_VERS": "2.0", "CREATION_DATE": Time.now().isot, "ORIGINATOR": "esail_opt"})
+    oem_segments = []
+    for seg in plan.segments:
+        mask = (t >= seg.t_start_s * (1 - 1e-15)) & (t <= seg.t_end_s * (1 + 1e-15))
+        idx = np.flatnonzero(mask)  # a boundary node opens the next OEM segment too
+        if idx.size < 2:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            epochs = tuple(Time(plan.epoch_jd, t[j] / DAY_S, format="jd", scale="tdb") for j in idx)
+        meta = MetaDataSection({
+            "OBJECT_NAME": object_name, "OBJECT_ID": plan.problem, "CENTER_NAME": "SUN", "REF_FRAME": "ECLIPJ2000",
+            "TIME_SYSTEM": "TDB", "START_TIME": epochs[0].isot, "STOP_TIME": epochs[-1].isot,
+        })
+        cols = tuple(tuple(float(v) / 1e3 for v in x[r, idx]) for r in range(6))
+        oem_segments.append(EphemerisSegment(meta, (epochs, *cols)))
+    message = OrbitEphemerisMessage(header, oem_segments)
+    buf = Path(path).with_name(f".{Path(path).name}.oem-build")
+    try:
+        message.save_as(buf, file_format="kvn")
+        text = buf.read_text()
+    finally:
+        if buf.exists():
+            buf.unlink()
+    return write_text_atomic(path, text)
+
+
+def read_oem(path: str | Path, epoch_jd: float) -> tuple[np.ndarray, np.ndarray]:
+    """Times (s after ``epoch_jd``) and states (6, n; m, m/s) of an OEM file, through the oem library."""
+    from oem import OrbitEphemerisMessage
+
+    try:
+        message = OrbitEphemerisMessage.open(path)
+    except Exception as exc:  # the library raises several types on malformed input
+        raise PlanError(f"{path}: not a readable CCSDS OEM ({exc})") from exc
+    ts, xs = [], []
+    for seg in message.segments:
+        for st in seg.states:
+            ts.append((st.epoch.jd1 - epoch_jd + st.epoch.jd2) * DAY_S)
+            xs.append(np.concatenate([np.asarray(st.position) * 1e3, np.asarray(st.velocity) * 1e3]))
+    if not ts or not all(math.isfinite(v) for v in ts):
+        raise PlanError(f"{path}: no finite states")
+    return np.array(ts), np.array(xs).T

@@ -1,0 +1,248 @@
+"""Validating propagator: replay a NavigationPlan with integrators independent of the collocation.
+
+The plan is flown in Cartesian heliocentric coordinates (whatever the optimizer's coordinates
+were) with the same thrust-vector law from the physics layer, segment by segment and mesh segment
+by mesh segment, so that every switching time and every kink of the control interpolant is hit
+exactly. Two integrators are offered:
+
+* ``"cvodes"`` (default): CasADi's CVODES (BDF/Adams with error control), the control interpolant
+  compiled into the right-hand side as a polynomial in the segment's normalized time;
+* ``"dop853"``: scipy's explicit Runge-Kutta 8(5,3), for an independent check.
+
+Tolerances are in canonical units: CVODES (Adams, non-stiff) at 1e-14, DOP853 at 1e-12; on a 100-day
+Kepler arc they are 2 cm and 0.3 m from the analytic solution. A control is never extrapolated:
+asking for a time beyond the plan's end raises PlanError.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from esail_opt.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.errors import PlanError
+from esail_opt.nav.plan import NavigationPlan, PlanSegment
+from esail_opt.nav.target import arrival_miss
+from esail_opt.ocp.transcription import Radau
+from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail
+
+TOL = 1e-12  # scipy DOP853
+CVODES_TOL = 1e-14
+DENSE_GRID = [0.25, 0.5, 0.75, 1.0]  # output points per mesh segment (the last is its end)
+COAST_PIECE_S = 5 * 86400.0  # coasts are flown in pieces of at most this length, for dense output
+_LAW_CLASSES = {"cone": ConeModel, "flat": FlatSail, "shaped": ShapedSail, "coned": ConedSail}
+
+
+def law_from_plan(plan: NavigationPlan):
+    """The thrust-vector law object described by ``plan.sail``."""
+    params = {k: v for k, v in plan.sail.items() if k != "law"}
+    try:
+        return _LAW_CLASSES[plan.sail["law"]](**params)
+    except TypeError as exc:
+        raise PlanError(f"plan: field 'sail' has parameters {sorted(params)} that do not fit law {plan.sail['law']!r}: {exc}") from exc
+
+
+def acceleration_rtn(plan: NavigationPlan, law, controls, r_m, throttle_scale=1.0):
+    """Propulsive acceleration (m/s^2, RTN) of the plan's control variables at distance r_m.
+
+    ``throttle_scale`` multiplies the commanded throttle (navigation rules and wind use it).
+    """
+    n_att = 2 if plan.planar else 3
+    att = controls[:n_att]
+    att3 = ca.vertcat(att[0], att[1], 0.0 if plan.planar else att[2]) if isinstance(att, (ca.SX, ca.MX)) else (
+        np.array([att[0], att[1], 0.0]) if plan.planar else np.asarray(att[:3]))
+    if plan.sail["law"] == "cone":
+        return law.acceleration_rtn(att3, throttle_scale, r_m)
+    norm = ca.norm_2(att3) if isinstance(att3, (ca.SX, ca.MX)) else np.linalg.norm(att3)
+    throttle = controls[n_att] if "throttle" in plan.control_layout else 1.0
+    if not isinstance(throttle, (ca.SX, ca.MX)):
+        throttle = min(max(float(throttle), 0.0), 1.0)
+    else:
+        throttle = ca.fmin(ca.fmax(throttle, 0.0), 1.0)
+    return law.acceleration_rtn(att3 / norm, throttle * throttle_scale, r_m)
+
+
+def _basis(segment: PlanSegment, s):
+    """Interpolation weights of one mesh segment's control points at local time s in [0, 1]."""
+    if segment.interpolation == "hermite_simpson":
+        return [(2 * s - 1) * (s - 1), 4 * s * (1 - s), s * (2 * s - 1)]
+    pts = Radau(segment.radau_degree).tau
+    d = len(pts)
+    out = []
+    for j in range(d):
+        w = 1.0
+        for m in range(d):
+            if m != j:
+                w = w * (s - pts[m]) / (pts[j] - pts[m])
+        out.append(w)
+    return out
+
+
+def _mesh_points(segment: PlanSegment, k: int) -> slice:
+    if segment.interpolation == "hermite_simpson":
+        return slice(2 * k, 2 * k + 3)
+    d = segment.radau_degree
+    return slice(k * d, (k + 1) * d)
+
+
+@dataclass
+class _Integrators:
+    thrust: dict
+    coast: ca.Function
+
+
+def _build_integrators(plan: NavigationPlan) -> _Integrators:
+    """CVODES integrators over one mesh segment in local time s in [0, 1].
+
+    Parameters p = (h, span, controls): h is the mesh segment's duration (TU), span in (0, 1] the
+    fraction of it to fly (dx/ds = span h f(x, u(span s))), and controls the segment's control
+    points, interpolated exactly as the transcription does.
+    """
+    law = law_from_plan(plan)
+    x = ca.SX.sym("x", 6)
+    s = ca.SX.sym("s")
+    h = ca.SX.sym("h")
+    span = ca.SX.sym("span")
+    opts = {"abstol": CVODES_TOL, "reltol": CVODES_TOL, "max_num_steps": 200000, "linear_multistep_method": "adams"}
+    coast = ca.integrator("coast", "cvodes", {"x": x, "p": ca.vertcat(h, span), "t": s,
+                                              "ode": span * h * cartesian_rhs(x, ca.DM.zeros(3))}, 0.0, DENSE_GRID, opts)
+    thrust = {}
+    nu = len(plan.control_layout)
+    for seg in plan.segments:
+        key = (seg.interpolation, seg.radau_degree)
+        if seg.kind != "thrust" or key in thrust:
+            continue
+        basis = _basis(seg, span * s)
+        c = ca.SX.sym("c", nu, len(basis))
+        u = sum(c[:, j] * basis[j] for j in range(len(basis)))
+        r_m = ca.norm_2(x[0:3]) * CANONICAL.length_m
+        acc = acceleration_rtn(plan, law, u, r_m) / CANONICAL.acceleration_m_s2
+        dae = {"x": x, "p": ca.vertcat(h, span, ca.vec(c)), "t": s, "ode": span * h * cartesian_rhs(x, acc)}
+        thrust[key] = ca.integrator("thrust", "cvodes", dae, 0.0, DENSE_GRID, opts)
+    return _Integrators(thrust, coast)
+
+
+@dataclass
+class ReplayResult:
+    """A replayed plan: states at every mesh boundary, the arrival miss, the deviation from nominal."""
+
+    times_s: np.ndarray
+    states: np.ndarray  # (6, n) SI
+    miss_position_km: float
+    miss_velocity_m_s: float
+    max_deviation_km: float
+    replay_seconds: float
+    integrator: str
+    dense_times_s: np.ndarray | None = None
+    dense_states: np.ndarray | None = None
+
+    @property
+    def tf_days(self) -> float:
+        return float(self.times_s[-1] / 86400.0)
+
+    def summary(self) -> dict:
+        return {
+            "miss_position_km": self.miss_position_km,
+            "miss_velocity_m_s": self.miss_velocity_m_s,
+            "max_deviation_from_nominal_km": self.max_deviation_km,
+            "tf_days": self.tf_days,
+            "replay_seconds": self.replay_seconds,
+            "integrator": self.integrator,
+            "points": int(self.times_s.size),
+        }
+
+
+def _to_canonical(x_si: np.ndarray) -> np.ndarray:
+    return np.concatenate([x_si[:3] / CANONICAL.length_m, x_si[3:] / CANONICAL.speed_m_s])
+
+
+def _to_si(x: np.ndarray) -> np.ndarray:
+    return np.concatenate([x[:3] * CANONICAL.length_m, x[3:] * CANONICAL.speed_m_s])
+
+
+def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | None = None,
+           initial_state: np.ndarray | None = None) -> ReplayResult:
+    """Fly ``plan`` from its departure state (or ``initial_state``) to its end (or ``until_s``).
+
+    Returns the states at every switching time and mesh boundary (and, with CVODES, at a few points
+    inside each: ``dense_*``), the arrival miss against the target and the largest distance from the
+    plan's nominal states at the common times.
+    """
+    if until_s is not None and until_s > plan.t_end_s * (1 + 1e-12):
+        raise PlanError(f"plan: replay until t = {until_s:g} s is beyond the plan's end {plan.t_end_s:g} s; "
+                        "a plan's controls are never extrapolated")
+    t_stop = plan.t_end_s if until_s is None else until_s
+    t_wall = time.perf_counter()
+    x = _to_canonical(np.asarray(plan.departure_state if initial_state is None else initial_state, dtype=float))
+    times, states = [0.0], [x]
+    dense_t, dense_x = [0.0], [x]
+    tu = CANONICAL.time_s
+    law = law_from_plan(plan)
+    if integrator not in ("cvodes", "dop853"):
+        raise ValueError(f"integrator = {integrator!r}; allowed: cvodes, dop853")
+    integ = _build_integrators(plan) if integrator == "cvodes" else None
+    for seg in plan.segments:
+        if seg.t_start_s >= t_stop:
+            break
+        if seg.kind == "thrust":
+            mesh = np.asarray(seg.mesh, dtype=float)
+        else:
+            pieces = max(1, int(np.ceil(seg.duration_s / COAST_PIECE_S)))
+            mesh = np.full(pieces, 1.0 / pieces)
+        nodes = seg.t_start_s + seg.duration_s * np.concatenate([[0.0], np.cumsum(mesh)])
+        nodes[-1] = seg.t_end_s
+        for k in range(len(mesh)):
+            a, b = nodes[k], min(nodes[k + 1], t_stop)
+            if b <= a:
+                break
+            frac = (b - a) / (nodes[k + 1] - nodes[k])
+            h = (nodes[k + 1] - nodes[k]) / tu
+            grid = _step(plan, law, integ, integrator, seg, k, x, h, frac)
+            x = grid[:, -1]
+            dense_t.extend(a + (b - a) * np.asarray(DENSE_GRID if grid.shape[1] > 1 else [1.0]))
+            dense_x.extend(grid.T)
+            times.append(b)
+            states.append(x)
+            if b >= t_stop:
+                break
+    times_s = np.array(times)
+    states_si = np.column_stack([_to_si(s) for s in states])
+    miss_p, miss_v = arrival_miss(plan.target, plan.epoch_jd, times_s[-1], states_si[:, -1])
+    dense = np.column_stack([_to_si(v) for v in dense_x])
+    return ReplayResult(times_s, states_si, miss_p / 1e3, miss_v, _deviation_km(plan, times_s, states_si),
+                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense)
+
+
+def _step(plan, law, integ, integrator, seg, k, x, h, frac):
+    """Fly mesh segment k of ``seg`` (duration h TU) over the fraction ``frac`` of it."""
+    c = None if seg.kind == "coast" else np.asarray(seg.controls, dtype=float)[:, _mesh_points(seg, k)]
+    if integrator == "cvodes":
+        if c is None:
+            out = integ.coast(x0=x, p=[h, frac])
+        else:
+            out = integ.thrust[(seg.interpolation, seg.radau_degree)](x0=x, p=np.concatenate([[h, frac], c.ravel(order="F")]))
+        return np.array(out["xf"])
+    if c is None:
+        rhs = lambda s, y: h * cartesian_rhs(y, np.zeros(3))
+    else:
+        def rhs(s, y):
+            u = c @ np.array(_basis(seg, s))
+            r_m = np.linalg.norm(y[:3]) * CANONICAL.length_m
+            return h * cartesian_rhs(y, acceleration_rtn(plan, law, u, r_m) / CANONICAL.acceleration_m_s2)
+
+    return solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL).y[:, -1:]
+
+
+def _deviation_km(plan: NavigationPlan, times_s: np.ndarray, states: np.ndarray) -> float:
+    nt, ns = plan.nominal()
+    dev = 0.0
+    for i, t in enumerate(times_s):
+        j = np.searchsorted(nt, t)
+        for jj in (j - 1, j):
+            if 0 <= jj < nt.size and abs(nt[jj] - t) < 1e-6 * max(1.0, t):
+                dev = max(dev, float(np.linalg.norm(states[:3, i] - ns[:3, jj])))
+    return dev / 1e3

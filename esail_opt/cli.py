@@ -245,6 +245,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only: the command never opens a window
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

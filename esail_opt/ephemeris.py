@@ -84,25 +84,45 @@ class OrbitalElements:
         return 2.0 * math.pi * math.sqrt(self.semi_major_axis_m**3 / MU_SUN_M3_S2)
 
 
-def planet_elements(name: str, jd: float) -> OrbitalElements:
-    """Osculating-like mean elements of a planet at ``jd`` from Standish's Table 1."""
+def _check_planet(name: str) -> str:
     key = name.lower()
     if key not in _STANDISH_TABLE1:
         raise ProblemError(f"body = {name!r} is not an embedded planet; allowed: {', '.join(PLANETS)}")
-    base, rate = _STANDISH_TABLE1[key]
+    return key
+
+
+def planet_mean_elements(name: str, jd):
+    """(a [m], e, I, Omega, omega, M [rad]) of a planet at ``jd`` from Standish's Table 1.
+
+    ``jd`` may be a CasADi symbol (a free departure or arrival date).
+    """
+    base, rate = _STANDISH_TABLE1[_check_planet(name)]
     t = (jd - J2000_JD) / 36525.0
     a, e, inc, mean_long, long_peri, long_node = (b + r * t for b, r in zip(base, rate))
-    argp = long_peri - long_node
-    mean_anomaly = mean_long - long_peri
-    return OrbitalElements(
-        a * AU_M, e, math.radians(inc), math.radians(long_node), math.radians(argp),
-        math.radians(mean_anomaly), jd,
-    )
+    deg = math.pi / 180.0
+    return a * AU_M, e, inc * deg, long_node * deg, (long_peri - long_node) * deg, (mean_long - long_peri) * deg
 
 
-def planet_state(name: str, jd: float) -> tuple[np.ndarray, np.ndarray]:
-    """Heliocentric ecliptic J2000 position (m) and velocity (m/s) of a planet at ``jd``."""
-    return planet_elements(name, jd).state(jd)
+def planet_elements(name: str, jd: float) -> OrbitalElements:
+    """Mean elements of a planet at ``jd`` (Standish's Table 1) as OrbitalElements."""
+    return OrbitalElements(*planet_mean_elements(name, jd), jd)
+
+
+def planet_state(name: str, jd):
+    """Heliocentric ecliptic J2000 position (m) and velocity (m/s) of a planet at ``jd``.
+
+    The elements and their rates are evaluated at ``jd`` itself (not propagated two-body from an
+    epoch), as Standish prescribes; ``jd`` may be a CasADi symbol.
+    """
+    return kepler.elements_to_state(*planet_mean_elements(name, jd), MU_SUN_M3_S2)
+
+
+def iso_from_jd(jd: float) -> str:
+    """ISO date-time (UTC-like, seconds) of a Julian date: the inverse of :func:`jd_from_iso`."""
+    from datetime import datetime, timedelta, timezone
+
+    j2000 = datetime(2000, 1, 1, 12, tzinfo=timezone.utc)
+    return (j2000 + timedelta(days=jd - J2000_JD)).strftime("%Y-%m-%dT%H:%M:%S")
 
 
 def circular_state(radius_m: float, phase_rad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

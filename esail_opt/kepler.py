@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from esail_opt import backend as bk
+
 
 def solve_kepler(mean_anomaly: float, e: float) -> float:
     """Eccentric anomaly E of M = E - e sin E (elliptic, e < 1), by Newton's method."""
@@ -23,20 +25,35 @@ def solve_kepler(mean_anomaly: float, e: float) -> float:
     return big_e
 
 
+def eccentric_anomaly(mean_anomaly, e):
+    """E of Kepler's equation M = E - e sin E; CasADi symbols get a fixed 12 Newton steps
+    (machine precision for e < 0.5), numbers are iterated to convergence."""
+    if bk.is_symbolic(mean_anomaly, e):
+        big_e = mean_anomaly + e * bk.sin(mean_anomaly)
+        for _ in range(12):
+            big_e = big_e - (big_e - e * bk.sin(big_e) - mean_anomaly) / (1.0 - e * bk.cos(big_e))
+        return big_e
+    return solve_kepler(float(mean_anomaly), float(e))
+
+
 def elements_to_state(a, e, inc, raan, argp, mean_anomaly, mu):
-    """Position and velocity from classical elements (angles in rad), in the elements' frame."""
-    big_e = solve_kepler(mean_anomaly, e)
-    cos_e, sin_e = math.cos(big_e), math.sin(big_e)
-    b = a * math.sqrt(1.0 - e * e)
+    """Position and velocity (3-vectors) from classical elements (angles in rad).
+
+    Written once for numbers and CasADi symbols (any argument may be symbolic, for example a mean
+    anomaly that depends on a free departure date).
+    """
+    big_e = eccentric_anomaly(mean_anomaly, e)
+    cos_e, sin_e = bk.cos(big_e), bk.sin(big_e)
+    b = a * bk.sqrt(1.0 - e * e)
     x_p, y_p = a * (cos_e - e), b * sin_e
-    rate = math.sqrt(mu / a**3) / (1.0 - e * cos_e)
+    rate = bk.sqrt(mu / a**3) / (1.0 - e * cos_e)
     vx_p, vy_p = -a * sin_e * rate, b * cos_e * rate
-    co, so = math.cos(raan), math.sin(raan)
-    cw, sw = math.cos(argp), math.sin(argp)
-    ci, si = math.cos(inc), math.sin(inc)
-    p_hat = np.array([co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si])
-    q_hat = np.array([-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si])
-    return x_p * p_hat + y_p * q_hat, vx_p * p_hat + vy_p * q_hat
+    co, so = bk.cos(raan), bk.sin(raan)
+    cw, sw = bk.cos(argp), bk.sin(argp)
+    ci, si = bk.cos(inc), bk.sin(inc)
+    p_hat = bk.vector(co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si)
+    q_hat = bk.vector(-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si)
+    return bk.add(bk.scale(x_p, p_hat), bk.scale(y_p, q_hat)), bk.add(bk.scale(vx_p, p_hat), bk.scale(vy_p, q_hat))
 
 
 def _stumpff(z: float) -> tuple[float, float]:

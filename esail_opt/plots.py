@@ -1,12 +1,13 @@
-"""Figures of the physics layer (matplotlib, written to files; no screen needed)."""
+"""Figures written to files: physics maps, solutions, replays.
+
+The backend is left to matplotlib (Agg on a machine without a screen; the CLI selects Agg itself),
+so that importing this module in a notebook keeps inline figures working.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -80,11 +81,8 @@ def solution_figures(solution, out_dir: Path) -> list[Path]:
     paths = [out_dir / "trajectory.png", out_dir / "controls.png", out_dir / "sun_distance.png"]
     fig, ax = plt.subplots(figsize=(5.5, 5.5))
     for p in solution.phases:
-        x = p.states
-        if solution.frame == "planar":
-            px, py = x[0] * np.cos(x[1]), x[0] * np.sin(x[1])
-        else:
-            px, py = x[0], x[1]
+        x = solution.cartesian(p.states)
+        px, py = x[0], x[1]
         style = dict(color="tab:gray", ls="--", lw=1.5, label="coast") if p.kind == "coast" else dict(color="tab:red", lw=1.8, label="thrust")
         ax.plot(px, py, **style)
     ax.plot(0, 0, "o", color="gold", ms=10)

@@ -118,7 +118,8 @@ def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
 
         target = resolve_endpoint(problem.arrival, problem)
         t_arr = (s.departure_offset_days + s.tf_days) / CANONICAL.time_days
-        miss_km = np.linalg.norm(s.phases[-1].states[:3, -1] - target.state_at(t_arr)[:3]) * CANONICAL.length_m / 1e3
+        final = s.cartesian(s.phases[-1].states[:, -1:])[:, 0]
+        miss_km = np.linalg.norm(final[:3] - target.state_at(t_arr)[:3]) * CANONICAL.length_m / 1e3
         assert miss_km < 1.0
     if problem.has_free_departure_date:
         assert 0.0 <= s.departure_offset_days <= problem.departure.window_days

@@ -161,6 +161,15 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 # --- CCSDS OEM ------------------------------------------------------------------------------------------
 
+def _require_oem() -> None:
+    try:
+        import oem  # noqa: F401
+    except ImportError as exc:
+        from esail_opt.errors import EsailError
+
+        raise EsailError("CCSDS OEM files need the 'oem' package: pip install 'esail_opt[oem]'") from exc
+
+
 def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL") -> Path:
     """The nominal trajectory as a CCSDS OEM 2.0 (KVN) message, one segment per plan segment.
 
@@ -169,6 +178,7 @@ def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL
     """
     import warnings
 
+    _require_oem()
     from astropy.time import Time
     from oem import OrbitEphemerisMessage
     from oem.components import EphemerisSegment, HeaderSection, MetaDataSection
@@ -203,6 +213,7 @@ def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL
 
 def read_oem(path: str | Path, epoch_jd: float) -> tuple[np.ndarray, np.ndarray]:
     """Times (s after ``epoch_jd``) and states (6, n; m, m/s) of an OEM file, through the oem library."""
+    _require_oem()
     from oem import OrbitEphemerisMessage
 
     try:

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from esail_opt import __version__
-from esail_opt.dynamics import CANONICAL, polar_to_cartesian
+from esail_opt.dynamics import CANONICAL
 from esail_opt.errors import PlanError
 
 PLAN_SCHEMA_VERSION = 1
@@ -152,8 +152,13 @@ def validate_plan(plan: NavigationPlan, source: str = "plan") -> None:
         bad("nominal_times_s", "(not non-decreasing)", "non-decreasing finite times")
     if ns.shape != (6, nt.size) or np.any(~np.isfinite(ns)):
         bad("nominal_states", f"shape {ns.shape}", f"6 finite rows of {nt.size} values")
-    if plan.target.get("kind") not in ("circular", "distance", "state", "elements"):
-        bad("target.kind", plan.target.get("kind"), "allowed: circular, distance, state, elements")
+    if plan.target.get("kind") not in ("circular", "distance", "state", "elements", "planet"):
+        bad("target.kind", plan.target.get("kind"), "allowed: circular, distance, state, elements, planet")
+    if plan.target.get("kind") == "planet":
+        from esail_opt.ephemeris import PLANETS
+
+        if plan.target.get("name") not in PLANETS:
+            bad("target.name", plan.target.get("name"), f"allowed: {', '.join(PLANETS)}")
 
 
 def _sail_parameters(law) -> dict:
@@ -215,7 +220,7 @@ def _nominal_cartesian(solution) -> tuple[np.ndarray, np.ndarray]:
         t = p.state_times_days * 86400.0
         if i > 0:  # phase boundaries are shared
             x, t = x[:, 1:], t[1:]
-        cart = polar_to_cartesian(x) if solution.frame == "planar" else x.copy()
+        cart = solution.cartesian(x)
         cart[:3] *= CANONICAL.length_m
         cart[3:] *= CANONICAL.speed_m_s
         ts.append(t)

@@ -26,6 +26,8 @@ def target_from_problem(problem, departure_offset_s: float) -> dict:
     if spec.kind == "state":
         x = fixed_state(spec)
         return {"kind": "state", "state": [float(v) for v in np.concatenate([x[:3] * CANONICAL.length_m, x[3:] * CANONICAL.speed_m_s])]}
+    if spec.kind == "body":
+        return {"kind": "planet", "name": spec.body.lower()}
     el = endpoint_elements(spec, epoch_jd(problem))
     return {
         "kind": "elements",
@@ -54,6 +56,11 @@ def target_state(target: dict, epoch_jd: float, t_s: float) -> np.ndarray:
     """Target state (m, m/s) at t_s seconds after the plan epoch (elements and state targets)."""
     if target["kind"] == "state":
         return np.asarray(target["state"], dtype=float)
+    if target["kind"] == "planet":
+        from esail_opt.ephemeris import planet_state
+
+        r, v = planet_state(target["name"], epoch_jd + t_s / DAY_S)
+        return np.concatenate([r, v])
     if target["kind"] != "elements":
         raise PlanError(f"plan: target kind {target['kind']!r} has no state of its own")
     r, v = target_elements(target).state(epoch_jd + t_s / DAY_S)

@@ -15,7 +15,7 @@ import numpy as np
 from esail_opt.dynamics import CANONICAL
 from esail_opt.ephemeris import OrbitalElements, jd_from_iso, planet_elements
 from esail_opt.ocp.problem import EndpointSpec, Problem
-from esail_opt.ocp.symbolic_ephemeris import body_state_function
+from esail_opt.ocp.symbolic_ephemeris import body_state_function, planet_state_function
 from esail_opt.units import AU_M, DAY_S
 
 
@@ -56,13 +56,11 @@ class Endpoint:
 
 def resolve_endpoint(spec: EndpointSpec, problem: Problem) -> Endpoint:
     jd0 = epoch_jd(problem)
-    elements = endpoint_elements(spec, jd0)
     fn = None
-    if elements is not None:
-        base = body_state_function(elements)
-        offset = (jd0 - elements.epoch_jd) * DAY_S / CANONICAL.time_s
-        t = ca.SX.sym("t")
-        fn = ca.Function("target", [t], [base(t + offset)])
+    if spec.kind == "body":
+        fn = planet_state_function(spec.body.lower(), jd0)
+    elif spec.kind == "elements":
+        fn = body_state_function(endpoint_elements(spec, jd0), jd0)
     return Endpoint(spec, fn, problem.frame == "planar")
 
 
@@ -77,23 +75,27 @@ def circular_start(radius_au: float, planar: bool) -> np.ndarray:
     return np.array([radius_au, 0.0, 0.0, v]) if planar else np.array([radius_au, 0.0, 0.0, 0.0, v, 0.0])
 
 
-def departure_constraint(ep: Endpoint, x0, t_dep):
-    """Equality constraint g(x0, t_dep) = 0 of the departure."""
+def departure_constraint(ep: Endpoint, x0, t_dep, to_cartesian=None):
+    """Equality constraint g(x0, t_dep) = 0 of the departure (3-D: on the Cartesian state)."""
     kind = ep.spec.kind
+    if ep.planar:
+        return x0 - circular_start(ep.spec.radius_au, True)
+    x0 = to_cartesian(x0) if to_cartesian is not None else x0
     if kind == "circular":
-        return x0 - circular_start(ep.spec.radius_au, ep.planar)
+        return x0 - circular_start(ep.spec.radius_au, False)
     if kind == "state":
         return x0 - fixed_state(ep.spec)
     return x0 - ep.state_function(t_dep)
 
 
-def arrival_constraint(ep: Endpoint, xf, t_arr):
-    """Equality constraint g(xf, t_arr) = 0 of the arrival."""
+def arrival_constraint(ep: Endpoint, xf, t_arr, to_cartesian=None):
+    """Equality constraint g(xf, t_arr) = 0 of the arrival (3-D: on the Cartesian state)."""
     kind, r1 = ep.spec.kind, ep.spec.radius_au
     if ep.planar:
         if kind == "circular":
             return ca.vertcat(xf[0] - r1, xf[2], xf[3] - 1.0 / math.sqrt(r1))
         return xf[0] - r1  # distance
+    xf = to_cartesian(xf) if to_cartesian is not None else xf
     pos, vel = xf[0:3], xf[3:6]
     if kind == "circular":
         return ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2])

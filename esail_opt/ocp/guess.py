@@ -105,7 +105,7 @@ def initial_guess(model: TransferModel, departure: Endpoint, arrival: Endpoint, 
         vt = 1.0 / np.sqrt(r)
         vr = (r1 - r0) / tf
         c, sn = np.cos(theta), np.sin(theta)
-        states = np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, np.full(n, (z1 - z0) / tf)])
+        states = model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, np.full(n, (z1 - z0) / tf)]))
     u = _control_vector(model, attitude, coasting_relaxed)
     return Guess(tf, t_dep, s * tf, states, np.repeat(u[:, None], n, axis=1))
 
@@ -125,10 +125,12 @@ def outbound_guesses(model: TransferModel, departure: Endpoint, radius: float, c
     minimum Sun distance and the start. All are flown with the problem's own dynamics.
     """
     x0 = endpoint_state_guess(departure, 0.0, model.planar, 1.0)
+    if not model.planar:
+        x0 = model.from_cartesian(x0[:, None])[:, 0]
     f = model.dynamics(coasting_relaxed)
     out = _control_vector(model, best_transverse_attitude(model, 1.0)[0], coasting_relaxed)
     brake = _control_vector(model, best_transverse_attitude(model, -1.0)[0], coasting_relaxed)
-    dist = (lambda x: x[0]) if model.planar else (lambda x: np.linalg.norm(x[:3]))
+    dist = lambda x: float(np.linalg.norm(model.to_cartesian(np.asarray(x)[:, None])[:3, 0]))
     r_min, r_start = model.problem.path.min_sun_distance_au, dist(x0)
     m = model.problem.solver.multistart
     dives = [None] + ([r_min + (r_start - r_min) * (k + 0.25) / m for k in range(m)] if 0.0 < r_min < r_start else [])
@@ -235,7 +237,7 @@ def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoin
         c, sn = np.cos(lon), np.sin(lon)
         z = x0[2] + (xt[2] - x0[2]) * s
         vz = np.full_like(s, (xt[5] - x0[5]) * 0.0 + (xt[2] - x0[2]) / tf)
-        states = np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz])
+        states = model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz]))
         u = guess_planar.at(t_tpl, "u")
         n_att = model.n_attitude
         u3 = np.vstack([u[:2], np.zeros((1, u.shape[1])), u[2:]]) if n_att == 3 else u

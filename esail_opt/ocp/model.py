@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from esail_opt.dynamics import CANONICAL, cartesian_rhs, polar_rhs
+from esail_opt.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
+from esail_opt.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
 from esail_opt.ocp.problem import Problem, SailSpec
 from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail, ThrustLaw
 
@@ -52,6 +53,7 @@ class TransferModel:
     problem: Problem
     law: ThrustLaw
     planar: bool
+    coordinates: str  # "polar" | "cartesian" | "mee"
     nx: int
     n_attitude: int
     has_throttle_control: bool
@@ -79,7 +81,11 @@ class TransferModel:
         return u[self.n_attitude] if coasting_relaxed else 1.0
 
     def sun_distance(self, x):
-        return x[0] if self.planar else ca.norm_2(x[0:3])
+        if self.coordinates == "polar":
+            return x[0]
+        if self.coordinates == "mee":
+            return mee_sun_distance(x)
+        return ca.norm_2(x[0:3])
 
     def acceleration_rtn(self, x, u, coasting_relaxed: bool):
         """Propulsive acceleration in RTN, canonical units."""
@@ -91,7 +97,30 @@ class TransferModel:
         return acc / CANONICAL.acceleration_m_s2
 
     def rhs(self, x, accel_rtn):
-        return polar_rhs(x, accel_rtn) if self.planar else cartesian_rhs(x, accel_rtn)
+        if self.coordinates == "polar":
+            return polar_rhs(x, accel_rtn)
+        if self.coordinates == "mee":
+            return mee_rhs(x, accel_rtn)
+        return cartesian_rhs(x, accel_rtn)
+
+    def to_cartesian(self, x):
+        """Cartesian 6-state (canonical) of model states (symbolic: one state; numpy: (nx, n))."""
+        if self.coordinates == "mee":
+            return mee_to_cartesian(x)
+        if self.coordinates == "polar":
+            if isinstance(x, (ca.SX, ca.MX)):
+                c, s = ca.cos(x[1]), ca.sin(x[1])
+                return ca.vertcat(x[0] * c, x[0] * s, 0.0, x[2] * c - x[3] * s, x[2] * s + x[3] * c, 0.0)
+            return polar_to_cartesian(x)
+        return x
+
+    def from_cartesian(self, states):
+        """Model states of Cartesian states (6, n), numeric; polar is not reachable this way."""
+        if self.coordinates == "mee":
+            return cartesian_path_to_mee(states)
+        if self.coordinates == "cartesian":
+            return states
+        raise ValueError("planar guesses are built in polar coordinates")
 
     def dynamics(self, coasting_relaxed: bool, coast: bool = False) -> ca.Function:
         """CasADi Function (x, u) -> dx/dt (u is empty for a coast phase)."""
@@ -133,12 +162,14 @@ class TransferModel:
 def build_model(problem: Problem) -> TransferModel:
     """The TransferModel of a validated problem."""
     planar = problem.frame == "planar"
+    coordinates = "polar" if planar else ("cartesian" if problem.solver.coordinates == "cartesian" else "mee")
     law = build_law(problem.sail)
     cone = isinstance(law, ConeModel)
     return TransferModel(
         problem=problem,
         law=law,
         planar=planar,
+        coordinates=coordinates,
         nx=4 if planar else 6,
         n_attitude=2 if planar else 3,
         has_throttle_control=problem.coasting.allowed and not cone,

@@ -157,9 +157,10 @@ def solve_phases(
         lbg.extend([0.0] * pv.defects.shape[0])
         ubg.extend([0.0] * pv.defects.shape[0])
         if r_min > 0 and not model.planar:
-            r2 = ca.sum1(pv.states[0:3, :] ** 2)
-            g.append(r2.T)
-            lbg.extend([r_min**2] * pv.states.shape[1])
+            xs = ca.SX.sym("xs", nx)
+            dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(pv.states.shape[1])
+            g.append(dist(pv.states).T)
+            lbg.extend([r_min] * pv.states.shape[1])
             ubg.extend([ca.inf] * pv.states.shape[1])
         if prev_end is not None:
             g.append(pv.states[:, 0] - prev_end)
@@ -168,8 +169,8 @@ def solve_phases(
         prev_end = pv.states[:, -1]
         t_start_guess += p.duration_guess
     tf = ca.sum1(durations)
-    dep = departure_constraint(departure, layouts[0].states[:, 0], t_dep_expr)
-    arr = arrival_constraint(arrival, layouts[-1].states[:, -1], t_dep_expr + tf)
+    dep = departure_constraint(departure, layouts[0].states[:, 0], t_dep_expr, model.to_cartesian)
+    arr = arrival_constraint(arrival, layouts[-1].states[:, -1], t_dep_expr + tf, model.to_cartesian)
     for c in (dep, arr):
         g.append(c)
         lbg.extend([0.0] * c.shape[0])
@@ -217,6 +218,8 @@ def _state_bounds(model: TransferModel) -> tuple[np.ndarray, np.ndarray]:
     if model.planar:
         r_min = max(model.problem.path.min_sun_distance_au, 0.02)
         return np.array([r_min, -big, -big, -big]), np.array([big, big, big, big])
+    if model.coordinates == "mee":  # p > 0, bound orbits of moderate eccentricity and inclination
+        return np.array([0.01, -0.99, -0.99, -3.0, -3.0, -big]), np.array([big, 0.99, 0.99, 3.0, 3.0, big])
     return np.full(6, -big), np.full(6, big)
 
 

@@ -104,7 +104,11 @@ class SolverSpec:
     ``max_tf_days``: upper bound of the final time (a problem that needs more is infeasible);
     ``mesh_tol``: largest allowed local state error (canonical units) for mesh refinement, 0 = off;
     ``multistart``: number of departure dates tried when the date is free; ``ipopt``: options passed
-    to IPOPT unchanged (for example ``linear_solver = "ma57"`` with HSL).
+    to IPOPT unchanged (for example ``linear_solver = "ma57"`` with HSL); ``coordinates``: the
+    state the transcription collocates, "auto" (planar: polar; 3-D: modified equinoctial elements,
+    smooth under low thrust), or "cartesian" for 3-D; ``mesh_spacing``: "uniform" in time, or
+    "sundman": segments evenly spaced in the regularized time dt / r^(3/2) of the guess (dense where
+    the orbit is fast, for transfers that dive toward the Sun and then go far out).
     """
 
     transcription: str = "hermite_simpson"
@@ -118,6 +122,8 @@ class SolverSpec:
     mesh_iterations: int = 3
     multistart: int = 1
     print_level: int = 0
+    coordinates: str = "auto"
+    mesh_spacing: str = "uniform"
     ipopt: dict = field(default_factory=dict)
 
 
@@ -208,6 +214,10 @@ class Problem:
         _choice(src, "sail.law", self.sail.law, LAWS)
         _choice(src, "objective.kind", self.objective.kind, ("minimum_time",))
         _choice(src, "solver.transcription", self.solver.transcription, TRANSCRIPTIONS)
+        _choice(src, "solver.coordinates", self.solver.coordinates, ("auto", "cartesian", "mee"))
+        _choice(src, "solver.mesh_spacing", self.solver.mesh_spacing, ("uniform", "sundman"))
+        if self.frame == "planar" and self.solver.coordinates not in ("auto",):
+            raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar problems use polar coordinates ('auto')")
         for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
             self._validate_endpoint(name, spec)
         if self.frame == "planar":

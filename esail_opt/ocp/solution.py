@@ -60,21 +60,24 @@ class Solution:
     max_violation: float
     ipopt_status: str
     status: str = "solved"
+    coordinates: str = "polar"
     extra: dict = field(default_factory=dict)
 
     @classmethod
     def from_result(cls, problem, model, result, transcription, epoch_jd, iterations, build_seconds, solve_seconds, wall_seconds):
         tu = CANONICAL.time_days
-        phases = [
-            SolvedPhase(p.kind, p.t_start * tu, (p.t_start + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls)
-            for p in result.phases
-        ]
+        total = sum(p.duration for p in result.phases)
+        kept = [p for p in result.phases if p.duration > 1e-9 * total]  # drop phases that collapsed to an instant
+        phases, t = [], 0.0
+        for p in kept:
+            phases.append(SolvedPhase(p.kind, t * tu, (t + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls))
+            t += p.duration
         return cls(
             problem=problem, frame=problem.frame, law=problem.sail.law, transcription=transcription.name,
             radau_degree=getattr(transcription, "degree", 0), epoch_jd=epoch_jd,
             departure_offset_days=result.t_dep * tu, phases=phases, iterations=iterations,
             build_seconds=build_seconds, solve_seconds=solve_seconds, wall_seconds=wall_seconds,
-            max_violation=result.max_violation, ipopt_status=result.status,
+            max_violation=result.max_violation, ipopt_status=result.status, coordinates=model.coordinates,
         )
 
     # --- derived quantities -------------------------------------------------------------------------
@@ -95,22 +98,29 @@ class Solution:
     def departure_jd(self) -> float:
         return self.epoch_jd + self.departure_offset_days
 
+    def cartesian(self, states: np.ndarray) -> np.ndarray:
+        """Cartesian heliocentric ecliptic states (canonical) of states in this solution's coordinates."""
+        from esail_opt.dynamics import polar_to_cartesian
+        from esail_opt.equinoctial import mee_to_cartesian
+
+        if self.coordinates == "polar":
+            return polar_to_cartesian(states)
+        if self.coordinates == "mee":
+            return mee_to_cartesian(states)
+        return np.asarray(states, dtype=float)
+
     def states_si(self) -> tuple[np.ndarray, np.ndarray]:
-        """All state points: (times in days, states with lengths in m and speeds in m/s)."""
+        """All state points: (times in days, Cartesian states: positions in m, velocities in m/s)."""
         t = np.concatenate([p.state_times_days for p in self.phases])
-        x = np.hstack([p.states for p in self.phases]).copy()
-        if self.frame == "planar":
-            x[0] *= CANONICAL.length_m
-            x[2:4] *= CANONICAL.speed_m_s
-        else:
-            x[0:3] *= CANONICAL.length_m
-            x[3:6] *= CANONICAL.speed_m_s
+        x = self.cartesian(np.hstack([p.states for p in self.phases]))
+        x[0:3] *= CANONICAL.length_m
+        x[3:6] *= CANONICAL.speed_m_s
         return t, x
 
     def sun_distance_au(self) -> tuple[np.ndarray, np.ndarray]:
         t = np.concatenate([p.state_times_days for p in self.phases])
-        x = np.hstack([p.states for p in self.phases])
-        return t, (x[0] if self.frame == "planar" else np.linalg.norm(x[0:3], axis=0))
+        x = self.cartesian(np.hstack([p.states for p in self.phases]))
+        return t, np.linalg.norm(x[0:3], axis=0)
 
     def summary(self) -> dict:
         """The JSON summary (keys of ``solution.json``)."""
@@ -131,6 +141,7 @@ class Solution:
             "transcription": self.transcription,
             "law": self.law,
             "frame": self.frame,
+            "coordinates": self.coordinates,
             "esail_opt_version": __version__,
             **self.extra,
         }
@@ -226,7 +237,8 @@ class Solution:
         problem = Problem.from_dict(meta["problem"], source=str(d / "solution.json"))
         return cls(problem, s["frame"], s["law"], s["transcription"], meta["radau_degree"], meta["epoch_jd"],
                    meta["departure_offset_days"], phases, s["iterations"], s["build_seconds"], s["solve_seconds"],
-                   s["wall_seconds"], s["max_constraint_violation"], s["ipopt_status"])
+                   s["wall_seconds"], s["max_constraint_violation"], s["ipopt_status"],
+                   coordinates=s.get("coordinates", "polar" if s["frame"] == "planar" else "cartesian"))
 
 
 def _json_default(o):

@@ -85,12 +85,31 @@ def simplify_arcs(result: NlpResult, min_fraction: float = 1e-3) -> list[tuple[s
     return [tuple(a) for a in arcs]
 
 
-def phases_from_arcs(arcs, segments: int) -> list[PhaseSpec]:
+def sundman_mesh(model, guess: Guess, t0: float, t1: float, n: int) -> np.ndarray:
+    """Segment fractions of [t0, t1] evenly spaced in the regularized time s = int dt / r^(3/2)."""
+    t = np.linspace(t0, t1, 40 * n + 1)
+    x = guess.at(t, "x")
+    r = np.linalg.norm(model.to_cartesian(x)[:3], axis=0)
+    ds = np.diff(t) * (0.5 * (r[1:] + r[:-1])) ** -1.5
+    s = np.concatenate([[0.0], np.cumsum(ds)])
+    nodes = np.interp(np.linspace(0.0, s[-1], n + 1), s, t)
+    mesh = np.diff(nodes) / (t1 - t0)
+    return mesh / mesh.sum()
+
+
+def phase_mesh(model, guess: Guess | None, t0: float, t1: float, n: int) -> np.ndarray:
+    if model.problem.solver.mesh_spacing == "sundman" and guess is not None:
+        return sundman_mesh(model, guess, t0, t1, n)
+    return np.full(n, 1.0 / n)
+
+
+def phases_from_arcs(arcs, segments: int, model=None, guess: Guess | None = None) -> list[PhaseSpec]:
     total = arcs[-1][2]
     specs = []
     for kind, a, b in arcs:
         n = max(4 if kind == "thrust" else 3, int(round(segments * (b - a) / total)))
-        specs.append(PhaseSpec(kind, np.full(n, 1.0 / n), b - a))
+        mesh = phase_mesh(model, guess, a, b, n) if model is not None else np.full(n, 1.0 / n)
+        specs.append(PhaseSpec(kind, mesh, b - a))
     return specs
 
 
@@ -138,7 +157,6 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
     n = settings.segments
     # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
     n_relaxed = max(8, n // 2) if relax else n
-    uniform = np.full(n_relaxed, 1.0 / n_relaxed)
 
     if warm_start is not None:
         starts = [warm_start.as_guess(model)]
@@ -157,7 +175,8 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
                 result = None
                 arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days) for p in warm_start.phases]
             else:
-                result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", uniform, guess.tf)],
+                mesh = phase_mesh(model, guess, 0.0, guess.tf, n_relaxed)
+                result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
                                       departure, arrival, guess, window, warm=warm_start is not None)
                 total_iter += result.iterations
                 total_build += result.build_seconds
@@ -169,7 +188,7 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
         if relax:
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
-                result = solve_phases(model, transcription, phases_from_arcs(arcs, n), departure, arrival,
+                result = solve_phases(model, transcription, phases_from_arcs(arcs, n, model, seed), departure, arrival,
                                       seed, window, warm=warm_start is not None)
                 total_iter += result.iterations
                 total_build += result.build_seconds
@@ -178,6 +197,18 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
                 if len(simplified) == len(result.phases):
                     break
                 arcs = simplified
+        if settings.mesh_spacing == "sundman":  # re-space the mesh on the solved trajectory, once
+            seed = guess_from_result(result)
+            specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
+                     for p in result.phases]
+            try:
+                result = solve_phases(model, transcription, specs, departure, arrival, seed, window, warm=True)
+            except SolveError as exc:
+                errors.append(str(exc))
+                continue
+            total_iter += result.iterations
+            total_build += result.build_seconds
+            total_solve += result.solve_seconds
         if settings.mesh_tol > 0:
             result, extra = refine_phases(model, transcription, result, departure, arrival, window)
             total_iter += extra["iterations"]

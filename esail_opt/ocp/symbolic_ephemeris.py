@@ -1,9 +1,9 @@
-"""Two-body positions of a body from its elements as CasADi expressions of time.
+"""Positions of targets as CasADi expressions of time, for dates that are decision variables.
 
-The departure or arrival date may be a decision variable, so the body's state must be
-differentiable in time: Kepler's equation is solved by a fixed number of Newton steps, exact to
-machine precision for the eccentricities of planets and most small bodies (e < 0.5). Canonical
-units (au, TU, mu = 1); time ``t`` in TU from the elements' epoch.
+Planets follow Standish's elements with their rates (:func:`esail_opt.ephemeris.planet_state`),
+small bodies two-body motion from their elements; both go through the one Kepler solver of
+:func:`esail_opt.kepler.elements_to_state`. Canonical units (au, TU, mu = 1); ``t`` in TU after a
+reference Julian date.
 """
 
 from __future__ import annotations
@@ -12,30 +12,28 @@ import math
 
 import casadi as ca
 
+from esail_opt import kepler
 from esail_opt.dynamics import CANONICAL
-from esail_opt.ephemeris import OrbitalElements
+from esail_opt.ephemeris import OrbitalElements, planet_state
+from esail_opt.units import DAY_S
 
-_NEWTON_STEPS = 12
+
+def _canonical(r, v):
+    return ca.vertcat(r / CANONICAL.length_m, v / CANONICAL.speed_m_s)
 
 
-def body_state_function(elements: OrbitalElements, name: str = "body_state") -> ca.Function:
-    """CasADi Function t [TU from epoch] -> 6-state (au, au/TU), heliocentric ecliptic J2000."""
-    a = elements.semi_major_axis_m / CANONICAL.length_m
-    e = elements.eccentricity
-    n = math.sqrt(1.0 / a**3)
+def planet_state_function(name: str, jd_ref: float) -> ca.Function:
+    """CasADi Function t [TU after jd_ref] -> canonical 6-state of a planet."""
     t = ca.SX.sym("t")
-    m = elements.mean_anomaly_rad + n * t
-    big_e = m + e * ca.sin(m)
-    for _ in range(_NEWTON_STEPS):
-        big_e = big_e - (big_e - e * ca.sin(big_e) - m) / (1.0 - e * ca.cos(big_e))
-    b = a * math.sqrt(1.0 - e * e)
-    x_p, y_p = a * (ca.cos(big_e) - e), b * ca.sin(big_e)
-    rate = n / (1.0 - e * ca.cos(big_e))
-    vx_p, vy_p = -a * ca.sin(big_e) * rate, b * ca.cos(big_e) * rate
-    co, so = math.cos(elements.raan_rad), math.sin(elements.raan_rad)
-    cw, sw = math.cos(elements.argument_of_perihelion_rad), math.sin(elements.argument_of_perihelion_rad)
-    ci, si = math.cos(elements.inclination_rad), math.sin(elements.inclination_rad)
-    p_hat = ca.DM([co * cw - so * sw * ci, so * cw + co * sw * ci, sw * si])
-    q_hat = ca.DM([-co * sw - so * cw * ci, -so * sw + co * cw * ci, cw * si])
-    state = ca.vertcat(x_p * p_hat + y_p * q_hat, vx_p * p_hat + vy_p * q_hat)
-    return ca.Function(name, [t], [state])
+    r, v = planet_state(name, jd_ref + t * CANONICAL.time_s / DAY_S)
+    return ca.Function(f"{name}_state", [t], [_canonical(r, v)])
+
+
+def body_state_function(elements: OrbitalElements, jd_ref: float, name: str = "body_state") -> ca.Function:
+    """CasADi Function t [TU after jd_ref] -> canonical 6-state of a two-body orbit."""
+    t = ca.SX.sym("t")
+    n = math.sqrt(CANONICAL.mu_m3_s2 / elements.semi_major_axis_m**3)
+    m = elements.mean_anomaly_rad + n * ((jd_ref - elements.epoch_jd) * DAY_S + t * CANONICAL.time_s)
+    r, v = kepler.elements_to_state(elements.semi_major_axis_m, elements.eccentricity, elements.inclination_rad,
+                                    elements.raan_rad, elements.argument_of_perihelion_rad, m, CANONICAL.mu_m3_s2)
+    return ca.Function(name, [t], [_canonical(r, v)])

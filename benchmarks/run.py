@@ -78,6 +78,24 @@ def rockit_table(ref: float, quick: bool) -> list[dict]:
     return rows
 
 
+def replay_table() -> None:
+    """Replay time of the earth_mars plan, and the solve time each replay tolerance costs."""
+    from esail_opt.nav.plan import plan_from_solution
+    from esail_opt.nav.propagate import replay
+    from esail_opt.nav.refine import solve_to_replay_tolerance
+
+    plan = plan_from_solution(solve(Problem.from_file(PROBLEM)))
+    print(f"{'integrator':10s} {'replay_s':>9s} {'miss_km':>9s} {'miss_m_s':>9s}")
+    for integrator in ("cvodes", "dop853"):
+        wall, r = _best_of(lambda: replay(plan, integrator), 3)
+        print(f"{integrator:10s} {wall:9.3f} {r.miss_position_km:9.3f} {r.miss_velocity_m_s:9.5f}")
+    print()
+    print(f"{'tol_km':>7s} {'segments':>8s} {'rounds':>6s} {'solve_s':>8s} {'miss_km':>9s} {'miss_m_s':>9s}")
+    for tol in (100.0, 10.0, 1.0):
+        wall, o = _best_of(lambda: solve_to_replay_tolerance(Problem.from_file(PROBLEM), tol), 3)
+        print(f"{tol:7.0f} {o.history[-1][0]:8d} {len(o.history):6d} {wall:8.3f} {o.replay.miss_position_km:9.3f} {o.replay.miss_velocity_m_s:9.5f}")
+
+
 def print_table(rows: list[dict]) -> None:
     head = f"{'tool':10s} {'transcription':28s} {'seg':>4s} {'nodes':>5s} {'build_s':>8s} {'solve_s':>8s} {'wall_s':>8s} {'iter':>5s} {'tf_days':>11s} {'err_days':>9s} {'coast_d':>8s}"
     print(head)
@@ -96,6 +114,8 @@ def main() -> None:
     rows, ref = esail_table(args.quick)
     print(f"converged t_f (HS, 200 segments): {ref:.4f} days\n")
     print_table(rows)
+    print("\nearth_mars plan replay (validating propagator) and solve time per replay tolerance (solve + replays, best of 3)")
+    replay_table()
     if not args.quick:
         peer = rockit_table(ref, args.quick)
         if peer:

@@ -180,6 +180,12 @@ def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
     assert r.replay_seconds < 5.0
 
 
+def test_outbound_plan_reaches_100_au_within_days_of_the_planned_date():
+    plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / "outbound_100au.toml")))
+    r = replay(plan)
+    assert abs(r.arrival_time_error_days) < 5.0, r.summary()  # over about 21 years
+
+
 def test_cli_solve_replay_export_and_main_job(tmp_path):
     def run(*args):
         return subprocess.run([sys.executable, "-m", "esail_opt.cli", *args], capture_output=True, text=True, timeout=600)

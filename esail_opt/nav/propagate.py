@@ -144,8 +144,10 @@ class ReplayResult:
     def tf_days(self) -> float:
         return float(self.times_s[-1] / 86400.0)
 
+    arrival_time_error_days: float | None = None
+
     def summary(self) -> dict:
-        return {
+        out = {
             "miss_position_km": self.miss_position_km,
             "miss_velocity_m_s": self.miss_velocity_m_s,
             "max_deviation_from_nominal_km": self.max_deviation_km,
@@ -154,6 +156,9 @@ class ReplayResult:
             "integrator": self.integrator,
             "points": int(self.times_s.size),
         }
+        if self.arrival_time_error_days is not None:
+            out["arrival_time_error_days"] = self.arrival_time_error_days
+        return out
 
 
 def _to_canonical(x_si: np.ndarray) -> np.ndarray:
@@ -213,8 +218,13 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
     states_si = np.column_stack([_to_si(s) for s in states])
     miss_p, miss_v = arrival_miss(plan.target, plan.epoch_jd, times_s[-1], states_si[:, -1])
     dense = np.column_stack([_to_si(v) for v in dense_x])
+    late = None
+    if plan.target["kind"] == "distance":  # a Sun distance to reach: the miss is a matter of timing
+        pos, vel = states_si[:3, -1], states_si[3:, -1]
+        radial_speed = float(np.dot(pos, vel) / np.linalg.norm(pos))
+        late = (plan.target["radius_m"] - float(np.linalg.norm(pos))) / radial_speed / 86400.0
     return ReplayResult(times_s, states_si, miss_p / 1e3, miss_v, _deviation_km(plan, times_s, states_si),
-                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense)
+                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense, late)
 
 
 def _step(plan, law, integ, integrator, seg, k, x, h, frac):

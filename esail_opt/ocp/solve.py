@@ -26,6 +26,7 @@ from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.transcription import make_transcription
 
 COAST_THRESHOLD = 0.5
+SUNDMAN_POWER = 1.0  # mesh density ~ 1/r: dense near the Sun, still resolving a long outbound leg
 
 
 def throttle_of(model, phase) -> np.ndarray:
@@ -86,11 +87,11 @@ def simplify_arcs(result: NlpResult, min_fraction: float = 1e-3) -> list[tuple[s
 
 
 def sundman_mesh(model, guess: Guess, t0: float, t1: float, n: int) -> np.ndarray:
-    """Segment fractions of [t0, t1] evenly spaced in the regularized time s = int dt / r^(3/2)."""
+    """Segment fractions of [t0, t1] evenly spaced in the regularized time s = int dt / r^SUNDMAN_POWER."""
     t = np.linspace(t0, t1, 40 * n + 1)
     x = guess.at(t, "x")
     r = np.linalg.norm(model.to_cartesian(x)[:3], axis=0)
-    ds = np.diff(t) * (0.5 * (r[1:] + r[:-1])) ** -1.5
+    ds = np.diff(t) * (0.5 * (r[1:] + r[:-1])) ** -SUNDMAN_POWER
     s = np.concatenate([[0.0], np.cumsum(ds)])
     nodes = np.interp(np.linspace(0.0, s[-1], n + 1), s, t)
     mesh = np.diff(nodes) / (t1 - t0)

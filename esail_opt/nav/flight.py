@@ -1,0 +1,216 @@
+"""Fly one plan with many spacecraft at once through a solar wind: passive or active navigation.
+
+Every spacecraft starts from the plan's departure state at its own start hour in the wind record
+and flies the plan's commands (attitude and throttle, coasts on the plan's dates) for the plan's
+duration. The wind sets the achieved thrust through :class:`~esail_opt.nav.sail_in_wind.SailInWind`.
+
+* passive: the tether voltage is the nominal one (power-limited by Eq. 7 of T&J 2009);
+* active: Toivanen & Janhunen (2009), Eq. (8): once an hour the speed integrated from the onboard
+  accelerometer is compared with the plan's, and the voltage steps by V0/12 up (behind the plan) or
+  down (ahead), kept in [0, V0]; the coast dates are kept. An accelerometer senses the propulsive
+  acceleration only (gravity acts on the proof mass too), so the "measured orbital speed" is read
+  as the propulsive speed gain: the time integral of the thrust acceleration, compared with the
+  same integral along the plan. (Comparing the full orbital speed instead makes the rule
+  destabilizing on an outward spiral: more thrust raises the orbit and lowers the speed.)
+
+The integration is a classical Runge-Kutta step of one hour (the wind's sampling and the control
+period), compiled by CasADi and mapped over the spacecraft, with the plan's own thrust-vector law
+from the physics layer; the plan's reference speed comes from the same integrator flown in the
+nominal wind, so a flight in nominal wind reproduces it exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from esail_opt.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.errors import PlanError
+from esail_opt.nav.plan import NavigationPlan
+from esail_opt.nav.propagate import _basis, _mesh_points, acceleration_rtn, law_from_plan
+from esail_opt.nav.sail_in_wind import SailInWind
+
+HOUR_S = 3600.0
+MODES = ("passive", "active")
+
+
+def plan_controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Control variables (nu, n) and a thrust flag (n,) of a plan at times t_s (within the plan).
+
+    The controls follow the transcription's interpolant, the same rule the replay uses.
+    """
+    t_s = np.asarray(t_s, dtype=float)
+    if np.any(t_s < -1e-9) or np.any(t_s > plan.t_end_s * (1 + 1e-12)):
+        raise PlanError("plan: controls requested outside the plan's span; a plan is never extrapolated")
+    nu = len(plan.control_layout)
+    u = np.zeros((nu, t_s.size))
+    on = np.zeros(t_s.size, dtype=bool)
+    for seg in plan.segments:
+        mask = (t_s >= seg.t_start_s) & (t_s <= seg.t_end_s)
+        if seg.kind != "thrust" or not mask.any():
+            continue
+        on |= mask
+        mesh = np.asarray(seg.mesh)
+        nodes = np.concatenate([[0.0], np.cumsum(mesh)])
+        nodes[-1] = 1.0
+        idx = np.flatnonzero(mask)
+        tau = (t_s[idx] - seg.t_start_s) / seg.duration_s
+        side = "right" if seg.interpolation == "hermite_simpson" else "left"
+        k = np.clip(np.searchsorted(nodes, tau, side=side) - 1, 0, len(mesh) - 1)
+        c = np.asarray(seg.controls, dtype=float)
+        for kk in np.unique(k):
+            sel = k == kk
+            s = (tau[sel] - nodes[kk]) / mesh[kk]
+            u[:, idx[sel]] = c[:, _mesh_points(seg, int(kk))] @ np.vstack(_basis(seg, s))
+    return u, on
+
+
+def flight_grid(plan: NavigationPlan) -> np.ndarray:
+    """Whole hours of the plan plus every switching time, so that no step straddles a switch."""
+    hours = np.arange(0.0, plan.t_end_s, HOUR_S)
+    switches = [s.t_end_s for s in plan.segments]
+    return np.unique(np.concatenate([hours, switches]))
+
+
+def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.Function:
+    """One step for one spacecraft: RK4 of the dynamics, then the hourly voltage rule.
+
+    State z = (position, velocity [canonical], accelerometer speed gain [canonical], voltage [V]).
+    Inputs: z, the controls at the step's start, middle and end, the wind density and speed, a
+    thrust flag, the step h (TU), whether the step ends on a whole hour, and the plan's speed gain
+    at the step's end (m/s). The wind response is the thrust law of the physics layer, compiled with
+    the dynamics.
+    """
+    law = law_from_plan(plan)
+    nu = len(plan.control_layout)
+    z = ca.SX.sym("z", 8)
+    u0, um, u1 = ca.SX.sym("u0", nu), ca.SX.sym("um", nu), ca.SX.sym("u1", nu)
+    density, speed, on, h, hourly, reference = (ca.SX.sym(n) for n in ("density", "speed", "on", "h", "hourly", "reference"))
+    volts = z[7]
+    g = on * sail.thrust_ratio(volts, density, speed)
+
+    def F(zz, uu):
+        r_m = ca.norm_2(zz[0:3]) * CANONICAL.length_m
+        acc = acceleration_rtn(plan, law, uu, r_m, throttle_scale=g) / CANONICAL.acceleration_m_s2
+        return ca.vertcat(cartesian_rhs(zz[0:6], acc), ca.norm_2(acc))
+
+    y = z[0:7]
+    k1 = F(y, u0)
+    k2 = F(y + h / 2 * k1, um)
+    k3 = F(y + h / 2 * k2, um)
+    k4 = F(y + h * k3, u1)
+    y_next = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if active:  # Eq. (8): +-V0/12 once an hour on thrust arcs, kept in [0, V0]
+        v0 = sail.max_voltage_v
+        behind = y_next[6] * CANONICAL.speed_m_s < reference
+        stepped = ca.fmin(ca.fmax(volts + ca.if_else(behind, v0 / 12.0, -v0 / 12.0), 0.0), v0)
+        volts_next = ca.if_else(hourly * on > 0.5, stepped, volts)
+    else:
+        volts_next = volts
+    return ca.Function("step", [z, u0, um, u1, density, speed, on, h, hourly, reference], [ca.vertcat(y_next, volts_next)])
+
+
+def _integrate(step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Apply ``step`` over all steps for all spacecraft; returns (n_steps + 1, 8, n_craft).
+
+    A few spacecraft: the whole flight is one CasADi call (mapaccum over time), which costs little
+    per step. Many: a loop over time calls the step compiled to machine code and mapped over the
+    spacecraft, so the work per step is vectorized.
+    """
+    n_craft = z0.shape[1]
+    n_steps = density.shape[0]
+    u0, um, u1, on, h, hourly, ref = per_step
+    if n_craft <= 4:
+        rep = lambda a: np.repeat(np.atleast_2d(a), n_craft, axis=1)  # mapaccum splits inputs per step and craft
+        flight = step.map(n_craft).mapaccum(n_steps)
+        z = np.array(flight(z0, rep(u0), rep(um), rep(u1), density.reshape(1, -1), speed.reshape(1, -1),
+                            rep(on), rep(h), rep(hourly), rep(ref)))
+        return np.concatenate([z0[None], z.reshape(8, n_steps, n_craft).transpose(1, 0, 2)], axis=0)
+    mapped = _compiled(step).map(n_craft)
+    traj = np.empty((n_steps + 1, 8, n_craft))
+    traj[0] = z = z0
+    for k in range(n_steps):
+        z = mapped(z, u0[:, k], um[:, k], u1[:, k], density[k][None, :], speed[k][None, :], on[0, k], h[0, k],
+                   hourly[0, k], ref[0, k]).full()
+        traj[k + 1] = z
+    return traj
+
+
+def _compiled(f: ca.Function) -> ca.Function:
+    """``f`` compiled to machine code when a C compiler is available (else interpreted as is)."""
+    import shutil
+
+    if shutil.which("gcc") or shutil.which("cc"):
+        try:
+            return ca.Function(f"{f.name()}_jit", f.sx_in(), f.call(f.sx_in()),
+                               {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}})
+        except RuntimeError:
+            pass
+    return f
+
+
+@dataclass
+class EnsembleFlight:
+    """States of every spacecraft at every hour (canonical units inside, SI accessors)."""
+
+    times_s: np.ndarray  # (n_steps + 1,)
+    states: np.ndarray  # (n_steps + 1, 7, n_craft), SI: position, velocity, accelerometer speed gain (m/s)
+    voltage_v: np.ndarray  # (n_steps + 1, n_craft)
+    start_hours: np.ndarray  # (n_craft,)
+    mode: str
+
+
+def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
+                 mode: str = "active", reference_speed_m_s: np.ndarray | None = None,
+                 start_hours: np.ndarray | None = None) -> EnsembleFlight:
+    """Fly ``plan`` with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
+
+    The steps are the whole hours and the plan's switching times (:func:`flight_grid`).
+    ``reference_speed_m_s`` is the plan's accelerometer speed gain on that grid (needed by active
+    navigation; :func:`reference_flight` computes it: ``ref.states[:, 6, 0]``).
+    """
+    if mode not in MODES:
+        raise PlanError(f"navigation mode = {mode!r}; allowed: {', '.join(MODES)}")
+    t = flight_grid(plan)
+    n_steps = t.size - 1
+    n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
+    density_m3 = np.atleast_2d(np.asarray(density_m3, dtype=float))
+    speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))
+    if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape:
+        raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} do not cover the plan's "
+                        f"{n_hours} hours for every spacecraft")
+    n_craft = density_m3.shape[1]
+    if mode == "active" and reference_speed_m_s is None:
+        raise PlanError("active navigation needs the plan's reference speed (see reference_flight)")
+    u0, _ = plan_controls_at(plan, t[:-1])
+    um, thrusting = plan_controls_at(plan, 0.5 * (t[:-1] + t[1:]))
+    u1, _ = plan_controls_at(plan, t[1:])
+    hour_of_step = np.minimum((t[:-1] // HOUR_S).astype(int), n_hours - 1)
+    ends_on_hour = np.isclose(np.mod(t[1:], HOUR_S), 0.0, atol=1e-6)
+    ref = np.zeros(n_steps + 1) if reference_speed_m_s is None else np.asarray(reference_speed_m_s, dtype=float)
+    z0 = np.vstack([
+        np.repeat(np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
+                                  np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s, [0.0]])[:, None], n_craft, axis=1),
+        np.full((1, n_craft), sail.nominal_voltage_v),
+    ])
+    h = np.diff(t) / CANONICAL.time_s
+    per_step = (u0, um, u1, thrusting.astype(float)[None, :], h[None, :], ends_on_hour.astype(float)[None, :], ref[1:][None, :])
+    step = _step_function(plan, sail, mode == "active")
+    traj = _integrate(step, z0, per_step, density_m3[hour_of_step], speed_m_s[hour_of_step])
+    out_x = traj[:, :7].copy()
+    out_v = traj[:, 7].copy()
+    out_x[:, :3] *= CANONICAL.length_m
+    out_x[:, 3:] *= CANONICAL.speed_m_s  # velocity and the integrated speed gain
+    return EnsembleFlight(t, out_x, out_v, np.zeros(n_craft) if start_hours is None else np.asarray(start_hours), mode)
+
+
+def reference_flight(plan: NavigationPlan, sail: SailInWind) -> EnsembleFlight:
+    """The plan flown in the design wind at the nominal voltage: the reference of active navigation."""
+    n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
+    ratio_one = np.full((n_hours, 1), 1.0)
+    # the design wind gives thrust ratio 1 at V_nom: pass it as a constant wind
+    from esail_opt.baseline import DESIGN_WIND
+
+    return fly_ensemble(plan, sail, ratio_one * DESIGN_WIND.density_m3, ratio_one * DESIGN_WIND.speed_m_s, mode="passive")

@@ -1,0 +1,240 @@
+"""Monte Carlo ensembles: one plan flown from many start dates of a wind record, with arrival statistics.
+
+Start hours are drawn at random (seeded) from the record; the spacecraft are flown in chunks, each
+chunk vectorized (:func:`esail_opt.nav.flight.fly_ensemble`). Chunks run on the local cores (a
+process pool) by default, or unchanged on a Dask distributed cluster (``scheduler`` = an address,
+or "dask-local" to start a local cluster). With a checkpoint directory every finished chunk is
+saved at once, and a rerun skips the chunks already there.
+
+Closest approach to the target (Toivanen & Janhunen 2009, Sec. 6): the point of the flight where
+the speed relative to the target, divided by the target's escape speed at that distance, is
+smallest. Table 2's classes: A (ratio >= 1), B [0.1, 1), C [0.01, 0.1), D [0.001, 0.01),
+E (< 0.001) by that ratio, and F: relative speed under 1 m/s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from esail_opt.errors import EsailError
+from esail_opt.io_atomic import write_text_atomic
+from esail_opt.nav.flight import EnsembleFlight, fly_ensemble, reference_flight
+from esail_opt.nav.plan import NavigationPlan
+from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.nav.target import target_state
+from esail_opt.units import MU_SUN_M3_S2
+from esail_opt.wind.omni import WindRecord
+
+MARS_GM_M3_S2 = 4.282837e13
+MARS_RADIUS_M = 3389.5e3
+CLASS_EDGES = (1.0, 0.1, 0.01, 0.001)
+
+
+@dataclass(frozen=True)
+class TargetBody:
+    """Gravity and size of the body a plan aims at (Mars by default)."""
+
+    name: str = "Mars"
+    gm_m3_s2: float = MARS_GM_M3_S2
+    radius_m: float = MARS_RADIUS_M
+
+
+def target_track(plan: NavigationPlan, times_s: np.ndarray) -> np.ndarray:
+    """Target states (6, n) at times after the plan epoch.
+
+    A circular-orbit target is a body on that circle at the plan's arrival point at arrival (the
+    reading of the circle-to-circle plan as a rendezvous); planets and small bodies come from the
+    plan's target.
+    """
+    kind = plan.target["kind"]
+    if kind in ("planet", "elements", "state"):
+        return np.column_stack([target_state(plan.target, plan.epoch_jd, t) for t in times_s])
+    if kind != "circular":
+        raise EsailError(f"plan target kind {kind!r} has no body to approach; Monte Carlo needs a rendezvous target")
+    _, nominal = plan.nominal()
+    arrival = nominal[:, -1]
+    radius = plan.target["radius_m"]
+    lon0 = math.atan2(arrival[1], arrival[0])
+    n = math.sqrt(MU_SUN_M3_S2 / radius**3)
+    lon = lon0 + n * (np.asarray(times_s) - plan.t_end_s)
+    v = math.sqrt(MU_SUN_M3_S2 / radius)
+    zero = np.zeros_like(lon)
+    return np.vstack([radius * np.cos(lon), radius * np.sin(lon), zero, -v * np.sin(lon), v * np.cos(lon), zero])
+
+
+def closest_approach(flight: EnsembleFlight, track: np.ndarray, body: TargetBody) -> dict:
+    """Per spacecraft: distance (km), relative speed (m/s) and speed / escape speed at closest approach."""
+    rel = flight.states[:, :6, :] - track.T[:, :, None]
+    dist = np.linalg.norm(rel[:, :3], axis=1)
+    speed = np.linalg.norm(rel[:, 3:6], axis=1)
+    ratio = speed / np.sqrt(2.0 * body.gm_m3_s2 / np.maximum(dist, body.radius_m * 1e-3))
+    k = np.argmin(ratio, axis=0)
+    idx = np.arange(dist.shape[1])
+    return {
+        "distance_km": dist[k, idx] / 1e3,
+        "relative_speed_m_s": speed[k, idx],
+        "escape_ratio": ratio[k, idx],
+        "time_days": flight.times_s[k] / 86400.0,
+        "final_distance_km": dist[-1] / 1e3,
+        "min_distance_km": dist.min(axis=0) / 1e3,
+    }
+
+
+def classify(escape_ratio: np.ndarray, relative_speed_m_s: np.ndarray) -> dict:
+    """Counts in Table 2's classes A-E (by speed over escape speed) and F (speed < 1 m/s)."""
+    r = np.asarray(escape_ratio)
+    return {
+        "A": int(np.sum(r >= 1.0)),
+        "B": int(np.sum((r < 1.0) & (r >= 0.1))),
+        "C": int(np.sum((r < 0.1) & (r >= 0.01))),
+        "D": int(np.sum((r < 0.01) & (r >= 0.001))),
+        "E": int(np.sum(r < 0.001)),
+        "F": int(np.sum(np.asarray(relative_speed_m_s) < 1.0)),
+    }
+
+
+def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body) -> dict:
+    flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours)
+    ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
+    return {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
+
+
+@dataclass
+class EnsembleResult:
+    mode: str
+    runs: int
+    seed: int
+    wind: str
+    max_voltage_kv: float
+    margin: float
+    members: dict  # arrays per spacecraft (lists)
+
+    @property
+    def classes(self) -> dict:
+        return classify(np.array(self.members["escape_ratio"]), np.array(self.members["relative_speed_m_s"]))
+
+    def summary(self) -> dict:
+        d = np.array(self.members["distance_km"])
+        v = np.array(self.members["relative_speed_m_s"])
+        return {
+            "mode": self.mode, "runs": self.runs, "seed": self.seed, "wind": self.wind,
+            "max_voltage_kv": self.max_voltage_kv, "margin": self.margin,
+            "classes": self.classes,
+            "median_distance_km": float(np.median(d)), "median_distance_mars_radii": float(np.median(d) / (MARS_RADIUS_M / 1e3)),
+            "median_relative_speed_m_s": float(np.median(v)),
+            "fraction_within_70_mars_radii": float(np.mean(d < 70 * MARS_RADIUS_M / 1e3)),
+        }
+
+    def save(self, directory: str | Path) -> tuple[Path, Path]:
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        j = write_text_atomic(d / "ensemble.json", json.dumps({"summary": self.summary(), "members": self.members}, indent=1))
+        keys = list(self.members)
+        rows = [",".join(keys)] + [",".join(repr(self.members[k][i]) for k in keys) for i in range(self.runs)]
+        c = write_text_atomic(d / "ensemble.csv", "\n".join(rows) + "\n")
+        return j, c
+
+
+def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode: str = "active", seed: int = 0,
+                 max_voltage_v: float = 40e3, margin: float = 0.4, chunks: int | None = None,
+                 scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
+                 body: TargetBody = TargetBody(), progress: bool = False) -> EnsembleResult:
+    """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged)."""
+    if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
+        raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
+    sail = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, margin)
+    n_hours = int(math.ceil(plan.t_end_s / 3600.0 - 1e-9))
+    if len(record) <= n_hours:
+        raise EsailError(f"wind record {record.source}: {len(record)} hours, but the plan needs {n_hours}")
+    rng = np.random.default_rng(seed)
+    starts = rng.integers(0, len(record) - n_hours, runs)
+    reference = reference_flight(plan, sail).states[:, 6, 0]
+    workers = workers or os.cpu_count() or 1
+    chunks = chunks or max(1, min(runs, workers))
+    parts = np.array_split(np.arange(runs), chunks)
+    ckpt = Path(checkpoint) if checkpoint else None
+    if ckpt:
+        ckpt.mkdir(parents=True, exist_ok=True)
+    results: dict[int, dict] = {}
+    todo = []
+    for i, idx in enumerate(parts):
+        f = ckpt / f"chunk_{i:04d}_of_{chunks:04d}_seed{seed}_{mode}.json" if ckpt else None
+        if f and f.exists():
+            results[i] = json.loads(f.read_text())
+        else:
+            todo.append((i, idx, f))
+
+    def args_of(idx):
+        s = starts[idx]
+        dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
+        spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
+        return (plan, sail, mode, dens, spd, reference, s, body)
+
+    def done(i, f, res):
+        results[i] = res
+        if f:
+            write_text_atomic(f, json.dumps(res))
+
+    bar = _progress(len(todo), progress)
+    if scheduler:
+        from dask.distributed import Client, LocalCluster
+        from dask.distributed import as_completed as dask_completed
+
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if scheduler == "dask-local" else None
+        client = Client(cluster if cluster else scheduler)
+        try:
+            futures = {client.submit(_run_chunk, *args_of(idx), pure=False): (i, f) for i, idx, f in todo}
+            for fut in dask_completed(futures):
+                i, f = futures[fut]
+                done(i, f, fut.result())
+                bar.update(1)
+        finally:
+            client.close()
+            if cluster:
+                cluster.close()
+    elif len(todo) > 1 and workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(_run_chunk, *args_of(idx)): (i, f) for i, idx, f in todo}
+            for fut in as_completed(futures):
+                i, f = futures[fut]
+                done(i, f, fut.result())
+                bar.update(1)
+    else:
+        for i, idx, f in todo:
+            done(i, f, _run_chunk(*args_of(idx)))
+            bar.update(1)
+    bar.close()
+    members: dict[str, list] = {}
+    for i in range(chunks):
+        for k, v in results[i].items():
+            members.setdefault(k, []).extend(v)
+    return EnsembleResult(mode, runs, seed, record.source, max_voltage_v / 1e3, margin, members)
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+
+        return tqdm(total=total, desc="ensemble chunks", unit="chunk")
+    except ImportError:
+        return _NoBar()
+
+
+__all__ = ["run_ensemble", "closest_approach", "classify", "target_track", "TargetBody", "EnsembleResult", "asdict"]

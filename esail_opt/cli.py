@@ -197,6 +197,82 @@ def format_solution(s: dict) -> str:
     return "\n".join(lines)
 
 
+def _wind_source(spec: str, hours: int | None = None, seed: int = 0):
+    """A wind record from 'omni:DIR' (gaps time-stacked), 'synthetic' or 'nominal'."""
+    from esail_opt.wind.omni import read_omni
+    from esail_opt.wind.synthetic import SyntheticWind, nominal_wind
+
+    if spec.startswith("omni:"):
+        return read_omni(spec[5:], gaps="stack")
+    if spec == "omni":
+        from esail_opt.wind.omni import omni_dir
+
+        d = omni_dir()
+        if d is None:
+            from esail_opt.errors import DataError
+
+            raise DataError("--wind omni: set $ESAIL_OMNI_DIR to the OMNI2 folder, or pass omni:DIR")
+        return read_omni(d, gaps="stack")
+    if spec == "synthetic":
+        return SyntheticWind().sample(hours or 20 * 8766, seed=seed)
+    if spec == "nominal":
+        return nominal_wind(hours or 20 * 8766)
+    from esail_opt.errors import DataError
+
+    raise DataError(f"--wind {spec!r}: allowed: omni:DIR, omni (from $ESAIL_OMNI_DIR), synthetic, nominal")
+
+
+def _cmd_wind(args: argparse.Namespace) -> int:
+    from esail_opt.wind.statistics import wind_statistics
+
+    record = _wind_source(args.wind, args.hours, args.seed)
+    if args.action == "stats":
+        s = {"source": record.source, **wind_statistics(record)}
+        print(json.dumps(s, indent=2) if args.json else "\n".join(f"{k:30s} {v}" for k, v in s.items()))
+        return 0
+    from esail_opt.io_atomic import write_text_atomic
+
+    n = min(len(record), args.hours or len(record))
+    rows = ["hour,density_m3,speed_m_s"] + [f"{record.hours[i]:.0f},{record.density_m3[i]!r},{record.speed_m_s[i]!r}" for i in range(n)]
+    text = "\n".join(rows) + "\n"
+    if args.out:
+        print(write_text_atomic(args.out, text))
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_navigate(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.montecarlo import run_ensemble
+
+    plan = load_plan(args.plan)
+    if args.mode == "replan":
+        from esail_opt.errors import EsailError
+
+        raise EsailError("--mode replan is not available yet: passive and active navigation are")
+    record = _wind_source(args.wind, None, args.seed)
+    result = run_ensemble(plan, record, args.runs, args.mode, args.seed, args.voltage_kv * 1e3, args.margin,
+                          scheduler=args.scheduler, checkpoint=args.checkpoint, progress=not args.json)
+    summary = result.summary()
+    if args.out:
+        from esail_opt.plots import ensemble_figure
+
+        paths = result.save(args.out)
+        summary["files"] = [str(p) for p in paths] + [str(ensemble_figure(result, Path(args.out) / "closest_approach.png"))]
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        c = summary["classes"]
+        print(f"{args.runs} spacecraft, {args.mode} navigation, wind {summary['wind']}, V0 = {args.voltage_kv:g} kV, margin {args.margin:g}")
+        print("class  speed/escape speed   count")
+        for k, label in zip("ABCDEF", (">= 1", "0.1 - 1", "0.01 - 0.1", "0.001 - 0.01", "< 0.001", "residual < 1 m/s")):
+            print(f"  {k}    {label:18s} {c[k]:5d}")
+        print(f"median closest approach {summary['median_distance_km']:.0f} km ({summary['median_distance_mars_radii']:.1f} Mars radii), "
+              f"median relative speed {summary['median_relative_speed_m_s']:.2f} m/s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="esail-opt",
@@ -234,6 +310,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("csv", "oem"), required=True)
     p.add_argument("--out", metavar="FILE", help="output file (default: beside the plan)")
     p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("wind", help="solar wind records: statistics or samples (omni:DIR, synthetic, nominal)")
+    p.add_argument("action", choices=("stats", "sample"))
+    p.add_argument("--wind", default="synthetic", help="omni:DIR | omni | synthetic | nominal (default synthetic)")
+    p.add_argument("--hours", type=int, help="length of a synthetic or nominal record / of the sample")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", metavar="FILE", help="sample: CSV file to write")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_wind)
+
+    p = sub.add_parser("navigate", help="fly a plan through a solar wind with many spacecraft (Monte Carlo)")
+    p.add_argument("plan", metavar="PLAN")
+    p.add_argument("--wind", default="synthetic", help="omni:DIR | omni | synthetic | nominal")
+    p.add_argument("--mode", choices=("passive", "active", "replan"), default="active")
+    p.add_argument("--runs", type=int, default=100)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--voltage-kv", type=float, default=40.0, help="maximum tether voltage V0 (default 40)")
+    p.add_argument("--margin", type=float, default=0.4, help="thrust margin of the sail design (default 0.4)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler address, or dask-local")
+    p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
+    p.add_argument("--out", metavar="DIR", help="ensemble.json, ensemble.csv and the closest-approach plot")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_navigate)
 
     p = sub.add_parser("run", help="the main job: solve a problem, write its plan, replay it, print and plot")
     p.add_argument("file", metavar="FILE", nargs="?", default="earth_mars", help="problem (default: earth_mars)")

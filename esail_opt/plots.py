@@ -179,3 +179,26 @@ def replay_figure(plan, result, path: Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def ensemble_figure(result, path: Path) -> Path:
+    """Closest approaches in the (distance, relative speed) plane with the escape-speed slopes (T&J 2009 Fig. 11)."""
+    from esail_opt.nav.montecarlo import MARS_GM_M3_S2, MARS_RADIUS_M
+
+    d = np.array(result.members["distance_km"])
+    v = np.array(result.members["relative_speed_m_s"])
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.loglog(d / (MARS_RADIUS_M / 1e3), np.maximum(v, 1e-3), "d", color="tab:red", ms=4, label=f"{result.mode}, V0 = {result.max_voltage_kv:g} kV")
+    x = np.logspace(-0.5, 5, 100)
+    for frac, style in ((1.0, "-"), (0.1, "--"), (0.01, "-."), (0.001, ":")):
+        ax.loglog(x, frac * np.sqrt(2 * MARS_GM_M3_S2 / (x * MARS_RADIUS_M)), style, color="k", lw=0.8)
+    ax.axvline(1.0, color="k", lw=1.5)
+    ax.set_xlabel("distance to Mars (Mars radii)")
+    ax.set_ylabel("relative speed (m/s)")
+    ax.set_title(f"closest approach, {result.runs} spacecraft")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -363,7 +363,7 @@ def linear_response(sail: SpinningSail, pitch0_rad: float, clock0_rad: float, ti
     x0 = np.array([body_rates0_rad_s[0] / w, body_rates0_rad_s[1] / w, phi0, theta0])
     a = state_matrix(sail.h, sail.inertia_parameter)
     t = np.asarray(times_s, dtype=float)
-    x = np.column_stack([expm(a * w * ti) @ x0 for ti in t])
+    x = (expm(a[None] * (w * t)[:, None, None]) @ x0).T  # one matrix exponential per time
     return {"time_s": t, "phi": x[2], "theta": x[3], "body_rate_rad_s": x[:2] * w,
             "pitch_rad": np.arccos(np.clip(np.cos(x[2]) * np.cos(x[3]), -1.0, 1.0))}
 

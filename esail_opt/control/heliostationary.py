@@ -291,7 +291,8 @@ def linear_radial_response(controller: RadialController, nu0: float, times_s,
     kp, kd = controller.proportional_gain, controller.derivative_gain
     a = np.array([[0.0, 1.0], [-(kp - 1.0), -kd]])  # in tau = n t
     x0 = np.array([nu0, nu_rate0_per_s / n])
-    return np.array([(expm(a * n * t) @ x0)[0] for t in np.asarray(times_s, dtype=float)])
+    t = np.asarray(times_s, dtype=float)
+    return (expm(a[None] * (n * t.ravel())[:, None, None]) @ x0)[:, 0].reshape(t.shape)
 
 
 def required_throttle_variation(controller: RadialController, nu0: float,
@@ -316,7 +317,7 @@ def required_throttle_variation(controller: RadialController, nu0: float,
         return {"throttle_range": 2.0 * kp * amp, "max_throttle_deviation": kp * amp}
     tau = np.linspace(0.0, 20.0 * math.pi / math.sqrt(kp - 1.0), 4001)
     a = np.array([[0.0, 1.0], [-(kp - 1.0), -kd]])
-    x = np.column_stack([expm(a * t) @ np.array([nu0, nu_rate0_per_s / n]) for t in tau])
+    x = (expm(a[None] * tau[:, None, None]) @ np.array([nu0, nu_rate0_per_s / n])).T
     u = np.append(controller.commanded_throttle(x[0], x[1]), 1.0)
     return {"throttle_range": float(u.max() - u.min()), "max_throttle_deviation": float(np.abs(u - 1).max())}
 

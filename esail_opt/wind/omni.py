@@ -57,7 +57,9 @@ class WindRecord:
             ok = np.isfinite(v)
             if ok.sum() < 2:
                 raise DataError(f"{self.source}: too few valid {name} values ({int(ok.sum())}) to bridge gaps")
-            out[name] = np.exp(np.interp(self.hours, self.hours[ok], np.log(v[ok])))
+            filled = v.copy()
+            filled[~ok] = np.exp(np.interp(self.hours[~ok], self.hours[ok], np.log(v[ok])))
+            out[name] = filled
         return WindRecord(self.start, self.hours, out["density_m3"], out["speed_m_s"], self.source + " (bridged)")
 
     def datetime_at(self, hour: float) -> datetime:

@@ -1,0 +1,141 @@
+"""Flying a plan through the solar wind: sail sizing, passive and active navigation, ensembles, Dask."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from esail_opt.baseline import DESIGN_WIND
+from esail_opt.errors import EsailError, PlanError
+from esail_opt.nav.flight import fly_ensemble, reference_flight
+from esail_opt.nav.io import save_plan
+from esail_opt.nav.montecarlo import MARS_RADIUS_M, classify, run_ensemble
+from esail_opt.nav.plan import plan_from_solution
+from esail_opt.nav.propagate import replay
+from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.ocp.problem import Problem
+from esail_opt.ocp.solve import solve
+from esail_opt.wind.omni import omni_dir, read_omni
+from esail_opt.wind.synthetic import SyntheticWind
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_from_solution(solve(Problem.from_file(PROBLEMS / "earth_mars.toml")))
+
+
+@pytest.fixture(scope="module")
+def sail(plan):
+    return SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], 40e3, 0.4)
+
+
+@pytest.fixture(scope="module")
+def wind_record():
+    d = omni_dir()
+    return read_omni(d, gaps="stack") if d else SyntheticWind().sample(20 * 8766, seed=5)
+
+
+def test_sail_sized_with_margin_matches_tj2009_fig9(sail):
+    # T&J (2009) Fig. 9: V0 = 40 kV, payload fraction 0.60 gives about 0.7 mm/s^2 at the reference density.
+    assert sail.design.payload_fraction == pytest.approx(0.60, abs=0.01)
+    w = DESIGN_WIND
+    assert sail.acceleration_m_s2(40e3, w.density_m3, w.speed_m_s) == pytest.approx(0.7e-3, rel=1e-9)
+    assert sail.thrust_ratio(sail.nominal_voltage_v, w.density_m3, w.speed_m_s) == pytest.approx(1.0, rel=1e-9)
+    assert sail.acceleration_m_s2(0.0, w.density_m3, w.speed_m_s) == 0.0
+
+
+def test_self_reefing_power_limit_caps_the_voltage(sail):
+    # Eq. (7): above n0 the power unit lowers the voltage; a tenfold density raises thrust far less than sqrt(10).
+    w = DESIGN_WIND
+    ratio = sail.acceleration_m_s2(40e3, 10 * w.density_m3, w.speed_m_s) / sail.acceleration_m_s2(40e3, w.density_m3, w.speed_m_s)
+    assert 0.8 < ratio < 1.3
+
+
+def test_nominal_wind_flight_reproduces_the_replay(plan, sail):
+    ref = reference_flight(plan, sail)
+    r = replay(plan)
+    assert np.linalg.norm(ref.states[-1, :3, 0] - r.states[:3, -1]) < 1e3  # metres: RK4 hourly vs CVODES
+
+
+def test_active_rule_steps_the_voltage_by_a_twelfth_within_limits(plan, sail, wind_record):
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    dens = wind_record.density_m3[:n_hours, None]
+    spd = wind_record.speed_m_s[:n_hours, None]
+    ref = reference_flight(plan, sail).states[:, 6, 0]
+    f = fly_ensemble(plan, sail, dens, spd, "active", ref)
+    steps = np.diff(f.voltage_v[:, 0])
+    v0 = sail.max_voltage_v
+    moved = steps[np.abs(steps) > 1e-6]
+    assert moved.size > 100
+    assert np.all(np.isclose(np.abs(moved), v0 / 12) | (f.voltage_v[1:, 0][np.abs(steps) > 1e-6] % v0 < 1e-6) |
+                  np.isclose(f.voltage_v[1:, 0][np.abs(steps) > 1e-6], v0))
+    assert f.voltage_v.min() >= 0.0 and f.voltage_v.max() <= v0
+    coast = plan.segments[1]
+    inside = (f.times_s > coast.t_start_s + 3600) & (f.times_s < coast.t_end_s)
+    assert np.ptp(f.voltage_v[inside, 0]) == 0.0  # coast dates kept: no voltage steps while coasting
+    with pytest.raises(PlanError, match="reference speed"):
+        fly_ensemble(plan, sail, dens, spd, "active")
+
+
+def test_hundred_launches_passive_misses_active_arrives(plan, wind_record, capsys):
+    passive = run_ensemble(plan, wind_record, 100, "passive", seed=1)
+    active = run_ensemble(plan, wind_record, 100, "active", seed=1)
+    with capsys.disabled():
+        print(f"\nTable 2 ({wind_record.source}, 40 kV, margin 0.4): class  passive  active  (paper, active)")
+        for k, paper in zip("ABCDEF", (0, 1, 14, 42, 43, 16)):
+            print(f"   {k}  {passive.classes[k]:7d} {active.classes[k]:7d}  ({paper})")
+        print("active:", json.dumps(active.summary()))
+    assert passive.classes["A"] >= 90  # passive navigation misses Mars widely (T&J 2009 Sec. 5)
+    s = active.summary()
+    assert s["fraction_within_70_mars_radii"] >= 0.9  # "most within a few tens of Mars radii"
+    assert s["median_relative_speed_m_s"] < 20.0  # at low speed
+    assert active.classes["A"] == 0
+
+
+def test_ensemble_is_reproducible_and_resumes_from_checkpoints(plan, wind_record, tmp_path):
+    a = run_ensemble(plan, wind_record, 6, "active", seed=3, chunks=3, workers=1, checkpoint=tmp_path)
+    files = sorted(tmp_path.glob("chunk_*.json"))
+    assert len(files) == 3
+    files[1].unlink()
+    stamps = {f: f.stat().st_mtime_ns for f in (files[0], files[2])}
+    b = run_ensemble(plan, wind_record, 6, "active", seed=3, chunks=3, workers=1, checkpoint=tmp_path)
+    assert b.members == a.members
+    assert all(f.stat().st_mtime_ns == t for f, t in stamps.items())  # finished chunks were not redone
+    assert files[1].exists()
+
+
+def test_ensemble_on_a_real_local_dask_cluster_matches_local(plan, wind_record):
+    local = run_ensemble(plan, wind_record, 4, "active", seed=9, chunks=2, workers=1)
+    dask = run_ensemble(plan, wind_record, 4, "active", seed=9, chunks=2, workers=2, scheduler="dask-local")
+    np.testing.assert_allclose(dask.members["distance_km"], local.members["distance_km"], rtol=1e-12)
+
+
+def test_classes_follow_table2_edges():
+    c = classify(np.array([2.0, 0.5, 0.05, 0.005, 0.0005, 0.0001]), np.array([100, 50, 5, 2, 0.5, 0.1]))
+    assert c == {"A": 1, "B": 1, "C": 1, "D": 1, "E": 2, "F": 2}
+
+
+def test_gappy_record_is_refused(plan):
+    rec = SyntheticWind().sample(20000, seed=1)
+    rec.density_m3[10] = np.nan
+    with pytest.raises(EsailError, match="has gaps; stack or bridge"):
+        run_ensemble(plan, rec, 2)
+
+
+def test_cli_navigate_json(plan, tmp_path):
+    path = save_plan(plan, tmp_path / "plan.json")
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(path), "--wind", "synthetic", "--runs", "4",
+                          "--json", "--out", str(tmp_path / "nav")], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    s = json.loads(res.stdout)
+    assert sum(s["classes"][k] for k in "ABCDE") == 4
+    assert (tmp_path / "nav" / "ensemble.csv").exists() and (tmp_path / "nav" / "closest_approach.png").exists()
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(path), "--mode", "replan"],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2 and "not available yet" in res.stderr
+    assert MARS_RADIUS_M == pytest.approx(3389.5e3)

@@ -96,6 +96,31 @@ def replay_table() -> None:
         print(f"{tol:7.0f} {o.history[-1][0]:8d} {len(o.history):6d} {wall:8.3f} {o.replay.miss_position_km:9.3f} {o.replay.miss_velocity_m_s:9.5f}")
 
 
+def ensemble_table() -> None:
+    """100-spacecraft active ensembles: the local process pool and a local Dask cluster."""
+    import numpy as np
+
+    from esail_opt.nav.montecarlo import run_ensemble
+    from esail_opt.nav.plan import plan_from_solution
+    from esail_opt.wind.omni import omni_dir, read_omni
+    from esail_opt.wind.synthetic import SyntheticWind
+
+    plan = plan_from_solution(solve(Problem.from_file(PROBLEM)))
+    d = omni_dir()
+    record = read_omni(d, gaps="stack") if d else SyntheticWind().sample(20 * 8766, seed=5)
+    print(f"wind: {record.source}")
+    print(f"{'executor':22s} {'runs':>5s} {'wall_s':>8s} {'within_70_RM':>13s}")
+    for label, kwargs in (("1 process", {"workers": 1, "chunks": 1}), (f"{os.cpu_count()} processes", {}),
+                          ("dask LocalCluster", {"scheduler": "dask-local"})):
+        try:
+            wall, res = _best_of(lambda: run_ensemble(plan, record, 100, "active", seed=1, **kwargs), 1)
+        except ImportError as exc:
+            print(f"{label:22s} skipped ({exc})")
+            continue
+        print(f"{label:22s} {res.runs:5d} {wall:8.2f} {res.summary()['fraction_within_70_mars_radii']:13.2f}")
+    del np
+
+
 def print_table(rows: list[dict]) -> None:
     head = f"{'tool':10s} {'transcription':28s} {'seg':>4s} {'nodes':>5s} {'build_s':>8s} {'solve_s':>8s} {'wall_s':>8s} {'iter':>5s} {'tf_days':>11s} {'err_days':>9s} {'coast_d':>8s}"
     print(head)
@@ -116,6 +141,8 @@ def main() -> None:
     print_table(rows)
     print("\nearth_mars plan replay (validating propagator) and solve time per replay tolerance (solve + replays, best of 3)")
     replay_table()
+    print("\nearth_mars active navigation, 100 spacecraft (T&J 2009 Sec. 6), wall time including the reference flight")
+    ensemble_table()
     if not args.quick:
         peer = rockit_table(ref, args.quick)
         if peer:

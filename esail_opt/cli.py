@@ -247,10 +247,6 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
     from esail_opt.nav.montecarlo import run_ensemble
 
     plan = load_plan(args.plan)
-    if args.mode == "replan":
-        from esail_opt.errors import EsailError
-
-        raise EsailError("--mode replan is not available yet: passive and active navigation are")
     record = _wind_source(args.wind, None, args.seed)
     result = run_ensemble(plan, record, args.runs, args.mode, args.seed, args.voltage_kv * 1e3, args.margin,
                           scheduler=args.scheduler, checkpoint=args.checkpoint, progress=not args.json)

@@ -135,7 +135,27 @@ def test_cli_navigate_json(plan, tmp_path):
     s = json.loads(res.stdout)
     assert sum(s["classes"][k] for k in "ABCDE") == 4
     assert (tmp_path / "nav" / "ensemble.csv").exists() and (tmp_path / "nav" / "closest_approach.png").exists()
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(path), "--mode", "replan"],
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 2 and "not available yet" in res.stderr
     assert MARS_RADIUS_M == pytest.approx(3389.5e3)
+
+
+def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
+    from esail_opt.nav.flight import reference_flight
+    from esail_opt.nav.montecarlo import TargetBody, closest_approach, target_track
+    from esail_opt.nav.replan import fly_with_replanning
+
+    ref = reference_flight(plan, sail).states[:, 6, 0]
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    # among a few start hours, the flights that drift most from their plan: re-planning must rescue one
+    cases = []
+    for h in range(0, 40 * 4000, 4000):
+        dens, spd = wind_record.density_m3[h:h + n_hours + 3000], wind_record.speed_m_s[h:h + n_hours + 3000]
+        f = fly_ensemble(plan, sail, dens[:n_hours, None], spd[:n_hours, None], "active", ref)
+        cases.append((closest_approach(f, target_track(plan, f.times_s), TargetBody())["distance_km"][0], dens, spd))
+    cases.sort(key=lambda c: -c[0])
+    for before, dens, spd in cases[:5]:
+        r = fly_with_replanning(plan, sail, dens, spd, threshold_km=1e5)
+        if any(x[2] is not None for x in r.replans):
+            after = closest_approach(r.flight, target_track(plan, r.flight.times_s), TargetBody())["distance_km"][0]
+            assert after < before
+            return
+    pytest.fail("no re-plan succeeded for the five most drifting flights")

@@ -292,7 +292,7 @@ def linear_radial_response(controller: RadialController, nu0: float, times_s,
     a = np.array([[0.0, 1.0], [-(kp - 1.0), -kd]])  # in tau = n t
     x0 = np.array([nu0, nu_rate0_per_s / n])
     t = np.asarray(times_s, dtype=float)
-    return (expm(a[None] * (n * t.ravel())[:, None, None]) @ x0)[:, 0].reshape(t.shape)
+    return np.array([(expm(a * (n * ti)) @ x0)[0] for ti in t.ravel()]).reshape(t.shape)
 
 
 def required_throttle_variation(controller: RadialController, nu0: float,
@@ -315,9 +315,12 @@ def required_throttle_variation(controller: RadialController, nu0: float,
     if kd == 0.0:
         amp = math.hypot(nu0, nu_rate0_per_s / controller.natural_frequency_rad_s)
         return {"throttle_range": 2.0 * kp * amp, "max_throttle_deviation": kp * amp}
-    tau = np.linspace(0.0, 20.0 * math.pi / math.sqrt(kp - 1.0), 4001)
-    a = np.array([[0.0, 1.0], [-(kp - 1.0), -kd]])
-    x = (expm(a[None] * tau[:, None, None]) @ np.array([nu0, nu_rate0_per_s / n])).T
+    n_steps = 4000
+    step = expm(np.array([[0.0, 1.0], [-(kp - 1.0), -kd]]) * (20.0 * math.pi / math.sqrt(kp - 1.0) / n_steps))
+    x = np.empty((2, n_steps + 1))
+    x[:, 0] = (nu0, nu_rate0_per_s / n)
+    for i in range(n_steps):  # exact on the uniform grid: x(tau + d) = expm(A d) x(tau)
+        x[:, i + 1] = step @ x[:, i]
     u = np.append(controller.commanded_throttle(x[0], x[1]), 1.0)
     return {"throttle_range": float(u.max() - u.min()), "max_throttle_deviation": float(np.abs(u - 1).max())}
 

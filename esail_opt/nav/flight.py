@@ -178,6 +178,7 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
     density_m3 = np.atleast_2d(np.asarray(density_m3, dtype=float))
     speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))
+    density_m3, speed_m_s = density_m3[:n_hours], speed_m_s[:n_hours]
     if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape:
         raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} do not cover the plan's "
                         f"{n_hours} hours for every spacecraft")

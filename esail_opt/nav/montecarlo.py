@@ -6,6 +6,9 @@ process pool) by default, or unchanged on a Dask distributed cluster (``schedule
 or "dask-local" to start a local cluster). With a checkpoint directory every finished chunk is
 saved at once, and a rerun skips the chunks already there.
 
+``mode`` is "passive", "active" (:mod:`esail_opt.nav.flight`) or "replan" (:mod:`esail_opt.nav.replan`,
+one spacecraft at a time, since each re-plan is an optimization).
+
 Closest approach to the target (Toivanen & Janhunen 2009, Sec. 6): the point of the flight where
 the speed relative to the target, divided by the target's escape speed at that distance, is
 smallest. Table 2's classes: A (ratio >= 1), B [0.1, 1), C [0.01, 0.1), D [0.001, 0.01),
@@ -101,6 +104,17 @@ def classify(escape_ratio: np.ndarray, relative_speed_m_s: np.ndarray) -> dict:
 
 
 def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body) -> dict:
+    if mode == "replan":  # one by one: every re-plan is an optimization
+        from esail_opt.nav.replan import fly_with_replanning
+
+        rows: dict[str, list] = {"start_hours": [int(h) for h in start_hours], "replans": []}
+        for j in range(density.shape[1]):
+            r = fly_with_replanning(plan, sail, density[:, j], speed[:, j])
+            ca_ = closest_approach(r.flight, target_track(plan, r.flight.times_s), body)
+            for key, v in ca_.items():
+                rows.setdefault(key, []).append(float(v[0]))
+            rows["replans"].append(len([x for x in r.replans if x[2] is not None]))
+        return rows
     flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours)
     ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
     return {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
@@ -151,6 +165,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
     sail = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, margin)
     n_hours = int(math.ceil(plan.t_end_s / 3600.0 - 1e-9))
+    if mode == "replan":
+        n_hours += 120 * 24  # a re-planned arrival may come later than the plan's
     if len(record) <= n_hours:
         raise EsailError(f"wind record {record.source}: {len(record)} hours, but the plan needs {n_hours}")
     rng = np.random.default_rng(seed)

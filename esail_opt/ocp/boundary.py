@@ -21,6 +21,8 @@ from esail_opt.units import AU_M, DAY_S
 
 def epoch_jd(problem: Problem) -> float:
     """Julian date of the problem's epoch (departure date, or J2000 when no date is given)."""
+    if problem.departure.date:
+        return jd_from_iso(problem.departure.date)
     for spec in (problem.departure, problem.arrival):
         if spec.kind == "body" and spec.date:
             return jd_from_iso(spec.date)

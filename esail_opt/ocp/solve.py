@@ -136,7 +136,7 @@ def guess_from_result(result: NlpResult) -> Guess:
     return Guess(tf, result.t_dep, tx, x, u)
 
 
-def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
+def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None) -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -146,6 +146,9 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
     warm_start
         A previous :class:`Solution` whose states and controls seed the solve (re-interpolated
         onto the new mesh).
+    guess
+        An explicit initial guess (states in the model's coordinates), used instead of the
+        automatic one; for example the rest of a plan that is being re-planned.
     """
     t_all = time.perf_counter()
     model = build_model(problem)
@@ -161,6 +164,8 @@ def solve(problem: Problem, warm_start: Solution | None = None) -> Solution:
 
     if warm_start is not None:
         starts = [warm_start.as_guess(model)]
+    elif guess is not None:
+        starts = [guess]
     elif arrival.spec.kind == "distance":
         starts = outbound_guesses(model, departure, arrival.spec.radius_au, relax)
     elif not model.planar:

@@ -233,7 +233,8 @@ def register(subparsers) -> None:
     p.add_argument("--out", default=None, help="directory for the figures and attitude.json")
     p.set_defaults(func=_cmd_attitude)
 
-    p = subparsers.add_parser("heliostationary", help="radial motion about a heliostationary point under voltage control")
+    p = subparsers.add_parser("heliostationary",
+                              help="radial motion about a heliostationary point under voltage control")
     p.add_argument("--insertion-error", type=float, default=0.01, help="initial radial error nu_0 (dimensionless)")
     p.add_argument("--kp", type=float, default=2.0, help="proportional gain k_p (0: no control)")
     p.add_argument("--zeta", type=float, default=None, help="damping ratio for PD control (needs k_p > 1)")

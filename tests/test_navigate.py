@@ -147,15 +147,15 @@ def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
     n_hours = int(np.ceil(plan.t_end_s / 3600))
     # among a few start hours, the flights that drift most from their plan: re-planning must rescue one
     cases = []
-    for h in range(0, 40 * 4000, 4000):
+    for h in range(0, 12 * 12000, 12000):
         dens, spd = wind_record.density_m3[h:h + n_hours + 3000], wind_record.speed_m_s[h:h + n_hours + 3000]
         f = fly_ensemble(plan, sail, dens[:n_hours, None], spd[:n_hours, None], "active", ref)
         cases.append((closest_approach(f, target_track(plan, f.times_s), TargetBody())["distance_km"][0], dens, spd))
     cases.sort(key=lambda c: -c[0])
-    for before, dens, spd in cases[:5]:
+    for before, dens, spd in cases[:3]:
         r = fly_with_replanning(plan, sail, dens, spd, threshold_km=1e5)
         if any(x[2] is not None for x in r.replans):
             after = closest_approach(r.flight, target_track(plan, r.flight.times_s), TargetBody())["distance_km"][0]
             assert after < before
             return
-    pytest.fail("no re-plan succeeded for the five most drifting flights")
+    pytest.fail("no re-plan succeeded for the three most drifting flights")

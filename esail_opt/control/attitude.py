@@ -362,8 +362,17 @@ def linear_response(sail: SpinningSail, pitch0_rad: float, clock0_rad: float, ti
     w = sail.spin_rate_rad_s
     x0 = np.array([body_rates0_rad_s[0] / w, body_rates0_rad_s[1] / w, phi0, theta0])
     a = state_matrix(sail.h, sail.inertia_parameter)
-    t = np.asarray(times_s, dtype=float)
-    x = (expm(a[None] * (w * t)[:, None, None]) @ x0).T  # one matrix exponential per time
+    t = np.atleast_1d(np.asarray(times_s, dtype=float))
+    x = np.empty((4, t.size))
+    dt = np.diff(t)
+    if dt.size and np.allclose(dt, dt[0], rtol=1e-12, atol=0.0):  # uniform grid: exact stepping
+        step = expm(a * w * dt[0])
+        x[:, 0] = expm(a * w * t[0]) @ x0
+        for i in range(dt.size):
+            x[:, i + 1] = step @ x[:, i]
+    else:
+        for i, ti in enumerate(t):
+            x[:, i] = expm(a * w * ti) @ x0
     return {"time_s": t, "phi": x[2], "theta": x[3], "body_rate_rad_s": x[:2] * w,
             "pitch_rad": np.arccos(np.clip(np.cos(x[2]) * np.cos(x[3]), -1.0, 1.0))}
 

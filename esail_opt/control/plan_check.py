@@ -42,9 +42,9 @@ the modulation of Eq. (37) makes a torque linear in its amplitude a, ``T_y = 1/4
 gives at most ``T_max = 1/4 N xi v L^2 |D| (1/2 - a_0)``. A torque normal to the angular momentum
 ``H = I_z omega`` turns the spin axis at ``Omega_max = T_max / (I_z omega)`` (gyroscopic precession,
 valid while Omega_max << omega; with Bassetto's I_t = 1000 kg m^2 it is not, see
-:attr:`~esail_opt.control.attitude.SpinningSail.tether_axial_inertia_kg_m2`). The plan demands the angular rate of the spin axis in inertial space,
-from consecutive control points: it contains the pitch rate |d alpha / dt|, clock changes and the
-rotation of the local frame (about 360 deg/yr at 1 au, T&J 2017 Sec. 1). A point is flyable when
+:attr:`~esail_opt.control.attitude.SpinningSail.tether_axial_inertia_kg_m2`). The plan demands the
+angular rate of the spin axis in inertial space, from consecutive control points: it contains the
+pitch rate |d alpha / dt|, clock changes and the rotation of the local frame (about 360 deg/yr at 1 au, T&J 2017 Sec. 1). A point is flyable when
 ``Omega_max >= demanded rate``; the margin is their ratio. The same torque magnitude is assumed for
 every direction normal to the spin axis (the modulation phase is shifted to aim it). Across a coast the
 spin axis has to turn between the arcs' end and start attitudes; turning needs the tethers on, which
@@ -226,13 +226,15 @@ def control_torque_slope(alpha_rad: ArrayLike, u_s: ArrayLike) -> np.ndarray:
     return np.abs(torque_y(1.0) - torque_y(0.0))
 
 
-def available_turn_rate_rad_s(sail: SpinningSail, alpha_rad: ArrayLike, r_m: ArrayLike) -> dict[str, np.ndarray]:
+def available_turn_rate_rad_s(sail: SpinningSail, alpha_rad: ArrayLike, r_m: ArrayLike,
+                              force_ratio_k: float | None = None) -> dict[str, np.ndarray]:
     """Largest turning rate of the spin axis the modulation can drive, Omega_max = T_max / (I_z omega).
 
     ``T_max = N xi v L^2 slope (1/2 - a_0)`` with the slope of :func:`control_torque_slope`, the
     torque-free amplitude a_0 (:func:`~esail_opt.physics.coned_sail.torque_free_amplitude`) and
     ``xi v = sigma u (1 au / r)`` (Bassetto Eq. 4); the coning ``u_s = -k cos(alpha)`` with the force
-    ratio k of the sail at r (T&J 2017 Eqs. 22, 24).
+    ratio k at r (T&J 2017 Eqs. 22, 24): ``force_ratio_k`` at 1 au (default: the sail's own,
+    :attr:`~esail_opt.control.attitude.SpinningSail.force_ratio_k`) times 1 au / r.
 
     Returns
     -------
@@ -243,7 +245,9 @@ def available_turn_rate_rad_s(sail: SpinningSail, alpha_rad: ArrayLike, r_m: Arr
     alpha = np.asarray(alpha_rad, dtype=float)
     check_range("alpha_rad", alpha, 0.0, 0.5 * math.pi, high_inclusive=False, unit="rad")
     scale = AU_M / np.asarray(r_m, dtype=float)
-    k = sail.force_ratio_k * scale
+    k_1au = sail.force_ratio_k if force_ratio_k is None else force_ratio_k
+    check_range("force_ratio_k", k_1au, 0.0)
+    k = k_1au * scale
     u_s = cs.signed_coning_tangent(k, np.cos(alpha))
     a0 = cs.torque_free_amplitude(alpha, u_s)
     force_per_length = sail.sigma_kg_m_s * sail.wind_speed_m_s * scale
@@ -398,7 +402,7 @@ def _at_points(interval_values: np.ndarray) -> np.ndarray:
     return np.maximum(padded[:-1], padded[1:])
 
 
-def check_plan(plan: NavigationPlan, sail: SpinningSail) -> PlanAttitudeCheck:
+def check_plan(plan: NavigationPlan, sail: SpinningSail, force_ratio_k: float | None = None) -> PlanAttitudeCheck:
     """Check the attitude history a plan demands against what ``sail`` can do (module docstring).
 
     Parameters
@@ -411,6 +415,9 @@ def check_plan(plan: NavigationPlan, sail: SpinningSail) -> PlanAttitudeCheck:
         turning rate) and the force ratio k of T&J 2017 Eq. (22) (for the modulation cost). For a
         realistic check its axial inertia should be at least
         :attr:`~esail_opt.control.attitude.SpinningSail.tether_axial_inertia_kg_m2`.
+    force_ratio_k
+        Force ratio k at 1 au for the modulation cost (default: ``sail.force_ratio_k``); it scales
+        as 1 / r (sigma of Bassetto Eq. 4 at a fixed spin rate).
     """
     t, u = _control_points(plan)
     alpha, psi, reachable, axis_rtn = _commanded_attitude(plan, u)
@@ -421,7 +428,7 @@ def check_plan(plan: NavigationPlan, sail: SpinningSail) -> PlanAttitudeCheck:
     frame = _at_points(_interval_angle_rate(basis[0], t)) * to_deg_day
     pitch_rate = _at_points(np.abs(np.diff(np.where(reachable, alpha, np.nan))) / np.diff(t)) * to_deg_day
     alpha_eval = np.where(reachable, alpha, 0.0)
-    avail = available_turn_rate_rad_s(sail, alpha_eval, r_m)
+    avail = available_turn_rate_rad_s(sail, alpha_eval, r_m, force_ratio_k)
     available = np.where(reachable, avail["rate_rad_s"] * to_deg_day, np.nan)
     amplitude = np.where(reachable, avail["amplitude"], np.nan)
     with np.errstate(divide="ignore", invalid="ignore"):

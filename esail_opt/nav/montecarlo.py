@@ -206,7 +206,11 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if scheduler == "dask-local" else None
         client = Client(cluster if cluster else scheduler)
         try:
-            futures = {client.submit(_run_chunk, *args_of(idx), pure=False): (i, f) for i, idx, f in todo}
+            futures = {}
+            for i, idx, f in todo:
+                a = list(args_of(idx))
+                a[3], a[4] = client.scatter(a[3]), client.scatter(a[4])  # the wind arrays travel as data, not in the graph
+                futures[client.submit(_run_chunk, *a, pure=False)] = (i, f)
             for fut in dask_completed(futures):
                 i, f = futures[fut]
                 done(i, f, fut.result())

@@ -330,6 +330,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_navigate)
 
+    from esail_opt.cli_attitude import register as register_attitude
+
+    register_attitude(sub)
+
     p = sub.add_parser("run", help="the main job: solve a problem, write its plan, replay it, print and plot")
     p.add_argument("file", metavar="FILE", nargs="?", default="earth_mars", help="problem (default: earth_mars)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")

@@ -167,3 +167,8 @@ def test_ephemeris_matches_known_j2000_positions():
     mars, _ = planet_state("mars", 2451545.0)
     np.testing.assert_allclose(earth / AU_M, [-0.1771, 0.9672, 0.0], atol=2e-3)
     np.testing.assert_allclose(mars / AU_M, [1.3907, -0.0134, -0.0345], atol=2e-3)
+
+def test_continuation_in_the_acceleration_reaches_the_same_optimum(earth_mars):
+    s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.continuation_steps=2"]))
+    assert s.tf_days == pytest.approx(earth_mars.tf_days, abs=0.01)
+    assert s.problem.solver.continuation_steps == 2 and s.problem.sail.characteristic_acceleration_mm_s2 == 0.5

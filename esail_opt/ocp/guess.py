@@ -35,6 +35,30 @@ class Guess:
         return np.vstack([np.interp(t, self.times, row) for row in data])
 
 
+def guess_from_arcs(arcs, nu: int, tf: float, t_dep: float) -> Guess:
+    """A Guess from solved arcs: (kind, state_times, states, control_times, controls), times in TU.
+
+    Coast arcs (no controls) get zero controls; shorter control vectors (full-throttle phases of a
+    sail) are padded with a throttle of 1. Controls are interpolated onto the state times.
+    """
+    xs_t, xs, us_t, us = [], [], [], []
+    for kind, st, x, ct, c in arcs:
+        xs_t.append(st)
+        xs.append(x)
+        if c.shape[0] == 0:
+            us_t.append(st)
+            us.append(np.zeros((nu, len(st))))
+        else:
+            us_t.append(ct)
+            us.append(c if c.shape[0] >= nu else np.vstack([c, np.ones((nu - c.shape[0], c.shape[1]))]))
+    tx, x = np.concatenate(xs_t), np.hstack(xs)
+    tu, u = np.concatenate(us_t), np.hstack([c[:nu] for c in us])
+    ox, ou = np.argsort(tx, kind="stable"), np.argsort(tu, kind="stable")
+    tx, x = tx[ox], x[:, ox]
+    u = np.vstack([np.interp(tx, tu[ou], row[ou]) for row in u])
+    return Guess(tf, t_dep, tx, x, u)
+
+
 def best_transverse_attitude(model: TransferModel, sign: float) -> tuple[np.ndarray, float]:
     """Attitude (RTN) of the largest transverse acceleration at 1 au, and that acceleration / a_c."""
     law = model.law

@@ -108,7 +108,9 @@ class SolverSpec:
     state the transcription collocates, "auto" (planar: polar; 3-D: modified equinoctial elements,
     smooth under low thrust), or "cartesian" for 3-D; ``mesh_spacing``: "uniform" in time, or
     "sundman": segments evenly spaced in the regularized time dt / r^(3/2) of the guess (dense where
-    the orbit is fast, for transfers that dive toward the Sun and then go far out).
+    the orbit is fast, for transfers that dive toward the Sun and then go far out);
+    ``continuation_steps`` = n > 0: solve first with 2^n, 2^(n-1), ... times the characteristic
+    acceleration (easier, shorter transfers), each warm-starting the next, down to the real sail.
     """
 
     transcription: str = "hermite_simpson"
@@ -124,6 +126,7 @@ class SolverSpec:
     print_level: int = 0
     coordinates: str = "auto"
     mesh_spacing: str = "uniform"
+    continuation_steps: int = 0
     ipopt: dict = field(default_factory=dict)
 
 
@@ -248,6 +251,10 @@ class Problem:
         _range(src, "solver.mesh_tol", v.mesh_tol, 0.0, 1.0)
         _range(src, "solver.mesh_iterations", v.mesh_iterations, 0, 20)
         _range(src, "solver.multistart", v.multistart, 1, 50)
+        _range(src, "solver.continuation_steps", v.continuation_steps, 0, 6)
+        if v.continuation_steps and s.max_voltage_kv:
+            raise ProblemError(f"{src}: solver.continuation_steps = {v.continuation_steps} needs a sail given by "
+                               "characteristic_acceleration_mm_s2, not by a physical design (max_voltage_kv)")
 
     def _validate_endpoint(self, name: str, e: EndpointSpec) -> None:
         src = self.source

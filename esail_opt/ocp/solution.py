@@ -146,49 +146,24 @@ class Solution:
             **self.extra,
         }
 
+    def _arcs_tu(self):
+        tu = CANONICAL.time_days
+        return [(p.kind, p.state_times_days / tu, p.states, p.control_times_days / tu, p.controls) for p in self.phases]
+
     def as_guess(self, model):
-        """A warm-start guess (for any mesh) from this solution."""
-        from esail_opt.ocp.guess import Guess
+        """A warm-start guess (for any mesh) from this solution, in the model's control layout."""
+        from esail_opt.ocp.guess import guess_from_arcs
 
         tu = CANONICAL.time_days
-        tx = np.concatenate([p.state_times_days for p in self.phases]) / tu
-        x = np.hstack([p.states for p in self.phases])
-        nu = model.nu(model.problem.coasting.allowed)
-        us = []
-        for p in self.phases:
-            c = p.controls
-            if c.shape[0] == 0:
-                c = np.zeros((nu, len(p.control_tau)))
-            elif c.shape[0] < nu:
-                c = np.vstack([c, np.ones((nu - c.shape[0], c.shape[1]))])
-            us.append((p.control_times_days / tu, c[:nu]))
-        tu_all = np.concatenate([t for t, _ in us])
-        u_all = np.hstack([c for _, c in us])
-        order = np.argsort(tu_all, kind="stable")
-        u = np.vstack([np.interp(tx, tu_all[order], row[order]) for row in u_all])
-        return Guess(self.tf_days / tu, self.departure_offset_days / tu, tx, x, u)
+        return guess_from_arcs(self._arcs_tu(), model.nu(model.problem.coasting.allowed), self.tf_days / tu,
+                               self.departure_offset_days / tu)
 
     def as_guess_planar(self):
-        """Warm-start data of a planar solution: times (TU), states, controls (cone: w; sails: n, throttle)."""
-        from esail_opt.ocp.guess import Guess
+        """States and controls of a planar solution against time (TU), for 3-D guesses built on it."""
+        from esail_opt.ocp.guess import guess_from_arcs
 
-        tu = CANONICAL.time_days
-        tx = np.concatenate([p.state_times_days for p in self.phases]) / tu
-        x = np.hstack([p.states for p in self.phases])
         nu = max(p.controls.shape[0] for p in self.phases)
-        tus, us = [], []
-        for p in self.phases:
-            c = p.controls if p.controls.shape[0] else np.zeros((nu, len(p.control_tau)))
-            if p.kind == "coast" and nu > 2:
-                c[2:] = 0.0  # throttle off on coasts
-            if c.shape[0] < nu:
-                c = np.vstack([c, np.ones((nu - c.shape[0], c.shape[1]))])
-            tus.append(p.control_times_days / tu)
-            us.append(c)
-        tu_all, u_all = np.concatenate(tus), np.hstack(us)
-        order = np.argsort(tu_all, kind="stable")
-        u = np.vstack([np.interp(tx, tu_all[order], row[order]) for row in u_all])
-        return Guess(self.tf_days / tu, 0.0, tx, x, u)
+        return guess_from_arcs(self._arcs_tu(), nu, self.tf_days / CANONICAL.time_days, 0.0)
 
     # --- persistence ----------------------------------------------------------------------------------
     def save(self, directory: str | Path) -> Path:

@@ -17,7 +17,7 @@ import numpy as np
 from esail_opt.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.boundary import epoch_jd, resolve_endpoint
-from esail_opt.ocp.guess import Guess, initial_guess, outbound_guesses, template_guesses
+from esail_opt.ocp.guess import Guess, guess_from_arcs, initial_guess, outbound_guesses, template_guesses
 from esail_opt.ocp.mesh import refine_phases
 from esail_opt.ocp.model import build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
@@ -116,24 +116,23 @@ def phases_from_arcs(arcs, segments: int, model=None, guess: Guess | None = None
 
 def guess_from_result(result: NlpResult) -> Guess:
     """A Guess (for warm starts) from a solved NLP: its states and controls against time."""
-    xs_t, xs, us_t, us = [], [], [], []
     nu = max(p.controls.shape[0] for p in result.phases)
-    for p in result.phases:
-        xs_t.append(p.state_times)
-        xs.append(p.states)
-        if p.controls.shape[0]:
-            us_t.append(p.control_times)
-            us.append(p.controls if p.controls.shape[0] == nu else np.vstack([p.controls, np.ones((nu - p.controls.shape[0], p.controls.shape[1]))]))
-        else:
-            us_t.append(p.state_times)
-            us.append(np.zeros((nu, len(p.state_times))))
-    tx, x = np.concatenate(xs_t), np.hstack(xs)
-    tu, u = np.concatenate(us_t), np.hstack(us)
-    order_x, order_u = np.argsort(tx, kind="stable"), np.argsort(tu, kind="stable")
-    tx, x = tx[order_x], x[:, order_x]
-    u = np.vstack([np.interp(tx, tu[order_u], row[order_u]) for row in u])
-    tf = sum(p.duration for p in result.phases)
-    return Guess(tf, result.t_dep, tx, x, u)
+    arcs = [(p.kind, p.state_times, p.states, p.control_times, p.controls) for p in result.phases]
+    return guess_from_arcs(arcs, nu, sum(p.duration for p in result.phases), result.t_dep)
+
+
+def _solve_by_continuation(problem: Problem) -> Solution:
+    """Continuation in the characteristic acceleration: 2^n a_c, ..., 2 a_c, then a_c itself."""
+    n = problem.solver.continuation_steps
+    a_c = problem.sail.characteristic_acceleration_mm_s2
+    previous, iterations = None, 0
+    for k in range(n, -1, -1):
+        step = problem.with_overrides([f"sail.characteristic_acceleration_mm_s2={a_c * 2**k!r}", "solver.continuation_steps=0"])
+        previous = solve(step, warm_start=previous)
+        iterations += previous.iterations
+    previous.problem = problem
+    previous.iterations = iterations
+    return previous
 
 
 def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None) -> Solution:
@@ -151,6 +150,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         automatic one; for example the rest of a plan that is being re-planned.
     """
     t_all = time.perf_counter()
+    if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
+        return _solve_by_continuation(problem)
     model = build_model(problem)
     departure = resolve_endpoint(problem.departure, problem)
     arrival = resolve_endpoint(problem.arrival, problem)

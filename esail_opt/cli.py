@@ -249,7 +249,8 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
     plan = load_plan(args.plan)
     record = _wind_source(args.wind, None, args.seed)
     result = run_ensemble(plan, record, args.runs, args.mode, args.seed, args.voltage_kv * 1e3, args.margin,
-                          scheduler=args.scheduler, checkpoint=args.checkpoint, progress=not args.json)
+                          scheduler=args.scheduler, checkpoint=args.checkpoint, progress=not args.json,
+                          replan_threshold_km=args.replan_threshold_km)
     summary = result.summary()
     if args.out:
         from esail_opt.plots import ensemble_figure
@@ -326,6 +327,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--margin", type=float, default=0.4, help="thrust margin of the sail design (default 0.4)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler address, or dask-local")
     p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
+    p.add_argument("--replan-threshold-km", type=float, default=1e5,
+                   help="replan mode: re-solve when the flight is this far from its plan (default 1e5 km)")
     p.add_argument("--out", metavar="DIR", help="ensemble.json, ensemble.csv and the closest-approach plot")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_navigate)

@@ -38,6 +38,7 @@ from esail_opt.wind.omni import WindRecord
 MARS_GM_M3_S2 = 4.282837e13
 MARS_RADIUS_M = 3389.5e3
 CLASS_EDGES = (1.0, 0.1, 0.01, 0.001)
+REPLAN_SPARE_HOURS = 120 * 24
 
 
 @dataclass(frozen=True)
@@ -103,13 +104,13 @@ def classify(escape_ratio: np.ndarray, relative_speed_m_s: np.ndarray) -> dict:
     }
 
 
-def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body) -> dict:
+def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e5) -> dict:
     if mode == "replan":  # one by one: every re-plan is an optimization
         from esail_opt.nav.replan import fly_with_replanning
 
         rows: dict[str, list] = {"start_hours": [int(h) for h in start_hours], "replans": []}
         for j in range(density.shape[1]):
-            r = fly_with_replanning(plan, sail, density[:, j], speed[:, j])
+            r = fly_with_replanning(plan, sail, density[:, j], speed[:, j], threshold_km=replan_threshold_km)
             ca_ = closest_approach(r.flight, target_track(plan, r.flight.times_s), body)
             for key, v in ca_.items():
                 rows.setdefault(key, []).append(float(v[0]))
@@ -159,14 +160,15 @@ class EnsembleResult:
 def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode: str = "active", seed: int = 0,
                  max_voltage_v: float = 40e3, margin: float = 0.4, chunks: int | None = None,
                  scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
-                 body: TargetBody = TargetBody(), progress: bool = False) -> EnsembleResult:
+                 body: TargetBody = TargetBody(), progress: bool = False,
+                 replan_threshold_km: float = 1e5) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged)."""
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
         raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
     sail = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, margin)
-    n_hours = int(math.ceil(plan.t_end_s / 3600.0 - 1e-9))
-    if mode == "replan":
-        n_hours += 120 * 24  # a re-planned arrival may come later than the plan's
+    # every mode draws its start hours alike (so modes compare spacecraft by spacecraft), leaving room
+    # for a re-planned arrival up to REPLAN_SPARE_HOURS later than the plan's
+    n_hours = int(math.ceil(plan.t_end_s / 3600.0 - 1e-9)) + REPLAN_SPARE_HOURS
     if len(record) <= n_hours:
         raise EsailError(f"wind record {record.source}: {len(record)} hours, but the plan needs {n_hours}")
     rng = np.random.default_rng(seed)
@@ -191,7 +193,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         s = starts[idx]
         dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
-        return (plan, sail, mode, dens, spd, reference, s, body)
+        return (plan, sail, mode, dens, spd, reference, s, body, replan_threshold_km)
 
     def done(i, f, res):
         results[i] = res

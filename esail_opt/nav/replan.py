@@ -87,7 +87,7 @@ def remainder_guess(problem, plan: NavigationPlan, reference: EnsembleFlight, k:
 
 
 def fly_with_replanning(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
-                        threshold_km: float = 2.0e5, max_replans: int = 5, mode: str = "active") -> ReplannedFlight:
+                        threshold_km: float = 1.0e5, max_replans: int = 5, mode: str = "active") -> ReplannedFlight:
     """Fly one spacecraft (hourly wind arrays long enough for the re-planned flight) with re-planning."""
     from esail_opt.ocp.solve import solve
 

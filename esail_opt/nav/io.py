@@ -99,16 +99,10 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
         if not isinstance(kwargs[key], dict):
             raise PlanError(f"{source}: field '{key}' must be an object")
     try:
-        plan = NavigationPlan.__new__(NavigationPlan)
-        for k, v in {f.name: f.default for f in fields(NavigationPlan) if f.default is not f.default_factory}.items():
-            object.__setattr__(plan, k, v)
-        object.__setattr__(plan, "metadata", {})
-        for k, v in kwargs.items():
-            object.__setattr__(plan, k, v)
-        validate_plan(plan, source)
+        plan = NavigationPlan(**kwargs)  # validates
+    except PlanError as exc:
+        raise PlanError(str(exc).replace("plan:", f"{source}:", 1)) from exc
     except (TypeError, ValueError) as exc:
-        if isinstance(exc, PlanError):
-            raise
         raise PlanError(f"{source}: {exc}") from exc
     return plan
 

@@ -98,8 +98,6 @@ def replay_table() -> None:
 
 def ensemble_table() -> None:
     """100-spacecraft active ensembles: the local process pool and a local Dask cluster."""
-    import numpy as np
-
     from esail_opt.nav.montecarlo import run_ensemble
     from esail_opt.nav.plan import plan_from_solution
     from esail_opt.wind.omni import omni_dir, read_omni
@@ -118,7 +116,6 @@ def ensemble_table() -> None:
             print(f"{label:22s} skipped ({exc})")
             continue
         print(f"{label:22s} {res.runs:5d} {wall:8.2f} {res.summary()['fraction_within_70_mars_radii']:13.2f}")
-    del np
 
 
 def print_table(rows: list[dict]) -> None:
@@ -135,7 +132,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    print(f"\nearth_mars (T&J 2009 / Mengali 2008): minimum time, cone model, a_c = 0.5 mm/s^2; wall = build + solve, best of 3")
+    print("\nearth_mars (T&J 2009 / Mengali 2008): minimum time, cone model, a_c = 0.5 mm/s^2; wall = build + solve, best of 3")
     rows, ref = esail_table(args.quick)
     print(f"converged t_f (HS, 200 segments): {ref:.4f} days\n")
     print_table(rows)

@@ -1,7 +1,6 @@
 """Minimum-time transfers: the published Earth-Mars optimum, every shipped problem, failures, persistence."""
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -10,9 +9,7 @@ import numpy as np
 import pytest
 
 from esail_opt.dynamics import CANONICAL
-from esail_opt.ephemeris import planet_elements
 from esail_opt.errors import SolveError
-from esail_opt.ocp.boundary import epoch_jd
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.solve import solve

@@ -20,7 +20,7 @@ import numpy as np
 
 from esail_opt.errors import PlanError
 from esail_opt.io_atomic import write_text_atomic
-from esail_opt.nav.plan import PLAN_SCHEMA_VERSION, NavigationPlan, PlanSegment, validate_plan
+from esail_opt.nav.plan import PLAN_SCHEMA_VERSION, NavigationPlan, PlanSegment
 from esail_opt.units import DAY_S
 
 CSV_COLUMNS = ("time_s", "time_days", "segment", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")

@@ -21,7 +21,7 @@ import json
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -259,4 +259,4 @@ def _progress(total: int, enabled: bool):
         return _NoBar()
 
 
-__all__ = ["run_ensemble", "closest_approach", "classify", "target_track", "TargetBody", "EnsembleResult", "asdict"]
+__all__ = ["run_ensemble", "closest_approach", "classify", "target_track", "TargetBody", "EnsembleResult"]

@@ -23,7 +23,7 @@ from esail_opt.nav.flight import EnsembleFlight, fly_ensemble, reference_flight
 from esail_opt.nav.montecarlo import target_track
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.sail_in_wind import SailInWind
-from esail_opt.units import AU_M, DAY_S, MU_SUN_M3_S2
+from esail_opt.units import AU_M, DAY_S
 
 HOUR_S = 3600.0
 
@@ -38,9 +38,7 @@ def replan_problem(plan: NavigationPlan, state_si: np.ndarray, t_s: float, segme
     """The minimum-time 3-D rendezvous from ``state_si`` at t_s (after the plan epoch) to the plan's target."""
     from esail_opt.ocp.problem import EndpointSpec, Problem, SailSpec, SolverSpec
 
-    jd_now = plan.epoch_jd + t_s / DAY_S
-    date = iso_from_jd(jd_now)
-    jd_now = plan.epoch_jd + round((jd_now - plan.epoch_jd) * 86400.0) / 86400.0
+    date = iso_from_jd(plan.epoch_jd + t_s / DAY_S)
     kind = plan.target["kind"]
     if kind == "circular":
         track = target_track(plan, np.array([t_s]))[:, 0]

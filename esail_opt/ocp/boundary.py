@@ -16,7 +16,7 @@ from esail_opt.dynamics import CANONICAL
 from esail_opt.ephemeris import OrbitalElements, jd_from_iso, planet_elements
 from esail_opt.ocp.problem import EndpointSpec, Problem
 from esail_opt.ocp.symbolic_ephemeris import body_state_function, planet_state_function
-from esail_opt.units import AU_M, DAY_S
+from esail_opt.units import AU_M
 
 
 def epoch_jd(problem: Problem) -> float:

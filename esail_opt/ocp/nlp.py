@@ -124,7 +124,6 @@ def solve_phases(
         ubw.append(free_departure_window)
 
     layouts: list[PhaseVariables] = []
-    t_start = 0.0
     t_start_guess = 0.0
     prev_end = None
     x_lb, x_ub = _state_bounds(model)

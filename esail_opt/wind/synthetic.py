@@ -14,7 +14,7 @@ OMNI2 hours 1999-2018 (see ``shared/REFERENCE.md``); :meth:`SyntheticWind.calibr
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from datetime import datetime
 
 import numpy as np
@@ -83,4 +83,4 @@ def nominal_wind(hours: int, density_m3: float = 3.4e6, speed_m_s: float = 421e3
     return WindRecord(start, np.arange(hours, dtype=float), np.full(hours, density_m3), np.full(hours, speed_m_s), "nominal")
 
 
-__all__ = ["SyntheticWind", "nominal_wind", "replace"]
+__all__ = ["SyntheticWind", "nominal_wind"]

@@ -28,6 +28,7 @@ from esail_opt.physics import coned_sail as cs
 from esail_opt.physics.attitude_frames import radial_unit_rtn
 from esail_opt.physics.shaped_sail import shaped_sail_thrust, shaped_sail_torque
 from esail_opt.units import AU_M
+from esail_opt.wind.scaling import power_law_factor
 
 # Smoothing of sqrt(1 - c^2) at the Sun-facing attitude, so that derivatives stay finite.
 _SIN_EPS = 1e-14
@@ -64,7 +65,7 @@ class ConeModel:
     def magnitude_m_s2(self, throttle, r_m):
         """Acceleration magnitude throttle a_c (r0/r)^k (m/s^2)."""
         _check_inputs(throttle, r_m)
-        return throttle * self.characteristic_acceleration_m_s2 * (self.reference_distance_m / r_m) ** self.radial_exponent
+        return throttle * self.characteristic_acceleration_m_s2 * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         return bk.scale(self.magnitude_m_s2(throttle, r_m), attitude_rtn)
@@ -90,7 +91,7 @@ class ShapedSail:
 
     def _scale(self, throttle, r_m):
         _check_inputs(throttle, r_m)
-        return throttle * self.characteristic_acceleration_m_s2 * (self.reference_distance_m / r_m) ** self.radial_exponent
+        return throttle * self.characteristic_acceleration_m_s2 * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         return shaped_sail_thrust(self._scale(throttle, r_m), self.p_coefficient, radial_unit_rtn(), attitude_rtn)
@@ -134,7 +135,7 @@ class ConedSail:
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         _check_inputs(throttle, r_m)
-        factor = throttle * (self.reference_distance_m / r_m) ** self.radial_exponent
+        factor = throttle * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
         r_hat = radial_unit_rtn()
         c = bk.dot(r_hat, attitude_rtn)
         s = bk.sqrt(bk.fmax(1.0 - c * c, 0.0) + _SIN_EPS)

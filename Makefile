@@ -8,10 +8,11 @@ OUT    ?= out
 
 .PHONY: demo test test-all bench clean
 
+# (setuptools' notice that an editable install was made is the one warning silenced here)
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@
 
 demo: $(BIN)/.installed

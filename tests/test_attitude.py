@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from esail_opt.cli_attitude import register
+from esail_opt.cli.attitude import register
 from esail_opt.control.attitude import (
     SpinningSail,
     euler_from_pitch_clock,

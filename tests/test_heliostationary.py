@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from esail_opt.cli_attitude import register
+from esail_opt.cli.attitude import register
 from esail_opt.control.heliostationary import (
     RadialController,
     linear_radial_response,

@@ -179,6 +179,7 @@ def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
     assert r.replay_seconds < 5.0
 
 
+@pytest.mark.slow
 def test_outbound_plan_reaches_100_au_within_days_of_the_planned_date():
     plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / "outbound_100au.toml")))
     r = replay(plan)

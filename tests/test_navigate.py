@@ -82,14 +82,14 @@ def test_active_rule_steps_the_voltage_by_a_twelfth_within_limits(plan, sail, wi
         fly_ensemble(plan, sail, dens, spd, "active")
 
 
-def test_hundred_launches_passive_misses_active_arrives(plan, wind_record, capsys):
+def test_hundred_launches_passive_misses_active_arrives(plan, wind_record):
     passive = run_ensemble(plan, wind_record, 100, "passive", seed=1)
     active = run_ensemble(plan, wind_record, 100, "active", seed=1)
-    with capsys.disabled():
-        print(f"\nTable 2 ({wind_record.source}, 40 kV, margin 0.4): class  passive  active  (paper, active)")
-        for k, paper in zip("ABCDEF", (0, 1, 14, 42, 43, 16)):
-            print(f"   {k}  {passive.classes[k]:7d} {active.classes[k]:7d}  ({paper})")
-        print("active:", json.dumps(active.summary()))
+    # the table, in pytest's report of captured output (pytest -rP) or with -s
+    print(f"\nTable 2 ({wind_record.source}, 40 kV, margin 0.4): class  passive  active  (paper, active)")
+    for k, paper in zip("ABCDEF", (0, 1, 14, 42, 43, 16)):
+        print(f"   {k}  {passive.classes[k]:7d} {active.classes[k]:7d}  ({paper})")
+    print("active:", json.dumps(active.summary()))
     assert passive.classes["A"] >= 90  # passive navigation misses Mars widely (T&J 2009 Sec. 5)
     s = active.summary()
     assert s["fraction_within_70_mars_radii"] >= 0.9  # "most within a few tens of Mars radii"
@@ -138,6 +138,7 @@ def test_cli_navigate_json(plan, tmp_path):
     assert MARS_RADIUS_M == pytest.approx(3389.5e3)
 
 
+@pytest.mark.slow
 def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
     from esail_opt.nav.flight import reference_flight
     from esail_opt.nav.montecarlo import TargetBody, closest_approach, target_track

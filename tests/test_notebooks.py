@@ -77,8 +77,12 @@ def cell_errors(nb) -> list[str]:
     ]
 
 
+SLOW_NOTEBOOKS = {"transfers"}  # about 40 s: in `make test-all` (and CI), not in the default suite
+
+
 @pytest.mark.notebook
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_NOTEBOOKS else p
+                                  for p in NOTEBOOKS], ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_executes(path, tmp_path, monkeypatch, kernel_spec_manager):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = execute_notebook(path, tmp_path, kernel_spec_manager)

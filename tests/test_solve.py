@@ -101,7 +101,7 @@ def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
         ("earth_mars_flat", (587, 900)),
         ("asteroid_rendezvous", (200, 1500)),
         ("earth_mars_3d", (400, 800)),
-        ("outbound_100au", (20.5 * 365.25, 22.5 * 365.25)),
+        pytest.param("outbound_100au", (20.5 * 365.25, 22.5 * 365.25), marks=pytest.mark.slow),
     ],
 )
 def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):

@@ -254,7 +254,9 @@ def _progress(total: int, enabled: bool):
     try:
         from tqdm import tqdm
 
-        return tqdm(total=total, desc="ensemble chunks", unit="chunk")
+        import sys
+
+        return tqdm(total=total, desc="ensemble chunks", unit="chunk", file=sys.stderr)
     except ImportError:
         return _NoBar()
 

@@ -129,6 +129,7 @@ class Solution:
             "problem": self.problem.name,
             "tf_days": self.tf_days,
             "coast_arcs_days": self.coast_arcs_days,
+            "coast_days": [b - a for a, b in self.coast_arcs_days],
             "phases": [p.kind for p in self.phases],
             "departure_jd": self.departure_jd,
             "iterations": self.iterations,

@@ -16,11 +16,11 @@ def autocorrelation(x: np.ndarray, max_lag: int) -> np.ndarray:
     return acf / acf[0] * n / (n - np.arange(max_lag + 1))
 
 
-def e_folding_hours(acf: np.ndarray) -> float:
+def e_folding_hours(acf: np.ndarray) -> float | None:
     """First lag (hours, interpolated) where the autocorrelation falls to 1/e."""
     below = np.flatnonzero(acf < np.exp(-1.0))
     if below.size == 0:
-        return float("inf")
+        return None  # the memory is longer than the lags computed
     i = int(below[0])
     a, b = acf[i - 1], acf[i]
     return float(i - 1 + (a - np.exp(-1.0)) / (a - b))
@@ -29,16 +29,17 @@ def e_folding_hours(acf: np.ndarray) -> float:
 def wind_statistics(record) -> dict:
     """Means, medians, spreads, corr(ln V, ln N), e-folding times and the 27-day recurrence.
 
-    Moments use the hours with both values; the memory statistics use the gap-bridged series.
+    Moments use the hours with both values; the memory statistics use the gap-bridged series. A
+    series that does not vary (the constant nominal wind) has no correlation, memory or recurrence:
+    those entries are ``None`` and ``undefined`` says why (never NaN or infinity).
     """
     ok = record.complete
     v = record.speed_m_s[ok] / 1e3
     n = record.density_m3[ok] / 1e6
     bridged = record.bridged() if not np.all(ok) else record
     lag = int(RECURRENCE_HOURS) + 24
-    acf_v = autocorrelation(bridged.speed_m_s, lag)
-    acf_n = autocorrelation(np.log(bridged.density_m3), lag)
-    return {
+    constant = [name for name, x in (("speed", v), ("density", n)) if np.ptp(x) == 0.0]
+    out = {
         "hours": int(ok.sum()),
         "speed_mean_km_s": float(v.mean()),
         "speed_median_km_s": float(np.median(v)),
@@ -50,9 +51,25 @@ def wind_statistics(record) -> dict:
         "log_speed_std": float(np.log(v).std()),
         "log_density_mean": float(np.log(n * 1e6).mean()),
         "log_density_std": float(np.log(n).std()),
-        "corr_log_speed_log_density": float(np.corrcoef(np.log(v), np.log(n))[0, 1]),
-        "speed_efold_hours": e_folding_hours(acf_v),
-        "log_density_efold_hours": e_folding_hours(acf_n),
-        "speed_acf_27d": float(acf_v[int(RECURRENCE_HOURS)]),
-        "log_density_acf_27d": float(acf_n[int(RECURRENCE_HOURS)]),
+        "corr_log_speed_log_density": None,
+        "speed_efold_hours": None,
+        "log_density_efold_hours": None,
+        "speed_acf_27d": None,
+        "log_density_acf_27d": None,
     }
+    if not constant:
+        out["corr_log_speed_log_density"] = float(np.corrcoef(np.log(v), np.log(n))[0, 1])
+    if "speed" not in constant and bridged.speed_m_s.size > lag:
+        acf_v = autocorrelation(bridged.speed_m_s, lag)
+        out["speed_efold_hours"] = e_folding_hours(acf_v)
+        out["speed_acf_27d"] = float(acf_v[int(RECURRENCE_HOURS)])
+    if "density" not in constant and bridged.density_m3.size > lag:
+        acf_n = autocorrelation(np.log(bridged.density_m3), lag)
+        out["log_density_efold_hours"] = e_folding_hours(acf_n)
+        out["log_density_acf_27d"] = float(acf_n[int(RECURRENCE_HOURS)])
+    if constant:
+        out["undefined"] = (f"constant {' and '.join(constant)}: the correlation and the memory statistics of a "
+                            "series that does not vary are undefined")
+    elif any(out[k] is None for k in ("speed_efold_hours", "log_density_efold_hours")):
+        out["undefined"] = f"record shorter than {lag} hours: the memory statistics need a longer record"
+    return out

@@ -13,30 +13,20 @@ and the allowed range), which the caller reports.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
 from esail_opt.backend import check_range
+from esail_opt.cli.common import add_parser, dumps, print_json
+from esail_opt.io_atomic import write_text_atomic
 from esail_opt.units import RPH_RAD_S, YEAR_S
 
 __all__ = ["register"]
 
 
-def _clean(value):
-    """JSON-safe copy: NaN and inf become None."""
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _emit(result: dict, args: argparse.Namespace, lines: list[str]) -> None:
     if args.json:
-        print(json.dumps(_clean(result), indent=2))
+        print_json(result)
     else:
         print("\n".join(lines))
 
@@ -88,7 +78,7 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     }
     if args.out is not None:
         result["figures"] = [str(p) for p in _attitude_figures(hist, Path(args.out))]
-        (Path(args.out) / "attitude.json").write_text(json.dumps(_clean(result), indent=2))
+        write_text_atomic(Path(args.out) / "attitude.json", dumps(result))
     lines = [
         f"shape coefficients (log shape at {args.spin_rph:g} rph): M = {sail.m_coefficient:.5f}, "
         f"P = {sail.p_coefficient:.5f}; h = {sail.h:.4f} (Eq. 41)",
@@ -176,7 +166,7 @@ def _cmd_heliostationary(args: argparse.Namespace) -> int:
     }
     if args.out is not None:
         result["figures"] = [str(_radial_figure(hist, Path(args.out)))]
-        (Path(args.out) / "heliostationary.json").write_text(json.dumps(_clean(result), indent=2))
+        write_text_atomic(Path(args.out) / "heliostationary.json", dumps(result))
     lines = [
         f"control: k_p = {ctrl.proportional_gain:g}, k_d = {ctrl.derivative_gain:.4g}, zeta = {zeta:.4g}"
         + ("" if args.vmax_factor is None else f", V_max = {args.vmax_factor:g} V_bar"),
@@ -216,30 +206,39 @@ def _radial_figure(hist, out: Path) -> Path:
 
 def register(subparsers) -> None:
     """Add the ``attitude`` and ``heliostationary`` subcommands to an argparse subparsers object."""
-    p = subparsers.add_parser("attitude", help="spinning E-sail attitude: linear periods and a nonlinear run")
-    p.add_argument("--pitch-deg", type=float, default=5.0, help="initial pitch angle alpha_n, deg")
+    p = add_parser(subparsers, "attitude", "spinning E-sail attitude: linear periods and a nonlinear run", """
+  esail-opt attitude --pitch-deg 5 --spin-rph 40 --json
+  esail-opt attitude --m-coefficient 0.0026 --out out/attitude   # the printed M of Bassetto et al.""",
+                   description="Spin-axis dynamics of a spinning E-sail (Bassetto et al. 2019, Eqs. 27-47): the "
+                               "linear nutation and precession periods (Eq. 43) and a nonlinear run.")
+    p.add_argument("--pitch-deg", type=float, default=5.0, help="initial pitch angle alpha_n of the spin axis, deg")
     p.add_argument("--clock-deg", type=float, default=90.0, help="initial clock angle delta_n, deg")
     p.add_argument("--spin-rph", type=float, default=40.0, help="spin rate, revolutions per hour")
-    p.add_argument("--tethers", type=int, default=500, help="number of tethers N")
+    p.add_argument("--tethers", type=int, default=500, help="number of tethers N (at least 3)")
     p.add_argument("--length-m", type=float, default=2000.0, help="tether length L, m")
-    p.add_argument("--inertia-t", type=float, default=1000.0, help="transverse inertia I_t, kg m^2")
+    p.add_argument("--inertia-t", type=float, default=1000.0, help="transverse moment of inertia I_t, kg m^2")
     p.add_argument("--lambda", dest="inertia_parameter", type=float, default=-0.5,
-                   help="lambda = (I_t - I_z)/I_t, in [-1, 1)")
-    p.add_argument("--voltage-kv", type=float, default=20.0, help="tether voltage, kV (sigma of Eq. 4)")
+                   help="inertia parameter lambda = (I_t - I_z)/I_t, in [-1, 1)")
+    p.add_argument("--voltage-kv", type=float, default=20.0, help="tether voltage, kV (sets sigma of Eq. 4)")
     p.add_argument("--m-coefficient", type=float, default=None,
                    help="shape coefficient M instead of the log-shape value (e.g. the printed 0.0026)")
     p.add_argument("--duration-s", type=float, default=1200.0, help="simulated time, s")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--out", default=None, help="directory for the figures and attitude.json")
+    p.add_argument("--out", default=None, metavar="DIR", help="write the figures and attitude.json here")
     p.set_defaults(func=_cmd_attitude)
 
-    p = subparsers.add_parser("heliostationary",
-                              help="radial motion about a heliostationary point under voltage control")
-    p.add_argument("--insertion-error", type=float, default=0.01, help="initial radial error nu_0 (dimensionless)")
+    p = add_parser(subparsers, "heliostationary", "radial motion about a heliostationary point under voltage control", """
+  esail-opt heliostationary --insertion-error 0.01 --kp 2
+  esail-opt heliostationary --kp 2 --zeta 1 --vmax-factor 1.2 --json""",
+                   description="Radial motion of an E-sail about its heliostationary point under P or PD voltage "
+                               "control (Bassetto et al. 2019, Eqs. 16-26).")
+    p.add_argument("--insertion-error", type=float, default=0.01,
+                   help="initial radial error nu_0 = r/r_0 - 1 (dimensionless, in [-0.5, 0.5])")
     p.add_argument("--kp", type=float, default=2.0, help="proportional gain k_p (0: no control)")
     p.add_argument("--zeta", type=float, default=None, help="damping ratio for PD control (needs k_p > 1)")
     p.add_argument("--years", type=float, default=3.0, help="simulated time, years")
-    p.add_argument("--vmax-factor", type=float, default=None, help="voltage limit V_max / V_bar (default: none)")
+    p.add_argument("--vmax-factor", type=float, default=None,
+                   help="voltage limit V_max / V_bar (default: no limit)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--out", default=None, help="directory for the figure and heliostationary.json")
+    p.add_argument("--out", default=None, metavar="DIR", help="write the figure and heliostationary.json here")
     p.set_defaults(func=_cmd_heliostationary)

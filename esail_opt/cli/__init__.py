@@ -1,0 +1,62 @@
+"""The ``esail-opt`` command: one module per area, each thin over the library.
+
+* :mod:`esail_opt.cli.solve`: ``problems``, ``solve``, ``replay``, ``export``, ``run`` (transfers, plans);
+* :mod:`esail_opt.cli.navigation`: ``wind``, ``navigate`` (solar wind, ensembles);
+* :mod:`esail_opt.cli.attitude`: ``attitude``, ``heliostationary``; :mod:`esail_opt.cli.physics`: ``summary``.
+
+Every failure a user can cause ends in one line on stderr, ``esail-opt: error: ...``, with exit
+status 2 (``--debug`` shows the traceback). Exit status 3: ``--replay-tol-km`` was not reached.
+Ctrl-C stops the command with status 130. Nothing else in the package imports this one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from esail_opt import __version__
+from esail_opt.cli import attitude, navigation, physics, solve
+from esail_opt.cli.common import HelpFormatter
+from esail_opt.errors import EsailError
+
+EXAMPLES = """examples:
+  esail-opt run                                   # the main job: solve earth_mars, plan, replay, plots in out/
+  esail-opt problems                              # the shipped problems
+  esail-opt solve earth_mars --json               # solve one; summary as JSON
+  esail-opt navigate out/plan.json --wind omni    # fly the plan through the observed solar wind
+  esail-opt COMMAND --help                        # options and examples of one command"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="esail-opt", formatter_class=HelpFormatter, epilog=EXAMPLES,
+        description="Trajectory design for electric solar wind sail (E-sail) spacecraft: minimum-time transfers, "
+                    "navigation plans, their replay and flights through the observed solar wind.",
+    )
+    parser.add_argument("--version", action="version", version=f"esail-opt {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for area in (solve, navigation, attitude, physics):
+        area.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``esail-opt`` with ``argv`` (default: the process's arguments); return the exit status."""
+    os.environ.setdefault("MPLBACKEND", "Agg")  # files only: the command never opens a window
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return args.func(args)
+    except EsailError as exc:
+        if args.debug:
+            raise
+        print(f"esail-opt: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("esail-opt: interrupted; files already written are complete, nothing was half-written", file=sys.stderr)
+        return 130

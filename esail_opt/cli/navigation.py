@@ -1,0 +1,145 @@
+"""Subcommands for the solar wind and for flying plans through it: ``wind``, ``navigate``.
+
+Thin over :mod:`esail_opt.wind` (records and statistics) and :mod:`esail_opt.nav.montecarlo`
+(ensembles of spacecraft flying one plan).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from esail_opt.cli.common import add_parser, plots, print_json, progress_enabled
+from esail_opt.errors import DataError
+
+WIND_HELP = ("omni (the embedded OMNI2 1999-2018 record) | omni:DIR (NASA omni2_YYYY.dat files) | "
+             "synthetic (calibrated to OMNI2, seeded) | nominal (the constant design wind)")
+CLASS_LABELS = (">= 1", "0.1 - 1", "0.01 - 0.1", "0.001 - 0.01", "< 0.001", "residual < 1 m/s")
+
+
+def wind_source(spec: str, hours: int | None = None, seed: int = 0):
+    """A wind record from 'omni:DIR' (gaps time-stacked), 'omni', 'synthetic' or 'nominal'."""
+    from esail_opt.wind.omni import read_omni
+    from esail_opt.wind.synthetic import SyntheticWind, nominal_wind
+
+    if spec.startswith("omni:"):
+        return read_omni(spec[5:], gaps="stack")
+    if spec == "omni":
+        from esail_opt.wind.omni import omni_dir
+
+        d = omni_dir()
+        if d is None:
+            raise DataError("--wind omni: set $ESAIL_OMNI_DIR to the OMNI2 folder, or pass omni:DIR")
+        return read_omni(d, gaps="stack")
+    if spec == "synthetic":
+        return SyntheticWind().sample(hours or 20 * 8766, seed=seed)
+    if spec == "nominal":
+        return nominal_wind(hours or 20 * 8766)
+    raise DataError(f"--wind {spec!r}: allowed: {WIND_HELP}")
+
+
+def sample_csv(record, hours: int | None) -> str:
+    """The record as CSV: a header with units, then plain numbers."""
+    n = min(len(record), hours or len(record))
+    rows = ["hours_since_start,density_m3,speed_m_s"]
+    rows += [f"{record.hours[i]:.0f},{float(record.density_m3[i]):.6e},{float(record.speed_m_s[i]):.6e}" for i in range(n)]
+    return "\n".join(rows) + "\n"
+
+
+def _text(value) -> str:
+    if value is None:
+        return "n/a"
+    return f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def _cmd_wind(args: argparse.Namespace) -> int:
+    from esail_opt.wind.statistics import wind_statistics
+
+    record = wind_source(args.wind, args.hours, args.seed)
+    if args.action == "stats":
+        s = {"source": record.source, **wind_statistics(record)}
+        if args.json:
+            print_json(s)
+        else:
+            print("\n".join(f"{k:30s} {_text(v)}" for k, v in s.items()))
+        return 0
+    from esail_opt.io_atomic import write_text_atomic
+
+    text = sample_csv(record, args.hours)
+    if args.out:
+        print(write_text_atomic(args.out, text))
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def _cmd_navigate(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.montecarlo import run_ensemble
+
+    plan = load_plan(args.plan)
+    record = wind_source(args.wind, None, args.seed)
+    result = run_ensemble(plan, record, args.runs, args.mode, args.seed, args.voltage_kv * 1e3, args.margin,
+                          scheduler=args.scheduler, checkpoint=args.checkpoint, progress=progress_enabled(args),
+                          replan_threshold_km=args.replan_threshold_km)
+    summary = result.summary()
+    if args.out:
+        paths = result.save(args.out)
+        figure = plots().ensemble_figure(result, Path(args.out) / "closest_approach.png")
+        summary["files"] = [str(p) for p in paths] + [str(figure)]
+    if args.json:
+        print_json(summary)
+        return 0
+    c = summary["classes"]
+    print(f"{args.runs} spacecraft, {args.mode} navigation, wind {summary['wind']}, V0 = {args.voltage_kv:g} kV, "
+          f"margin {args.margin:g}")
+    print("closest approach, classes of T&J 2009 Table 2")
+    print("class  relative speed / escape speed   count")
+    for k, label in zip("ABCDEF", CLASS_LABELS):
+        print(f"  {k}    {label:30s} {c[k]:5d}")
+    print(f"median closest approach {summary['median_distance_km']:.0f} km ({summary['median_distance_mars_radii']:.1f} "
+          f"Mars radii), median relative speed {summary['median_relative_speed_m_s']:.2f} m/s")
+    for f in summary.get("files", []):
+        print(f"file: {f}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the ``wind`` and ``navigate`` subcommands to an argparse subparsers object."""
+    p = add_parser(sub, "wind", "solar wind records: statistics or an hourly sample", """
+  esail-opt wind stats --wind omni
+  esail-opt wind stats --wind synthetic --seed 3 --json
+  esail-opt wind sample --wind synthetic --hours 8766 --seed 1 --out wind.csv""")
+    p.add_argument("action", choices=("stats", "sample"),
+                   help="stats: moments, correlation, memory, 27-day recurrence; sample: hourly CSV")
+    p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
+    p.add_argument("--hours", type=int, metavar="N",
+                   help="length of a synthetic or nominal record, and of the sample (default: 20 years; "
+                        "a sample of OMNI: the whole record)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the synthetic wind")
+    p.add_argument("--out", metavar="FILE", help="sample: CSV file to write (default: standard output)")
+    p.add_argument("--json", action="store_true", help="stats: print as JSON")
+    p.set_defaults(func=_cmd_wind)
+
+    p = add_parser(sub, "navigate", "fly a plan through a solar wind with many spacecraft (Monte Carlo)", """
+  esail-opt navigate out/earth_mars/plan.json --wind omni --runs 100 --out out/nav
+  esail-opt navigate out/earth_mars/plan.json --mode passive --runs 100 --json
+  esail-opt navigate out/earth_mars/plan.json --runs 1000 --scheduler dask-local --checkpoint out/ckpt""")
+    p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
+    p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
+    p.add_argument("--mode", choices=("passive", "active", "replan"), default="active",
+                   help="passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps; "
+                        "replan: re-solve the rest of the transfer when the flight drifts")
+    p.add_argument("--runs", type=int, default=100, help="number of spacecraft (launch dates drawn from the record)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the launch dates (and of a synthetic wind)")
+    p.add_argument("--voltage-kv", type=float, default=40.0, help="maximum tether voltage V0, kV")
+    p.add_argument("--margin", type=float, default=0.4,
+                   help="thrust margin: the sail gives (1 + margin) times the plan's acceleration at V0")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
+    p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
+    p.add_argument("--replan-threshold-km", type=float, default=1e5,
+                   help="replan mode: re-solve when the flight is this far from its plan, km")
+    p.add_argument("--out", metavar="DIR", help="write ensemble.json, ensemble.csv and closest_approach.png here")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_cmd_navigate)

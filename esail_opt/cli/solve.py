@@ -1,0 +1,223 @@
+"""Subcommands for transfers and their plans: ``problems``, ``solve``, ``replay``, ``export``, ``run``.
+
+Thin over the library: :mod:`esail_opt.ocp` solves, :mod:`esail_opt.nav` writes and replays plans,
+:mod:`esail_opt.plots` draws. Each handler returns an exit code and lets an
+:class:`~esail_opt.errors.EsailError` reach the caller, which reports it in one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from esail_opt.cli.common import add_parser, plots, print_json
+from esail_opt.errors import PlanError
+
+
+def _cmd_problems(args: argparse.Namespace) -> int:
+    from esail_opt.ocp.catalog import shipped_problems
+    from esail_opt.ocp.problem import Problem
+
+    for f in shipped_problems():
+        print(f"{f.stem:22s} {Problem.from_file(f).description}")
+    return 0
+
+
+def coast_lines(arcs_days: list) -> str:
+    """'none', or each coast arc as 'day a to b (length days)'."""
+    if not arcs_days:
+        return "none"
+    return "; ".join(f"day {a:.2f} to {b:.2f} ({b - a:.2f} days)" for a, b in arcs_days)
+
+
+def solve_and_write(args: argparse.Namespace):
+    """Solve (refining until the replay meets --replay-tol-km, if given); write files under --out."""
+    from esail_opt.nav.io import save_plan
+    from esail_opt.nav.plan import plan_from_solution
+    from esail_opt.ocp.catalog import resolve_problem_path
+    from esail_opt.ocp.problem import Problem
+    from esail_opt.ocp.solution import Solution
+    from esail_opt.ocp.solve import solve
+
+    problem = Problem.from_file(resolve_problem_path(args.file), args.set)
+    refinement = None
+    if getattr(args, "replay_tol_km", None):
+        from esail_opt.nav.refine import solve_to_replay_tolerance
+
+        refinement = solve_to_replay_tolerance(problem, args.replay_tol_km)
+        solution, plan = refinement.solution, refinement.plan
+    else:
+        warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
+        solution = solve(problem, warm_start=warm)
+        plan = plan_from_solution(solution)
+    summary = solution.summary()
+    if refinement is not None:
+        summary["replay_refinement"] = {
+            "tolerance_km": refinement.tolerance_km, "reached": refinement.reached, "message": refinement.message(),
+            "rounds": [{"segments": h[0], "miss_position_km": h[1], "miss_velocity_m_s": h[2], "solve_seconds": h[3]}
+                       for h in refinement.history],
+        }
+    if args.out:
+        out = Path(args.out)
+        summary["figures"] = [str(p) for p in plots().solution_figures(solution, out)]
+        solution.extra.update({k: summary[k] for k in ("figures", "replay_refinement") if k in summary})
+        solution.save(out)
+        summary["plan"] = str(save_plan(plan, out / "plan.json"))
+    return solution, plan, summary, refinement
+
+
+def format_solution(s: dict) -> str:
+    lines = [
+        f"problem          {s['problem']}",
+        f"status           {s['status']} ({s['ipopt_status']})",
+        f"tf_days          {s['tf_days']:.4f}",
+        f"coast arcs       {coast_lines(s['coast_arcs_days'])}",
+        f"phases           {' - '.join(s['phases'])}",
+        f"transcription    {s['transcription']}, {s['nodes']} nodes",
+        f"iterations       {s['iterations']}",
+        f"build+solve_s    {s['build_seconds']:.3f} + {s['solve_seconds']:.3f} (wall {s['wall_seconds']:.3f})",
+        f"max_violation    {s['max_constraint_violation']:.2e}",
+    ]
+    lines += [f"figure           {f}" for f in s.get("figures", [])]
+    if "plan" in s:
+        lines.append(f"plan             {s['plan']}")
+    return "\n".join(lines)
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    _, _, summary, refinement = solve_and_write(args)
+    if args.json:
+        print_json(summary)
+    else:
+        print(format_solution(summary))
+        if refinement is not None:
+            print(f"replay           {refinement.message()}")
+    return 0 if refinement is None or refinement.reached else 3
+
+
+DEVIATION_NOTE = ("largest distance between the replayed path and the plan's collocation nodes along the way; "
+                  "the arrival miss above is measured against the target at t_f")
+
+
+def format_replay(s: dict) -> str:
+    return "\n".join([
+        f"plan                 {s['plan']} ({s['problem']})",
+        f"tf_days              {s['tf_days']:.4f}",
+        f"arrival miss         {s['miss_position_km']:.3f} km, {s['miss_velocity_m_s']:.5f} m/s "
+        "(replayed final state minus the target's)",
+        f"max_deviation_km     {s['max_deviation_from_nominal_km']:.3f} ({DEVIATION_NOTE})",
+        f"coast arcs           {coast_lines(s['coast_arcs_days'])}",
+        f"integrator           {s['integrator']}, {s['replay_seconds']:.3f} s",
+    ])
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.propagate import replay
+
+    plan = load_plan(args.plan)
+    result = replay(plan, integrator=args.integrator)
+    arcs = plan.coast_arcs_days
+    summary = {"plan": str(args.plan), "problem": plan.problem, **result.summary(),
+               "coast_arcs_days": arcs, "coast_days": [b - a for a, b in arcs]}
+    if args.json:
+        print_json(summary)
+    else:
+        print(format_replay(summary))
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from esail_opt.nav.io import export_csv, export_oem, load_plan
+
+    source = Path(args.plan)
+    target = Path(args.out) if args.out else source.with_suffix(f".{args.format}")
+    if target.exists() and source.exists() and target.resolve() == source.resolve():
+        raise PlanError(f"--out {target}: is the plan being exported; choose another file")
+    plan = load_plan(source)
+    path = export_csv(plan, target) if args.format == "csv" else export_oem(plan, target)
+    print(path)
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    """The main job: solve, write the plan, load it back, replay it, print the summary table and plots."""
+    from esail_opt.nav.io import load_plan
+    from esail_opt.nav.propagate import replay
+
+    out = Path(args.out)
+    _, _, summary, _ = solve_and_write(args)
+    plan = load_plan(out / "plan.json")  # fly what was written, as a user would
+    result = replay(plan)
+    figure = plots().replay_figure(plan, result, out / "replay.png")
+    rows = [
+        ("problem", summary["problem"]),
+        ("status", f"{summary['status']} ({summary['ipopt_status']})"),
+        ("tf_days", f"{summary['tf_days']:.3f}"),
+        ("coast arcs", coast_lines(summary["coast_arcs_days"])),
+        ("transcription", f"{summary['transcription']}, {summary['nodes']} nodes, {summary['iterations']} iterations"),
+        ("solve_seconds", f"{summary['build_seconds'] + summary['solve_seconds']:.3f} (build + solve)"),
+        ("plan", summary["plan"]),
+        ("replay_miss_km", f"{result.miss_position_km:.3f} (replayed arrival minus the target, position)"),
+        ("replay_miss_m_s", f"{result.miss_velocity_m_s:.5f} (the same, velocity)"),
+        ("max_deviation_km", f"{result.max_deviation_km:.3f} (from the plan's nodes along the way, not at arrival)"),
+        ("replay_seconds", f"{result.replay_seconds:.3f}"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    print("esail_opt main job: solve -> plan -> replay")
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")
+    for f in summary.get("figures", []) + [str(figure)]:
+        print(f"  {'figure':<{width}}  {f}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the transfer and plan subcommands to an argparse subparsers object."""
+    p = add_parser(sub, "problems", "list the shipped problems, one line each", """
+  esail-opt problems""")
+    p.set_defaults(func=_cmd_problems)
+
+    p = add_parser(sub, "solve", "solve a minimum-time transfer problem (TOML file or shipped name)", """
+  esail-opt solve earth_mars --json
+  esail-opt solve problems/earth_mars.toml --set sail.characteristic_acceleration_mm_s2=1.0 --out out/em1
+  esail-opt solve earth_mars --replay-tol-km 1 --out out/em""")
+    p.add_argument("file", metavar="PROBLEM", help="problem file, or the name of a shipped problem (esail-opt problems)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
+    p.add_argument("--out", metavar="DIR", help="write solution.json, solution.npz, plan.json and the figures here "
+                   "(no files without it)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--warm-start", metavar="DIR", help="start from the solution saved in DIR by an earlier --out")
+    p.add_argument("--replay-tol-km", type=float, metavar="KM",
+                   help="refine the mesh until the replayed arrival miss is below KM km (exit code 3 if not reached)")
+    p.set_defaults(func=_cmd_solve)
+
+    p = add_parser(sub, "replay", "replay a plan in the validating propagator and print the arrival miss", """
+  esail-opt replay out/earth_mars/plan.json
+  esail-opt replay out/earth_mars/plan.json --integrator dop853 --json""")
+    p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
+    p.add_argument("--integrator", choices=("cvodes", "dop853"), default="cvodes",
+                   help="CVODES (SUNDIALS, Adams, tolerance 1e-14) or scipy's DOP853")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_cmd_replay)
+
+    p = add_parser(sub, "export", "export a plan's nominal trajectory as CSV or CCSDS OEM", """
+  esail-opt export out/earth_mars/plan.json --format oem
+  esail-opt export out/earth_mars/plan.json --format csv --out earth_mars.csv""")
+    p.add_argument("plan", metavar="PLAN", help="plan.json to export")
+    p.add_argument("--format", choices=("csv", "oem"), required=True,
+                   help="csv: time and state columns with units; oem: CCSDS Orbit Ephemeris Message (needs the oem package)")
+    p.add_argument("--out", metavar="FILE", help="output file (default: beside the plan, with the format's suffix)")
+    p.set_defaults(func=_cmd_export)
+
+    p = add_parser(sub, "run", "the main job: solve a problem, write its plan, replay it, print and plot", """
+  esail-opt run                               # earth_mars into out/
+  esail-opt run earth_venus --out out/venus""")
+    p.add_argument("file", metavar="PROBLEM", nargs="?", default="earth_mars", help="problem file or shipped name")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
+    p.add_argument("--out", metavar="DIR", default="out", help="output directory")
+    p.add_argument("--replay-tol-km", type=float, metavar="KM",
+                   help="refine the mesh until the replayed arrival miss is below KM km")
+    p.set_defaults(func=_cmd_run)

@@ -1,0 +1,1 @@
+"""Data shipped with esail_opt (package data, found through :mod:`importlib.resources`)."""

@@ -21,7 +21,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from esail_opt.dynamics import CANONICAL  # noqa: E402
+from esail_opt.astro.dynamics import CANONICAL  # noqa: E402
 from esail_opt.ocp.problem import Problem  # noqa: E402
 from esail_opt.ocp.solve import solve  # noqa: E402
 

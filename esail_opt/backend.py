@@ -77,7 +77,7 @@ def if_else(cond, a, b):
 
 
 def vector(*components):
-    """Stack three scalar components into a 3-vector (column for CasADi, first axis for numpy)."""
+    """Stack scalar components into a vector (column for CasADi, first axis for numpy); 3 for RTN vectors."""
     if is_symbolic(*components):
         return ca.vertcat(*components)
     return np.stack(np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in components]))

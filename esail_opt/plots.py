@@ -12,7 +12,6 @@ so that importing this module in a notebook keeps inline figures working.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -21,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from esail_opt.baseline import BASELINE_VOLTAGES_V, DESIGN_ACCELERATION_M_S2, DESIGN_WIND, baseline_design
+from esail_opt.physics.baseline import BASELINE_VOLTAGES_V, DESIGN_ACCELERATION_M_S2, DESIGN_WIND, baseline_design
 from esail_opt.physics import coned_sail as cs
 from esail_opt.units import AU_M, DAY_S
 
@@ -73,7 +72,7 @@ def _unique_legend(ax, extra: list | None = None, **kwargs):
 
 def _planet_for_radius(radius_au: float) -> str | None:
     """The planet whose mean semi-major axis is within 1 % of ``radius_au`` (None if none is)."""
-    from esail_opt.ephemeris import PLANETS, planet_mean_elements, J2000_JD
+    from esail_opt.astro.ephemeris import PLANETS, planet_mean_elements, J2000_JD
 
     for name in PLANETS:
         a_au = planet_mean_elements(name, J2000_JD)[0] / AU_M
@@ -110,7 +109,7 @@ def _has_dates(problem) -> bool:
 
 
 def _event_label(what: str, day: float, jd: float | None) -> str:
-    from esail_opt.ephemeris import iso_from_jd
+    from esail_opt.astro.ephemeris import iso_from_jd
 
     return f"{what}: day {day:.1f}" + (f", {iso_from_jd(jd)[:10]}" if jd is not None else "")
 
@@ -271,7 +270,7 @@ def build_trajectory_figure(solution) -> Figure:
         kinds.extend([p.kind] * x.shape[1])
     path = np.hstack(xy)
     if problem.arrival.kind == "body":  # where the target planet is when the spacecraft leaves
-        from esail_opt.ephemeris import planet_state
+        from esail_opt.astro.ephemeris import planet_state
 
         pos = np.asarray(planet_state(problem.arrival.body, jd0)[0]) / AU_M
         ax.plot(pos[0], pos[1], "s", mfc="none", mec=ARRIVAL_COLOR, mew=1.5, ms=8, ls="none",
@@ -300,7 +299,7 @@ def build_trajectory_figure(solution) -> Figure:
 def _control_history(solution, points: int = 800) -> dict:
     """Throttle and attitude angle of a solution over [0, t_f] from the transcription's interpolant.
 
-    The plan's control interpolant (the rule the replay flies, ``esail_opt.nav.flight.plan_controls_at``)
+    The plan's control interpolant (the rule the replay flies, ``esail_opt.nav.controls.controls_at``)
     is evaluated on a dense grid, so the curves cover every thrust arc from its start (the Radau
     points of a mesh segment start after its left end). Should no plan be buildable, the control
     points are used, the first held back to the arc's start and the last to its end.
@@ -336,7 +335,7 @@ def _control_history(solution, points: int = 800) -> dict:
             pts_ang.append(ang)
     arcs = []
     try:
-        from esail_opt.nav.flight import plan_controls_at
+        from esail_opt.nav.controls import controls_at
         from esail_opt.nav.plan import plan_from_solution
 
         plan = plan_from_solution(solution)
@@ -350,7 +349,7 @@ def _control_history(solution, points: int = 800) -> dict:
                 continue
             # just inside the arc, so that a neighbouring coast does not take the end points
             t_in = np.clip(t_s, seg.t_start_s + 1e-6 * seg.duration_s, seg.t_end_s - 1e-6 * seg.duration_s)
-            u, _ = plan_controls_at(plan, t_in)
+            u, _ = controls_at(plan, t_in)
             arcs.append(("thrust", t_s / DAY_S, *quantities(u, has_throttle)))
         source = "interpolant"
     except Exception:  # noqa: BLE001 - any failure to build a plan falls back to the raw points
@@ -591,7 +590,7 @@ def build_ensemble_figure(result) -> Figure:
         Log-log axes (Mars radii, m/s) with the lines v = f v_esc(d) for f = 1, 0.1, 0.01, 0.001,
         the 1 m/s line, the Mars surface, the class letters A-F and their counts.
     """
-    from esail_opt.nav.montecarlo import MARS_GM_M3_S2, MARS_RADIUS_M
+    from esail_opt.nav.arrival import MARS_GM_M3_S2, MARS_RADIUS_M
 
     r_km = MARS_RADIUS_M / 1e3
     d = np.array(result.members["distance_km"]) / r_km

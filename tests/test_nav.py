@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from esail_opt import kepler
+from esail_opt.astro import kepler
 from esail_opt.errors import PlanError
 from esail_opt.nav.io import export_csv, export_oem, load_plan, plan_to_dict, read_csv, read_oem, save_plan
 from esail_opt.nav.plan import NavigationPlan, PlanSegment, plan_from_solution

@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from esail_opt.baseline import DESIGN_WIND
+from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.errors import EsailError, PlanError
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.io import save_plan
-from esail_opt.nav.montecarlo import MARS_RADIUS_M, classify, run_ensemble
+from esail_opt.nav.arrival import MARS_RADIUS_M, classify
+from esail_opt.nav.montecarlo import run_ensemble
 from esail_opt.nav.plan import plan_from_solution
 from esail_opt.nav.propagate import replay
 from esail_opt.nav.sail_in_wind import SailInWind
@@ -141,7 +142,7 @@ def test_cli_navigate_json(plan, tmp_path):
 @pytest.mark.slow
 def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
     from esail_opt.nav.flight import reference_flight
-    from esail_opt.nav.montecarlo import TargetBody, closest_approach, target_track
+    from esail_opt.nav.arrival import TargetBody, closest_approach, target_track
     from esail_opt.nav.replan import fly_with_replanning
 
     ref = reference_flight(plan, sail).states[:, 6, 0]

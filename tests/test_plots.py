@@ -11,7 +11,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from esail_opt import plots  # noqa: E402
-from esail_opt.nav.montecarlo import MARS_RADIUS_M, EnsembleResult  # noqa: E402
+from esail_opt.nav.arrival import MARS_RADIUS_M  # noqa: E402
+from esail_opt.nav.montecarlo import EnsembleResult  # noqa: E402
 from esail_opt.nav.plan import plan_from_solution  # noqa: E402
 from esail_opt.nav.propagate import replay  # noqa: E402
 from esail_opt.ocp.problem import Problem  # noqa: E402

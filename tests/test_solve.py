@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
@@ -47,8 +47,8 @@ def test_final_time_converges_with_the_mesh():
 
 
 def test_coast_phase_is_a_kepler_arc(earth_mars):
-    from esail_opt import kepler
-    from esail_opt.dynamics import polar_to_cartesian
+    from esail_opt.astro import kepler
+    from esail_opt.astro.dynamics import polar_to_cartesian
 
     coast = next(p for p in earth_mars.phases if p.kind == "coast")
     xs = polar_to_cartesian(coast.states[:, [0, -1]])
@@ -157,7 +157,7 @@ def test_cli_lists_shipped_problems():
 
 def test_ephemeris_matches_known_j2000_positions():
     # Heliocentric ecliptic J2000 positions at JD 2451545.0 (JPL Horizons, rounded): Earth and Mars.
-    from esail_opt.ephemeris import planet_state
+    from esail_opt.astro.ephemeris import planet_state
     from esail_opt.units import AU_M
 
     earth, _ = planet_state("earth", 2451545.0)

@@ -6,7 +6,7 @@ import pytest
 from esail_opt.errors import PhysicalRangeError
 from esail_opt.physics import thrust_law as tl
 from esail_opt.units import AU_M
-from esail_opt.wind.scaling import SolarWind, physical_acceleration_factor, power_law_factor
+from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor, power_law_factor
 
 CM3 = 1.0e6
 

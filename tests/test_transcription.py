@@ -6,8 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from esail_opt import kepler
-from esail_opt.dynamics import cartesian_rhs
+from esail_opt.astro import kepler
+from esail_opt.astro.dynamics import cartesian_rhs
 from esail_opt.ocp.transcription import HermiteSimpson, Radau, interpolate_controls, lagrange_derivative_matrix
 
 

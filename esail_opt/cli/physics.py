@@ -9,7 +9,7 @@ from esail_opt.cli.common import add_parser, dumps, plots, print_json
 
 
 def _cmd_summary(args: argparse.Namespace) -> int:
-    from esail_opt.baseline import format_summary, summary
+    from esail_opt.physics.baseline import format_summary, summary
     from esail_opt.io_atomic import write_text_atomic
 
     s = summary()

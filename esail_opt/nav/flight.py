@@ -26,45 +26,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PlanError
 from esail_opt.nav.plan import NavigationPlan
-from esail_opt.nav.propagate import _basis, _mesh_points, acceleration_rtn, law_from_plan
+from esail_opt.nav.controls import controls_at, plan_thrust
 from esail_opt.nav.sail_in_wind import SailInWind
 
 HOUR_S = 3600.0
 MODES = ("passive", "active")
-
-
-def plan_controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Control variables (nu, n) and a thrust flag (n,) of a plan at times t_s (within the plan).
-
-    The controls follow the transcription's interpolant, the same rule the replay uses.
-    """
-    t_s = np.asarray(t_s, dtype=float)
-    if np.any(t_s < -1e-9) or np.any(t_s > plan.t_end_s * (1 + 1e-12)):
-        raise PlanError("plan: controls requested outside the plan's span; a plan is never extrapolated")
-    nu = len(plan.control_layout)
-    u = np.zeros((nu, t_s.size))
-    on = np.zeros(t_s.size, dtype=bool)
-    for seg in plan.segments:
-        mask = (t_s >= seg.t_start_s) & (t_s <= seg.t_end_s)
-        if seg.kind != "thrust" or not mask.any():
-            continue
-        on |= mask
-        mesh = np.asarray(seg.mesh)
-        nodes = np.concatenate([[0.0], np.cumsum(mesh)])
-        nodes[-1] = 1.0
-        idx = np.flatnonzero(mask)
-        tau = (t_s[idx] - seg.t_start_s) / seg.duration_s
-        side = "right" if seg.interpolation == "hermite_simpson" else "left"
-        k = np.clip(np.searchsorted(nodes, tau, side=side) - 1, 0, len(mesh) - 1)
-        c = np.asarray(seg.controls, dtype=float)
-        for kk in np.unique(k):
-            sel = k == kk
-            s = (tau[sel] - nodes[kk]) / mesh[kk]
-            u[:, idx[sel]] = c[:, _mesh_points(seg, int(kk))] @ np.vstack(_basis(seg, s))
-    return u, on
 
 
 def flight_grid(plan: NavigationPlan) -> np.ndarray:
@@ -83,7 +52,7 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.F
     at the step's end (m/s). The wind response is the thrust law of the physics layer, compiled with
     the dynamics.
     """
-    law = law_from_plan(plan)
+    thrust = plan_thrust(plan)
     nu = len(plan.control_layout)
     z = ca.SX.sym("z", 8)
     u0, um, u1 = ca.SX.sym("u0", nu), ca.SX.sym("um", nu), ca.SX.sym("u1", nu)
@@ -93,7 +62,7 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.F
 
     def F(zz, uu):
         r_m = ca.norm_2(zz[0:3]) * CANONICAL.length_m
-        acc = acceleration_rtn(plan, law, uu, r_m, throttle_scale=g) / CANONICAL.acceleration_m_s2
+        acc = thrust.acceleration_rtn(thrust.admissible(uu), r_m, thrust_ratio=g) / CANONICAL.acceleration_m_s2
         return ca.vertcat(cartesian_rhs(zz[0:6], acc), ca.norm_2(acc))
 
     y = z[0:7]
@@ -185,9 +154,9 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     n_craft = density_m3.shape[1]
     if mode == "active" and reference_speed_m_s is None:
         raise PlanError("active navigation needs the plan's reference speed (see reference_flight)")
-    u0, _ = plan_controls_at(plan, t[:-1])
-    um, thrusting = plan_controls_at(plan, 0.5 * (t[:-1] + t[1:]))
-    u1, _ = plan_controls_at(plan, t[1:])
+    u0, _ = controls_at(plan, t[:-1])
+    um, thrusting = controls_at(plan, 0.5 * (t[:-1] + t[1:]))
+    u1, _ = controls_at(plan, t[1:])
     hour_of_step = np.minimum((t[:-1] // HOUR_S).astype(int), n_hours - 1)
     ends_on_hour = np.isclose(np.mod(t[1:], HOUR_S), 0.0, atol=1e-6)
     ref = np.zeros(n_steps + 1) if reference_speed_m_s is None else np.asarray(reference_speed_m_s, dtype=float)
@@ -212,6 +181,6 @@ def reference_flight(plan: NavigationPlan, sail: SailInWind) -> EnsembleFlight:
     n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
     ratio_one = np.full((n_hours, 1), 1.0)
     # the design wind gives thrust ratio 1 at V_nom: pass it as a constant wind
-    from esail_opt.baseline import DESIGN_WIND
+    from esail_opt.physics.baseline import DESIGN_WIND
 
     return fly_ensemble(plan, sail, ratio_one * DESIGN_WIND.density_m3, ratio_one * DESIGN_WIND.speed_m_s, mode="passive")

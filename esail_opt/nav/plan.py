@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from esail_opt import __version__
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PlanError
 
 PLAN_SCHEMA_VERSION = 1
@@ -155,7 +155,7 @@ def validate_plan(plan: NavigationPlan, source: str = "plan") -> None:
     if plan.target.get("kind") not in ("circular", "distance", "state", "elements", "planet"):
         bad("target.kind", plan.target.get("kind"), "allowed: circular, distance, state, elements, planet")
     if plan.target.get("kind") == "planet":
-        from esail_opt.ephemeris import PLANETS
+        from esail_opt.astro.ephemeris import PLANETS
 
         if plan.target.get("name") not in PLANETS:
             bad("target.name", plan.target.get("name"), f"allowed: {', '.join(PLANETS)}")

@@ -23,70 +23,17 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from esail_opt.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PlanError
-from esail_opt.nav.plan import NavigationPlan, PlanSegment
+from esail_opt.nav.controls import interpolation_weights, mesh_point_slice, plan_thrust
+from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.target import arrival_miss
-from esail_opt.ocp.transcription import Radau
-from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail
+from esail_opt.physics.sail_thrust import SailThrust
 
 TOL = 1e-12  # scipy DOP853
 CVODES_TOL = 1e-14
 DENSE_GRID = [0.25, 0.5, 0.75, 1.0]  # output points per mesh segment (the last is its end)
 COAST_PIECE_S = 5 * 86400.0  # coasts are flown in pieces of at most this length, for dense output
-_LAW_CLASSES = {"cone": ConeModel, "flat": FlatSail, "shaped": ShapedSail, "coned": ConedSail}
-
-
-def law_from_plan(plan: NavigationPlan):
-    """The thrust-vector law object described by ``plan.sail``."""
-    params = {k: v for k, v in plan.sail.items() if k != "law"}
-    try:
-        return _LAW_CLASSES[plan.sail["law"]](**params)
-    except TypeError as exc:
-        raise PlanError(f"plan: field 'sail' has parameters {sorted(params)} that do not fit law {plan.sail['law']!r}: {exc}") from exc
-
-
-def acceleration_rtn(plan: NavigationPlan, law, controls, r_m, throttle_scale=1.0):
-    """Propulsive acceleration (m/s^2, RTN) of the plan's control variables at distance r_m.
-
-    ``throttle_scale`` multiplies the commanded throttle (navigation rules and wind use it).
-    """
-    n_att = 2 if plan.planar else 3
-    att = controls[:n_att]
-    att3 = ca.vertcat(att[0], att[1], 0.0 if plan.planar else att[2]) if isinstance(att, (ca.SX, ca.MX)) else (
-        np.array([att[0], att[1], 0.0]) if plan.planar else np.asarray(att[:3]))
-    if plan.sail["law"] == "cone":
-        return law.acceleration_rtn(att3, throttle_scale, r_m)
-    norm = ca.norm_2(att3) if isinstance(att3, (ca.SX, ca.MX)) else np.linalg.norm(att3)
-    throttle = controls[n_att] if "throttle" in plan.control_layout else 1.0
-    if not isinstance(throttle, (ca.SX, ca.MX)):
-        throttle = min(max(float(throttle), 0.0), 1.0)
-    else:
-        throttle = ca.fmin(ca.fmax(throttle, 0.0), 1.0)
-    return law.acceleration_rtn(att3 / norm, throttle * throttle_scale, r_m)
-
-
-def _basis(segment: PlanSegment, s):
-    """Interpolation weights of one mesh segment's control points at local time s in [0, 1]."""
-    if segment.interpolation == "hermite_simpson":
-        return [(2 * s - 1) * (s - 1), 4 * s * (1 - s), s * (2 * s - 1)]
-    pts = Radau(segment.radau_degree).tau
-    d = len(pts)
-    out = []
-    for j in range(d):
-        w = 1.0
-        for m in range(d):
-            if m != j:
-                w = w * (s - pts[m]) / (pts[j] - pts[m])
-        out.append(w)
-    return out
-
-
-def _mesh_points(segment: PlanSegment, k: int) -> slice:
-    if segment.interpolation == "hermite_simpson":
-        return slice(2 * k, 2 * k + 3)
-    d = segment.radau_degree
-    return slice(k * d, (k + 1) * d)
 
 
 @dataclass
@@ -102,7 +49,7 @@ def _build_integrators(plan: NavigationPlan) -> _Integrators:
     fraction of it to fly (dx/ds = span h f(x, u(span s))), and controls the segment's control
     points, interpolated exactly as the transcription does.
     """
-    law = law_from_plan(plan)
+    sail_thrust = plan_thrust(plan)
     x = ca.SX.sym("x", 6)
     s = ca.SX.sym("s")
     h = ca.SX.sym("h")
@@ -116,11 +63,11 @@ def _build_integrators(plan: NavigationPlan) -> _Integrators:
         key = (seg.interpolation, seg.radau_degree)
         if seg.kind != "thrust" or key in thrust:
             continue
-        basis = _basis(seg, span * s)
+        basis = interpolation_weights(seg, span * s)
         c = ca.SX.sym("c", nu, len(basis))
-        u = sum(c[:, j] * basis[j] for j in range(len(basis)))
+        u = sail_thrust.admissible(sum(c[:, j] * basis[j] for j in range(len(basis))))
         r_m = ca.norm_2(x[0:3]) * CANONICAL.length_m
-        acc = acceleration_rtn(plan, law, u, r_m) / CANONICAL.acceleration_m_s2
+        acc = sail_thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2
         dae = {"x": x, "p": ca.vertcat(h, span, ca.vec(c)), "t": s, "ode": span * h * cartesian_rhs(x, acc)}
         thrust[key] = ca.integrator("thrust", "cvodes", dae, 0.0, DENSE_GRID, opts)
     return _Integrators(thrust, coast)
@@ -186,7 +133,7 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
     times, states = [0.0], [x]
     dense_t, dense_x = [0.0], [x]
     tu = CANONICAL.time_s
-    law = law_from_plan(plan)
+    thrust = plan_thrust(plan)
     if integrator not in ("cvodes", "dop853"):
         raise ValueError(f"integrator = {integrator!r}; allowed: cvodes, dop853")
     integ = _build_integrators(plan) if integrator == "cvodes" else None
@@ -206,7 +153,7 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
                 break
             frac = (b - a) / (nodes[k + 1] - nodes[k])
             h = (nodes[k + 1] - nodes[k]) / tu
-            grid = _step(plan, law, integ, integrator, seg, k, x, h, frac)
+            grid = _step(thrust, integ, integrator, seg, k, x, h, frac)
             x = grid[:, -1]
             dense_t.extend(a + (b - a) * np.asarray(DENSE_GRID if grid.shape[1] > 1 else [1.0]))
             dense_x.extend(grid.T)
@@ -227,9 +174,9 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
                         time.perf_counter() - t_wall, integrator, np.array(dense_t), dense, late)
 
 
-def _step(plan, law, integ, integrator, seg, k, x, h, frac):
+def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
     """Fly mesh segment k of ``seg`` (duration h TU) over the fraction ``frac`` of it."""
-    c = None if seg.kind == "coast" else np.asarray(seg.controls, dtype=float)[:, _mesh_points(seg, k)]
+    c = None if seg.kind == "coast" else np.asarray(seg.controls, dtype=float)[:, mesh_point_slice(seg, k)]
     if integrator == "cvodes":
         if c is None:
             out = integ.coast(x0=x, p=[h, frac])
@@ -240,9 +187,9 @@ def _step(plan, law, integ, integrator, seg, k, x, h, frac):
         rhs = lambda s, y: h * cartesian_rhs(y, np.zeros(3))
     else:
         def rhs(s, y):
-            u = c @ np.array(_basis(seg, s))
+            u = thrust.admissible(c @ np.array(interpolation_weights(seg, s)))
             r_m = np.linalg.norm(y[:3]) * CANONICAL.length_m
-            return h * cartesian_rhs(y, acceleration_rtn(plan, law, u, r_m) / CANONICAL.acceleration_m_s2)
+            return h * cartesian_rhs(y, thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2)
 
     return solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL).y[:, -1:]
 

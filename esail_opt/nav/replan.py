@@ -16,11 +16,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from esail_opt.dynamics import CANONICAL
-from esail_opt.ephemeris import iso_from_jd
+from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.astro.ephemeris import iso_from_jd
 from esail_opt.errors import EsailError
 from esail_opt.nav.flight import EnsembleFlight, fly_ensemble, reference_flight
-from esail_opt.nav.montecarlo import target_track
+from esail_opt.nav.arrival import target_track
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.units import AU_M, DAY_S
@@ -62,7 +62,7 @@ def replan_problem(plan: NavigationPlan, state_si: np.ndarray, t_s: float, segme
 
 def remainder_guess(problem, plan: NavigationPlan, reference: EnsembleFlight, k: int):
     """The rest of the current plan (its reference flight from step k on) as a guess for the re-solve."""
-    from esail_opt.nav.flight import plan_controls_at
+    from esail_opt.nav.controls import controls_at
     from esail_opt.ocp.guess import Guess
     from esail_opt.ocp.model import build_model
 
@@ -71,7 +71,7 @@ def remainder_guess(problem, plan: NavigationPlan, reference: EnsembleFlight, k:
     x = reference.states[k:, :6, 0].T.copy()
     x[:3] /= CANONICAL.length_m
     x[3:] /= CANONICAL.speed_m_s
-    u, on = plan_controls_at(plan, np.minimum(t, plan.t_end_s))
+    u, on = controls_at(plan, np.minimum(t, plan.t_end_s))
     n_att = model.n_attitude
     att = np.vstack([u[:2], np.zeros((1, u.shape[1]))]) if (plan.planar and n_att == 3) else u[:n_att]
     if not model.is_cone:

@@ -18,10 +18,10 @@ from scipy.optimize import brentq
 
 from esail_opt import backend as bk
 
-from esail_opt.baseline import DESIGN_WIND
+from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.errors import PlanError
 from esail_opt.physics.thrust_law import SailDesign, acceleration_m_s2, power_limited_voltage_v, thrust_per_length_n_m
-from esail_opt.wind.scaling import SolarWind
+from esail_opt.physics.solar_wind import SolarWind
 
 
 @dataclass(frozen=True)

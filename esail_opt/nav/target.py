@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from esail_opt.ephemeris import OrbitalElements
+from esail_opt.astro.ephemeris import OrbitalElements
 from esail_opt.errors import PlanError
 from esail_opt.units import AU_M, DAY_S
 
@@ -18,7 +18,7 @@ from esail_opt.units import AU_M, DAY_S
 def target_from_problem(problem, departure_offset_s: float) -> dict:
     """The plan's target dictionary; times refer to the plan epoch (the actual departure)."""
     from esail_opt.ocp.boundary import endpoint_elements, epoch_jd, fixed_state
-    from esail_opt.dynamics import CANONICAL
+    from esail_opt.astro.dynamics import CANONICAL
 
     spec = problem.arrival
     if spec.kind in ("circular", "distance"):
@@ -57,7 +57,7 @@ def target_state(target: dict, epoch_jd: float, t_s: float) -> np.ndarray:
     if target["kind"] == "state":
         return np.asarray(target["state"], dtype=float)
     if target["kind"] == "planet":
-        from esail_opt.ephemeris import planet_state
+        from esail_opt.astro.ephemeris import planet_state
 
         r, v = planet_state(target["name"], epoch_jd + t_s / DAY_S)
         return np.concatenate([r, v])

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.dynamics import CANONICAL
-from esail_opt.ephemeris import OrbitalElements, jd_from_iso, planet_elements
+from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.astro.ephemeris import OrbitalElements, jd_from_iso, planet_elements
 from esail_opt.ocp.problem import EndpointSpec, Problem
-from esail_opt.ocp.symbolic_ephemeris import body_state_function, planet_state_function
+from esail_opt.astro.symbolic_ephemeris import body_state_function, planet_state_function
 from esail_opt.units import AU_M
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.ocp.boundary import Endpoint, circular_start, fixed_state
 from esail_opt.ocp.model import TransferModel
 
@@ -33,6 +33,13 @@ class Guess:
     def at(self, t: np.ndarray, which: str) -> np.ndarray:
         data = self.states if which == "x" else self.controls
         return np.vstack([np.interp(t, self.times, row) for row in data])
+
+
+def guess_from_result(result) -> Guess:
+    """A Guess (for warm starts) from a solved NLP (:class:`~esail_opt.ocp.nlp.NlpResult`)."""
+    nu = max(p.controls.shape[0] for p in result.phases)
+    arcs = [(p.kind, p.state_times, p.states, p.control_times, p.controls) for p in result.phases]
+    return guess_from_arcs(arcs, nu, sum(p.duration for p in result.phases), result.t_dep)
 
 
 def guess_from_arcs(arcs, nu: int, tf: float, t_dep: float) -> Guess:
@@ -204,17 +211,8 @@ def _longitude(state6: np.ndarray) -> float:
     return math.atan2(state6[1], state6[0])
 
 
-def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoint, window: float,
-                     count: int) -> list[Guess]:
-    """3-D guesses built on the planar minimum-time transfer between the endpoint radii.
-
-    The planar solution gives the flight time, the longitude swept and the controls. Departure
-    dates are chosen in the window where the target's longitude at arrival best matches the swept
-    longitude (the phasing of a rendezvous); ``count`` best-matching dates are returned.
-    """
-    from esail_opt.ocp.solve import solve
-
-    problem = model.problem
+def template_radii(model: TransferModel, departure: Endpoint, arrival: Endpoint) -> tuple[float, float]:
+    """Departure and arrival radii (canonical) of the planar template of a 3-D transfer."""
     x_dep0 = endpoint_state_guess(departure, 0.0, False, 1.0)
     x_arr0 = endpoint_state_guess(arrival, 0.0, False, float(np.linalg.norm(x_dep0[:3])))
     r_dep = float(np.linalg.norm(x_dep0[:3]))
@@ -222,9 +220,21 @@ def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoin
     if arrival.state_function is not None:
         from esail_opt.ocp.boundary import endpoint_elements, epoch_jd
 
-        el = endpoint_elements(arrival.spec, epoch_jd(problem))
+        el = endpoint_elements(arrival.spec, epoch_jd(model.problem))
         r_arr = el.semi_major_axis_m / CANONICAL.length_m
-    template = solve(planar_template_problem(problem, r_dep, r_arr))
+    return r_dep, r_arr
+
+
+def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoint, window: float,
+                     count: int, template) -> list[Guess]:
+    """3-D guesses built on ``template``, the solved planar minimum-time transfer between the radii.
+
+    The template (a :class:`~esail_opt.ocp.solution.Solution` of :func:`planar_template_problem`
+    with :func:`template_radii`) gives the flight time, the longitude swept and the controls.
+    Departure dates are chosen in the window where the target's longitude at arrival best matches
+    the swept longitude (the phasing of a rendezvous); ``count`` best-matching dates are returned.
+    """
+    r_dep, r_arr = template_radii(model, departure, arrival)
     tu = CANONICAL.time_days
     t_tpl = np.concatenate([p.state_times_days for p in template.phases]) / tu
     x_tpl = np.hstack([p.states for p in template.phases])

@@ -14,7 +14,6 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
 from esail_opt.ocp.transcription import interpolate_controls
 
 
@@ -47,23 +46,3 @@ def refined_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float) -> np.ndarray
         parts.extend([h / n] * n)
     out = np.array(parts)
     return out / out.sum()
-
-
-def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
-    """Refine until every segment error is below ``solver.mesh_tol``; returns (result, totals)."""
-    from esail_opt.ocp.solve import guess_from_result
-
-    tol = model.problem.solver.mesh_tol
-    totals = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
-    for _ in range(model.problem.solver.mesh_iterations):
-        errs = [segment_errors(model, transcription, p) for p in result.phases]
-        worst = max(float(e.max()) for e in errs)
-        totals["max_segment_error"] = worst
-        if worst <= tol:
-            break
-        specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
-        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window)
-        totals["iterations"] += result.iterations
-        totals["build_seconds"] += result.build_seconds
-        totals["solve_seconds"] += result.solve_seconds
-    return result, totals

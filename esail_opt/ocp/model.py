@@ -16,9 +16,10 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from esail_opt.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
-from esail_opt.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
+from esail_opt.astro.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
 from esail_opt.ocp.problem import Problem, SailSpec
+from esail_opt.physics.sail_thrust import SailThrust
 from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail, ThrustLaw
 
 
@@ -38,7 +39,7 @@ def build_law(spec: SailSpec) -> ThrustLaw:
 
 def design_characteristic_acceleration(spec: SailSpec) -> float:
     """a_c of a physical design in the T&J (2009) design wind (Eqs. 2-7)."""
-    from esail_opt.baseline import DESIGN_WIND
+    from esail_opt.physics.baseline import DESIGN_WIND
     from esail_opt.physics.thrust_law import SailDesign
 
     design = SailDesign(max_voltage_v=spec.max_voltage_kv * 1e3, payload_fraction=spec.payload_fraction)
@@ -68,18 +69,13 @@ class TransferModel:
 
     def nu(self, coasting_relaxed: bool) -> int:
         """Control count of a thrust (or relaxed) phase."""
-        return self.n_attitude + (1 if (coasting_relaxed and not self.is_cone) else 0)
+        return self.thrust(coasting_relaxed).n_controls
+
+    def thrust(self, coasting_relaxed: bool) -> SailThrust:
+        """The control-to-acceleration mapping of a thrust (or relaxed) phase (the physics layer's one)."""
+        return SailThrust(self.law, self.n_attitude, coasting_relaxed and not self.is_cone)
 
     # --- symbolic pieces --------------------------------------------------------------------------
-    def attitude3(self, u):
-        """Attitude (cone: thrust-vector fraction; sails: normal) as an RTN 3-vector."""
-        return ca.vertcat(u[0], u[1], u[2] if self.n_attitude == 3 else 0.0)
-
-    def throttle(self, u, coasting_relaxed: bool):
-        if self.is_cone:
-            return ca.sqrt(ca.sumsqr(u[: self.n_attitude]) + 1e-16)
-        return u[self.n_attitude] if coasting_relaxed else 1.0
-
     def sun_distance(self, x):
         if self.coordinates == "polar":
             return x[0]
@@ -90,11 +86,7 @@ class TransferModel:
     def acceleration_rtn(self, x, u, coasting_relaxed: bool):
         """Propulsive acceleration in RTN, canonical units."""
         r_m = self.sun_distance(x) * CANONICAL.length_m
-        if self.is_cone:
-            acc = self.law.acceleration_rtn(self.attitude3(u), 1.0, r_m)
-        else:
-            acc = self.law.acceleration_rtn(self.attitude3(u), self.throttle(u, coasting_relaxed), r_m)
-        return acc / CANONICAL.acceleration_m_s2
+        return self.thrust(coasting_relaxed).acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2
 
     def rhs(self, x, accel_rtn):
         if self.coordinates == "polar":

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.boundary import Endpoint, arrival_constraint, departure_constraint
 from esail_opt.ocp.guess import Guess

@@ -261,7 +261,7 @@ class Problem:
         if e.kind in ("circular", "distance"):
             _range(src, f"{name}.radius_au", e.radius_au, 0.05, 1000.0)
         elif e.kind == "body":
-            from esail_opt.ephemeris import PLANETS
+            from esail_opt.astro.ephemeris import PLANETS
 
             _choice(src, f"{name}.body", e.body.lower(), PLANETS)
             if name == "departure":
@@ -338,7 +338,7 @@ def _range(source: str, key: str, value, low, high, low_open: bool = False) -> N
 
 
 def _date(source: str, key: str, value: str) -> None:
-    from esail_opt.ephemeris import jd_from_iso
+    from esail_opt.astro.ephemeris import jd_from_iso
 
     if not value:
         raise ProblemError(f"{source}: {key} is required (an ISO date such as '2030-01-15')")

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from esail_opt import __version__
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError
 from esail_opt.ocp.problem import Problem
 
@@ -100,8 +100,8 @@ class Solution:
 
     def cartesian(self, states: np.ndarray) -> np.ndarray:
         """Cartesian heliocentric ecliptic states (canonical) of states in this solution's coordinates."""
-        from esail_opt.dynamics import polar_to_cartesian
-        from esail_opt.equinoctial import mee_to_cartesian
+        from esail_opt.astro.dynamics import polar_to_cartesian
+        from esail_opt.astro.equinoctial import mee_to_cartesian
 
         if self.coordinates == "polar":
             return polar_to_cartesian(states)

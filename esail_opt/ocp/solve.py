@@ -12,113 +12,35 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
-from esail_opt.dynamics import CANONICAL
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.boundary import epoch_jd, resolve_endpoint
-from esail_opt.ocp.guess import Guess, guess_from_arcs, initial_guess, outbound_guesses, template_guesses
-from esail_opt.ocp.mesh import refine_phases
+from esail_opt.ocp.guess import (Guess, guess_from_result, initial_guess, outbound_guesses, planar_template_problem,
+                                 template_guesses, template_radii)
+from esail_opt.ocp.mesh import refined_mesh, segment_errors
 from esail_opt.ocp.model import build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
+from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simplify_arcs
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.transcription import make_transcription
 
-COAST_THRESHOLD = 0.5
-SUNDMAN_POWER = 1.0  # mesh density ~ 1/r: dense near the Sun, still resolving a long outbound leg
-
-
-def throttle_of(model, phase) -> np.ndarray:
-    """Throttle at a phase's control points."""
-    if phase.kind == "coast":
-        return np.zeros(len(phase.control_tau))
-    if model.is_cone:
-        return np.linalg.norm(phase.controls[: model.n_attitude], axis=0)
-    if phase.kind == "relaxed" and phase.controls.shape[0] > model.n_attitude:
-        return phase.controls[model.n_attitude]
-    return np.ones(phase.controls.shape[1])
-
-
-def detect_arcs(model, relaxed: NlpResult, min_fraction: float = 0.01) -> list[tuple[str, float, float]]:
-    """Thrust/coast arcs [(kind, start, end)] in TU from the relaxed solution's throttle."""
-    ph = relaxed.phases[0]
-    t = ph.control_times
-    on = throttle_of(model, ph) >= COAST_THRESHOLD
-    arcs: list[list] = []
-    for i in range(len(t)):
-        kind = "thrust" if on[i] else "coast"
-        if arcs and arcs[-1][0] == kind:
-            continue
-        edge = t[0] if i == 0 else 0.5 * (t[i - 1] + t[i])
-        if arcs:
-            arcs[-1][2] = edge
-        arcs.append([kind, edge, None])
-    arcs[-1][2] = ph.t_start + ph.duration
-    arcs[0][1] = 0.0
-    total = arcs[-1][2]
-    merged: list[list] = []
-    for a in arcs:  # absorb arcs too short to matter into their neighbours
-        if merged and (a[2] - a[1]) < min_fraction * total:
-            merged[-1][2] = a[2]
-        elif merged and merged[-1][0] == a[0]:
-            merged[-1][2] = a[2]
-        else:
-            merged.append(a)
-    return [tuple(a) for a in merged]
-
-
-def simplify_arcs(result: NlpResult, min_fraction: float = 1e-3) -> list[tuple[str, float, float]]:
-    """Arcs of a phased result without the phases that collapsed, neighbours of one kind merged."""
-    total = sum(p.duration for p in result.phases)
-    arcs: list[list] = []
-    for p in result.phases:
-        a, b = p.t_start, p.t_start + p.duration
-        if p.duration < min_fraction * total:
-            if arcs:
-                arcs[-1][2] = b
-            continue
-        if arcs and arcs[-1][0] == p.kind:
-            arcs[-1][2] = b
-        else:
-            arcs.append([p.kind, a, b])
-    arcs[0][1] = 0.0
-    return [tuple(a) for a in arcs]
-
-
-def sundman_mesh(model, guess: Guess, t0: float, t1: float, n: int) -> np.ndarray:
-    """Segment fractions of [t0, t1] evenly spaced in the regularized time s = int dt / r^SUNDMAN_POWER."""
-    t = np.linspace(t0, t1, 40 * n + 1)
-    x = guess.at(t, "x")
-    r = np.linalg.norm(model.to_cartesian(x)[:3], axis=0)
-    ds = np.diff(t) * (0.5 * (r[1:] + r[:-1])) ** -SUNDMAN_POWER
-    s = np.concatenate([[0.0], np.cumsum(ds)])
-    nodes = np.interp(np.linspace(0.0, s[-1], n + 1), s, t)
-    mesh = np.diff(nodes) / (t1 - t0)
-    return mesh / mesh.sum()
-
-
-def phase_mesh(model, guess: Guess | None, t0: float, t1: float, n: int) -> np.ndarray:
-    if model.problem.solver.mesh_spacing == "sundman" and guess is not None:
-        return sundman_mesh(model, guess, t0, t1, n)
-    return np.full(n, 1.0 / n)
-
-
-def phases_from_arcs(arcs, segments: int, model=None, guess: Guess | None = None) -> list[PhaseSpec]:
-    total = arcs[-1][2]
-    specs = []
-    for kind, a, b in arcs:
-        n = max(4 if kind == "thrust" else 3, int(round(segments * (b - a) / total)))
-        mesh = phase_mesh(model, guess, a, b, n) if model is not None else np.full(n, 1.0 / n)
-        specs.append(PhaseSpec(kind, mesh, b - a))
-    return specs
-
-
-def guess_from_result(result: NlpResult) -> Guess:
-    """A Guess (for warm starts) from a solved NLP: its states and controls against time."""
-    nu = max(p.controls.shape[0] for p in result.phases)
-    arcs = [(p.kind, p.state_times, p.states, p.control_times, p.controls) for p in result.phases]
-    return guess_from_arcs(arcs, nu, sum(p.duration for p in result.phases), result.t_dep)
+def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
+    """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
+    tol = model.problem.solver.mesh_tol
+    totals = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
+    for _ in range(model.problem.solver.mesh_iterations):
+        errs = [segment_errors(model, transcription, p) for p in result.phases]
+        worst = max(float(e.max()) for e in errs)
+        totals["max_segment_error"] = worst
+        if worst <= tol:
+            break
+        specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
+        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window)
+        totals["iterations"] += result.iterations
+        totals["build_seconds"] += result.build_seconds
+        totals["solve_seconds"] += result.solve_seconds
+    return result, totals
 
 
 def _solve_by_continuation(problem: Problem) -> Solution:
@@ -170,7 +92,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     elif arrival.spec.kind == "distance":
         starts = outbound_guesses(model, departure, arrival.spec.radius_au, relax)
     elif not model.planar:
-        starts = template_guesses(model, departure, arrival, window, settings.multistart)
+        template = solve(planar_template_problem(problem, *template_radii(model, departure, arrival)))
+        starts = template_guesses(model, departure, arrival, window, settings.multistart, template)
     else:
         starts = [initial_guess(model, departure, arrival, relax, 0.0)]
 

@@ -28,7 +28,7 @@ from esail_opt.physics import coned_sail as cs
 from esail_opt.physics.attitude_frames import radial_unit_rtn
 from esail_opt.physics.shaped_sail import shaped_sail_thrust, shaped_sail_torque
 from esail_opt.units import AU_M
-from esail_opt.wind.scaling import power_law_factor
+from esail_opt.physics.solar_wind import power_law_factor
 
 # Smoothing of sqrt(1 - c^2) at the Sun-facing attitude, so that derivatives stay finite.
 _SIN_EPS = 1e-14
@@ -147,3 +147,6 @@ class ConedSail:
 
 
 ThrustLaw = ConeModel | ShapedSail | FlatSail | ConedSail
+
+LAWS = {"cone": ConeModel, "flat": FlatSail, "shaped": ShapedSail, "coned": ConedSail}
+"""The thrust-vector laws by the names problems and plans give them."""

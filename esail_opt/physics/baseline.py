@@ -15,7 +15,7 @@ import numpy as np
 from esail_opt.physics import coned_sail as cs
 from esail_opt.physics.thrust_law import SailDesign, sigma_design_kg_m_s
 from esail_opt.units import AU_M
-from esail_opt.wind.scaling import SolarWind, physical_acceleration_factor
+from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor
 
 DESIGN_WIND = SolarWind(density_m3=3.4e6, speed_m_s=421.0e3, electron_temperature_ev=12.15)
 DESIGN_ACCELERATION_M_S2 = 0.5e-3

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from esail_opt import kepler
+from esail_opt.astro import kepler
 from esail_opt.errors import ProblemError
 from esail_opt.units import AU_M, DAY_S, MU_SUN_M3_S2
 

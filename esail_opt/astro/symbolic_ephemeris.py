@@ -1,8 +1,8 @@
 """Positions of targets as CasADi expressions of time, for dates that are decision variables.
 
-Planets follow Standish's elements with their rates (:func:`esail_opt.ephemeris.planet_state`),
+Planets follow Standish's elements with their rates (:func:`esail_opt.astro.ephemeris.planet_state`),
 small bodies two-body motion from their elements; both go through the one Kepler solver of
-:func:`esail_opt.kepler.elements_to_state`. Canonical units (au, TU, mu = 1); ``t`` in TU after a
+:func:`esail_opt.astro.kepler.elements_to_state`. Canonical units (au, TU, mu = 1); ``t`` in TU after a
 reference Julian date.
 """
 
@@ -12,9 +12,9 @@ import math
 
 import casadi as ca
 
-from esail_opt import kepler
-from esail_opt.dynamics import CANONICAL
-from esail_opt.ephemeris import OrbitalElements, planet_state
+from esail_opt.astro import kepler
+from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.astro.ephemeris import OrbitalElements, planet_state
 from esail_opt.units import DAY_S
 
 

@@ -141,7 +141,8 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
                 raise DataError(f"{path}: line {lineno} has {len(line)} characters; an OMNI2 record has {RECORD_LENGTH}")
             try:
                 y, d, h = (int(line[a:b]) for a, b in (_FIELDS["year"], _FIELDS["doy"], _FIELDS["hour"]))
-                values = {f: _printed_count(line[slice(*_FIELDS[f])], _DECIMALS[f]) for f in _DECIMALS}
+                values = {f: _printed_count(line[slice(*_FIELDS[f])], _DECIMALS[f]) for f in _DECIMALS
+                          if f != "temperature" or line[slice(*_FIELDS[f])].strip()}
             except ValueError as exc:
                 raise DataError(f"{path}: line {lineno} is not an OMNI2 record ({exc}): {line[:40]!r}") from exc
             if not (1 <= d <= 366 and 0 <= h <= 23 and 1960 <= y <= 2100):
@@ -150,7 +151,8 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
             cols["year"].append(y)
             cols["doy"].append(d)
             cols["hour"].append(h)
-            for f, k in values.items():
+            for f in _DECIMALS:  # a blank temperature (informative only) counts as missing
+                k = values.get(f, MISSING)
                 cols[f].append(MISSING if k >= _FILL_COUNTS[f] or k <= 0 else k)
     if not cols["year"]:
         raise DataError(f"{path}: no OMNI2 records")

@@ -198,28 +198,23 @@ def format_solution(s: dict) -> str:
 
 
 def _wind_source(spec: str, hours: int | None = None, seed: int = 0):
-    """A wind record from 'omni:DIR' (gaps time-stacked), 'synthetic' or 'nominal'."""
-    from esail_opt.wind.omni import read_omni
+    """A wind record from 'omni' (the embedded OMNI2 1999-2018 record), 'omni:DIR' (OMNI2 files; gaps
+    time-stacked in both), 'synthetic' or 'nominal'."""
+    from esail_opt.wind.omni import embedded_omni, read_omni
     from esail_opt.wind.synthetic import SyntheticWind, nominal_wind
 
     if spec.startswith("omni:"):
         return read_omni(spec[5:], gaps="stack")
     if spec == "omni":
-        from esail_opt.wind.omni import omni_dir
-
-        d = omni_dir()
-        if d is None:
-            from esail_opt.errors import DataError
-
-            raise DataError("--wind omni: set $ESAIL_OMNI_DIR to the OMNI2 folder, or pass omni:DIR")
-        return read_omni(d, gaps="stack")
+        return embedded_omni(gaps="stack")
     if spec == "synthetic":
         return SyntheticWind().sample(hours or 20 * 8766, seed=seed)
     if spec == "nominal":
         return nominal_wind(hours or 20 * 8766)
     from esail_opt.errors import DataError
 
-    raise DataError(f"--wind {spec!r}: allowed: omni:DIR, omni (from $ESAIL_OMNI_DIR), synthetic, nominal")
+    raise DataError(f"--wind {spec!r}: allowed: omni (the embedded OMNI2 1999-2018 record), omni:DIR (a folder of "
+                    "OMNI2 omni2_YYYY.dat files, or one file), synthetic, nominal")
 
 
 def _cmd_wind(args: argparse.Namespace) -> int:

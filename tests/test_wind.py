@@ -1,10 +1,19 @@
-"""Solar wind: OMNI2 reader on real data, gap handling, corrupt files, the calibrated synthetic wind."""
+"""Solar wind: the embedded OMNI2 record, the OMNI2 reader on real data, gap handling, corrupt files, the
+calibrated synthetic wind."""
+
+import hashlib
+import json
+import shutil
+import subprocess
+import sys
+from datetime import datetime
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from esail_opt.errors import DataError
-from esail_opt.wind.omni import omni_dir, read_omni
+from esail_opt.wind.omni import EMBEDDED_SHA256, embedded_omni, embedded_omni_path, omni_dir, read_omni
 from esail_opt.wind.statistics import autocorrelation, e_folding_hours, wind_statistics
 from esail_opt.wind.synthetic import SyntheticWind, nominal_wind
 
@@ -12,20 +21,79 @@ OMNI = omni_dir()
 needs_omni = pytest.mark.skipif(OMNI is None, reason="set ESAIL_OMNI_DIR to the OMNI2 data folder (CI does)")
 
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
 @pytest.fixture(scope="module")
 def omni_record():
+    """The OMNI2 1999-2018 record shipped with esail_opt (identical to the files' record, see below)."""
+    return embedded_omni()
+
+
+@pytest.fixture(scope="module")
+def files_record():
     return read_omni(OMNI)
 
 
-@needs_omni
-def test_reader_handles_all_20_years(omni_record):
+def test_embedded_record_has_all_20_years(omni_record):
     assert len(omni_record) == 175_320  # 1999-2018, hourly (REFERENCE / omni README)
-    assert omni_record.start.year == 1999
+    assert omni_record.start == datetime(1999, 1, 1)
     assert np.all(np.diff(omni_record.hours) == 1.0)
     assert 0.98 < omni_record.complete.mean() < 1.0
+    assert np.isfinite(omni_record.speed_m_s).mean() == pytest.approx(0.999, abs=5e-4)  # omni README: 99.9 %
+    assert np.isfinite(omni_record.density_m3).mean() == pytest.approx(0.990, abs=5e-4)  # 99.0 %
+    assert omni_record.source == "OMNI2 1999-2018 (embedded)"
+    stacked = embedded_omni(gaps="stack")
+    assert len(stacked) == int(omni_record.complete.sum()) and "embedded" in stacked.source
+
+
+def test_embedded_provenance_matches_the_file():
+    path = embedded_omni_path()
+    prov = json.loads((path.parent / "omni2_1999_2018.json").read_text())
+    assert prov["sha256"] == EMBEDDED_SHA256 == hashlib.sha256(path.read_bytes()).hexdigest()
+    assert prov["years"] == [1999, 2018] and prov["hours"] == 175_320
+    assert sorted(prov["source_files_sha256"]) == [f"omni2_{y}.dat" for y in range(1999, 2019)]
+    assert path.stat().st_size < 3_000_000
+
+
+def test_tampered_or_missing_embedded_file_is_refused(tmp_path):
+    copy = tmp_path / "omni2_1999_2018.npz"
+    shutil.copyfile(embedded_omni_path(), copy)
+    assert len(embedded_omni(path=copy)) == 175_320  # an exact copy loads
+    data = bytearray(copy.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    copy.write_bytes(bytes(data))
+    actual = hashlib.sha256(bytes(data)).hexdigest()
+    with pytest.raises(DataError, match=rf"omni2_1999_2018\.npz: checksum mismatch, sha256 {actual}, "
+                                        rf"expected {EMBEDDED_SHA256}"):
+        embedded_omni(path=copy)
+    with pytest.raises(DataError, match=rf"gone\.npz: the embedded OMNI2 record is missing .*{EMBEDDED_SHA256}"):
+        embedded_omni(path=tmp_path / "gone.npz")
 
 
 @needs_omni
+def test_embedded_record_equals_the_files_record(omni_record, files_record):
+    assert omni_record.start == files_record.start
+    for name in ("hours", "density_m3", "speed_m_s", "temperature_k"):
+        a, b = getattr(omni_record, name), getattr(files_record, name)
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name
+        assert np.array_equal(a, b, equal_nan=True), name
+        assert a.tobytes() == b.tobytes(), name  # bit for bit
+    a, b = embedded_omni(gaps="stack"), read_omni(OMNI, gaps="stack")
+    assert np.array_equal(a.density_m3, b.density_m3) and np.array_equal(a.speed_m_s, b.speed_m_s)
+
+
+@needs_omni
+def test_derivation_script_reproduces_the_shipped_file(tmp_path):
+    out = tmp_path / "omni2_1999_2018.npz"
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "derive_omni_record.py"), str(OMNI), str(out)],
+                         capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert hashlib.sha256(out.read_bytes()).hexdigest() == EMBEDDED_SHA256
+    shipped = embedded_omni_path().parent / "omni2_1999_2018.json"
+    assert out.with_suffix(".json").read_bytes() == shipped.read_bytes()
+
+
 def test_omni_statistics_match_the_reference_facts(omni_record):
     # shared/REFERENCE.md: speed mean 434.8, median 412 km/s; density mean 6.05, median 4.70 cm^-3;
     # corr(ln V, ln N) about -0.49; e-folding about 57 h (speed) and 27 h (ln density).
@@ -40,7 +108,6 @@ def test_omni_statistics_match_the_reference_facts(omni_record):
     assert s["speed_acf_27d"] > 0.3  # the 27-day recurrence is visible
 
 
-@needs_omni
 def test_gaps_are_stacked_or_bridged(omni_record):
     stacked = omni_record.stacked()
     assert len(stacked) == int(omni_record.complete.sum())
@@ -51,7 +118,6 @@ def test_gaps_are_stacked_or_bridged(omni_record):
     np.testing.assert_array_equal(bridged.speed_m_s[ok], omni_record.speed_m_s[ok])
 
 
-@needs_omni
 def test_synthetic_wind_matches_the_omni_record_within_10_percent(omni_record, capsys):
     observed = wind_statistics(omni_record)
     synthetic = wind_statistics(SyntheticWind.calibrate(omni_record).sample(len(omni_record), seed=1))
@@ -104,6 +170,8 @@ def test_corrupt_and_missing_files_raise_data_error(tmp_path):
         read_omni(tmp_path / "empty") if (tmp_path / "empty").mkdir() is None else None
     with pytest.raises(DataError, match="not found"):
         read_omni(tmp_path / "omni2_1900.dat")
+    with pytest.raises(DataError, match=r"nowhere: folder does not exist; expected a folder of .*omni2_YYYY\.dat"):
+        read_omni(tmp_path / "nowhere")
 
 
 def test_fill_values_are_missing(tmp_path):

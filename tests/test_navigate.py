@@ -18,7 +18,7 @@ from esail_opt.nav.propagate import replay
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solve import solve
-from esail_opt.wind.omni import omni_dir, read_omni
+from esail_opt.wind.omni import embedded_omni
 from esail_opt.wind.synthetic import SyntheticWind
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -36,8 +36,7 @@ def sail(plan):
 
 @pytest.fixture(scope="module")
 def wind_record():
-    d = omni_dir()
-    return read_omni(d, gaps="stack") if d else SyntheticWind().sample(20 * 8766, seed=5)
+    return embedded_omni(gaps="stack")  # OMNI2 1999-2018, identical to read_omni($ESAIL_OMNI_DIR, gaps="stack")
 
 
 def test_sail_sized_with_margin_matches_tj2009_fig9(sail):

@@ -10,7 +10,6 @@ import pytest
 
 from esail_opt.cli.attitude import register
 from esail_opt.control.attitude import (
-    SpinningSail,
     euler_from_pitch_clock,
     linear_attitude,
     linear_response,
@@ -18,16 +17,17 @@ from esail_opt.control.attitude import (
     simulate_attitude,
     state_matrix,
 )
-from esail_opt.control.plan_check import (
+from esail_opt.control.modulation import (
     FLAT_SAIL_MAX_SAIL_ANGLE_RAD,
     available_turn_rate_rad_s,
-    check_plan,
     conical_hat_amplitude,
     conical_hat_thrust,
     control_torque_slope,
     modulation_comparison_maps,
     sail_angle_from_thrust_angle,
 )
+from esail_opt.control.plan_check import check_plan
+from esail_opt.control.spinning_sail import SpinningSail
 from esail_opt.errors import PhysicalRangeError
 from esail_opt.nav.plan import NavigationPlan, PlanSegment
 from esail_opt.physics import coned_sail as cs

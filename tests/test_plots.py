@@ -58,7 +58,7 @@ def test_trajectory_labels_orbits_sun_events_and_arcs(solution):
     labels = legend_texts(ax)
     assert "Earth orbit (1 au)" in labels and "Mars orbit (1.524 au)" in labels
     assert "Sun" in labels and "direction of flight" in labels
-    assert plots.THRUST_LABEL in labels and plots.COAST_LABEL in labels
+    assert plots.style.THRUST_LABEL in labels and plots.style.COAST_LABEL in labels
     assert any(lab.startswith("departure: day 0.0") for lab in labels)
     assert any(lab.startswith(f"arrival: day {solution.tf_days:.1f}") for lab in labels)
     arrows = [c for c in ax.texts if getattr(c, "arrow_patch", None) is not None and c.get_text() == ""]
@@ -96,7 +96,7 @@ def test_controls_cover_the_whole_flight_with_cone_bound_and_coast_patch(solutio
 
 
 def test_control_history_follows_the_interpolant(solution):
-    hist = plots._control_history(solution)
+    hist = plots.transfer.control_history(solution)
     assert hist["source"] == "interpolant"
     thrust = [a for a in hist["arcs"] if a[0] == "thrust"]
     assert all(np.nanmax(np.abs(ang - solution.problem.sail.max_cone_angle_deg)) < 1.0 for _, _, _, ang in thrust)
@@ -105,7 +105,7 @@ def test_control_history_follows_the_interpolant(solution):
 def test_sun_distance_figure_explains_arcs(solution):
     ax = plots.build_sun_distance_figure(solution).axes[0]
     labels = legend_texts(ax)
-    assert "coast arc" in labels and plots.THRUST_LABEL in labels
+    assert "coast arc" in labels and plots.style.THRUST_LABEL in labels
     assert "(au)" in ax.get_ylabel() and "days" in ax.get_xlabel()
 
 

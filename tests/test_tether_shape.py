@@ -8,17 +8,14 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from esail_opt.errors import EsailError, PhysicalRangeError
-from esail_opt.physics.tether_shape import (
-    analytic_tether_shape,
-    force_ratio,
+from esail_opt.physics.log_shape import (
     log_shape,
     log_shape_reference_length,
-    sail_coning_tangent,
     shape_coefficients,
-    solve_tether_shape,
     spin_rate_window,
     tip_distance_for_length,
 )
+from esail_opt.physics.tether_shape import analytic_tether_shape, force_ratio, sail_coning_tangent, solve_tether_shape
 from esail_opt.units import GRAM_FORCE_N, RPH_RAD_S
 
 # T&J 2017 Sec. 2.2: L = 20 km, xi v = 0.5 mN/km, alpha = 45 deg, mu = 10 g/km, m_ru = 1 kg.

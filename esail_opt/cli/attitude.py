@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 
 from esail_opt.backend import check_range
-from esail_opt.cli.common import add_parser, dumps, print_json
+from esail_opt.cli.common import add_parser, dumps, plots, print_json
 from esail_opt.io_atomic import write_text_atomic
 from esail_opt.units import RPH_RAD_S, YEAR_S
 
@@ -34,7 +34,7 @@ def _emit(result: dict, args: argparse.Namespace, lines: list[str]) -> None:
 # --- attitude ---------------------------------------------------------------------------------------
 
 def _attitude_sail(args: argparse.Namespace):
-    from esail_opt.control.attitude import SpinningSail
+    from esail_opt.control.spinning_sail import SpinningSail
     from esail_opt.physics.thrust_law import sigma_design_kg_m_s
 
     check_range("--tethers", args.tethers, 3.0)
@@ -77,7 +77,7 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
         "duration_s": args.duration_s,
     }
     if args.out is not None:
-        result["figures"] = [str(p) for p in _attitude_figures(hist, Path(args.out))]
+        result["figures"] = [str(p) for p in plots().attitude_figures(hist, Path(args.out))]
         write_text_atomic(Path(args.out) / "attitude.json", dumps(result))
     lines = [
         f"shape coefficients (log shape at {args.spin_rph:g} rph): M = {sail.m_coefficient:.5f}, "
@@ -90,36 +90,6 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     ] + [f"  figure: {f}" for f in result.get("figures", [])]
     _emit(result, args, lines)
     return 0
-
-
-def _attitude_figures(hist, out: Path) -> list[Path]:
-    """Bassetto Figs. 4-5: pitch, k_x, k_y and the thrust components against time."""
-    import matplotlib.pyplot as plt
-
-    out.mkdir(parents=True, exist_ok=True)
-    fig4, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    axes[0].plot(hist.time_s, hist.pitch_deg)
-    axes[0].set_ylabel("pitch alpha_n (deg)")
-    axes[1].plot(hist.time_s, hist.spin_axis_inertial[0])
-    axes[1].set_ylabel("k_x")
-    axes[2].plot(hist.time_s, hist.spin_axis_inertial[1])
-    axes[2].set_ylabel("k_y")
-    axes[2].set_xlabel("time (s)")
-    fig4.suptitle("Attitude of the spinning E-sail (Bassetto et al. 2019, Fig. 4)")
-    fig5, axes5 = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for ax, row, name in zip(axes5, hist.thrust_inertial_n, ("F_x", "F_y", "F_z")):
-        ax.plot(hist.time_s, row)
-        ax.set_ylabel(f"{name} (N)")
-    axes5[2].set_xlabel("time (s)")
-    fig5.suptitle("Thrust in the inertial frame (Bassetto et al. 2019, Fig. 5)")
-    paths = [out / "attitude_fig4.png", out / "attitude_fig5.png"]
-    for fig, path in zip((fig4, fig5), paths):
-        for ax in fig.axes:
-            ax.grid(alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-    return paths
 
 
 # --- heliostationary --------------------------------------------------------------------------------
@@ -165,7 +135,7 @@ def _cmd_heliostationary(args: argparse.Namespace) -> int:
         "simulated_years": float(hist.time_s[-1] / YEAR_S),
     }
     if args.out is not None:
-        result["figures"] = [str(_radial_figure(hist, Path(args.out)))]
+        result["figures"] = [str(plots().heliostationary_figure(hist, Path(args.out)))]
         write_text_atomic(Path(args.out) / "heliostationary.json", dumps(result))
     lines = [
         f"control: k_p = {ctrl.proportional_gain:g}, k_d = {ctrl.derivative_gain:.4g}, zeta = {zeta:.4g}"
@@ -179,27 +149,6 @@ def _cmd_heliostationary(args: argparse.Namespace) -> int:
     ] + [f"  figure: {f}" for f in result.get("figures", [])]
     _emit(result, args, lines)
     return 0
-
-
-def _radial_figure(hist, out: Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    out.mkdir(parents=True, exist_ok=True)
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-    years = hist.time_s / YEAR_S
-    axes[0].plot(years, hist.nu)
-    axes[0].set_ylabel("radial error nu")
-    axes[1].plot(years, hist.voltage_v / 1e3)
-    axes[1].set_ylabel("tether voltage (kV)")
-    axes[1].set_xlabel("time (years)")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.suptitle("Heliostationary E-sail under voltage control (Bassetto et al. 2019)")
-    fig.tight_layout()
-    path = out / "heliostationary.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 # --- registration -----------------------------------------------------------------------------------

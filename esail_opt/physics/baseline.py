@@ -61,10 +61,10 @@ def baseline_rows() -> list[BaselineRow]:
 
 def summary() -> dict:
     """A JSON-ready physics summary of the baseline sail and of the thrust-vector laws."""
-    from esail_opt.physics import tether_shape as ts
+    from esail_opt.physics import log_shape as ls
 
     sigma = sigma_design_kg_m_s(20e3)
-    w_min, w_max = ts.spin_rate_window(2000.0, sigma, 400e3, 1e-5, 0.1275)
+    w_min, w_max = ls.spin_rate_window(2000.0, sigma, 400e3, 1e-5, 0.1275)
     alphas = np.radians(np.linspace(0.0, 89.0, 8901))
     psi = np.degrees(cs.planar_thrust_angle_rad(alphas))
     rph = 2.0 * math.pi / 3600.0

@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike
 
 from esail_opt.backend import check_range
 from esail_opt.physics import coned_sail as cs
-from esail_opt.physics import tether_shape as ts
+from esail_opt.physics import log_shape as ls
 
 __all__ = ["modulation_maps", "spin_window_vs_tip", "shape_coefficients_vs_tip"]
 
@@ -120,7 +120,7 @@ def spin_window_vs_tip(
         For inputs out of range, or where the window is empty (omega_min >= omega_max).
     """
     x_t = np.asarray(tip_distance_m, dtype=float)
-    bounds = [ts.spin_rate_window(float(x), sigma, wind_speed, linear_density, max_tension_n,
+    bounds = [ls.spin_rate_window(float(x), sigma, wind_speed, linear_density, max_tension_n,
                                   tip_from_shape=False) for x in x_t.ravel()]
     w = np.array(bounds, dtype=float).reshape(x_t.shape + (2,))
     return w[..., 0], w[..., 1]
@@ -147,6 +147,6 @@ def shape_coefficients_vs_tip(tip_distance_m: ArrayLike, b: float) -> dict[str, 
         with the shape of ``tip_distance_m``.
     """
     x_t = np.asarray(tip_distance_m, dtype=float)
-    rows = np.array([ts.shape_coefficients(float(x), b) for x in x_t.ravel()], dtype=float)
+    rows = np.array([ls.shape_coefficients(float(x), b) for x in x_t.ravel()], dtype=float)
     rows = rows.reshape(x_t.shape + (3,))
     return {"x_t": x_t, "L": rows[..., 0], "P": rows[..., 1], "M": rows[..., 2]}

@@ -1,0 +1,179 @@
+"""Figures of flown plans: a replay against its plan, and an ensemble's closest approaches (T&J 2009 Fig. 11)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+
+from esail_opt.units import AU_M, DAY_S
+from esail_opt.plots.style import (
+    ARRIVAL_COLOR, DEPARTURE_COLOR, SUN_COLOR, THRUST_COLOR, coast_patch, save_figure, shade_coasts,
+    unique_legend,
+)
+
+
+def _target_text(target: dict) -> str:
+    kind = target.get("kind")
+    if kind == "circular":
+        return (f"target: circular orbit {target['radius_m'] / AU_M:.3f} au, phase free:\n"
+                "  miss = radius error and velocity error\n  against the circular velocity")
+    if kind == "distance":
+        return f"target: Sun distance {target['radius_m'] / AU_M:g} au\n  (miss = radius error only)"
+    if kind == "planet":
+        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f"
+    if kind == "elements":
+        return f"target: {target.get('name', 'small body')}'s state at t_f"
+    return "target: the fixed arrival state"
+
+
+def replay_deviation(plan, result) -> tuple[np.ndarray, np.ndarray]:
+    """Times (days) and distances (km) of the replay from the plan's nodes at their common times."""
+    nt, ns = plan.nominal()
+    out = []
+    for i, t in enumerate(result.times_s):
+        j = int(np.argmin(np.abs(nt - t)))
+        if abs(nt[j] - t) < 1e-6 * max(1.0, t):
+            out.append((t / DAY_S, np.linalg.norm(result.states[:3, i] - ns[:3, j]) / 1e3))
+    d = np.array(out).reshape(-1, 2)
+    return d[:, 0], d[:, 1]
+
+
+def build_replay_figure(plan, result) -> Figure:
+    """The replayed trajectory over the plan's nodes, the deviation along the way and the arrival miss.
+
+    Parameters
+    ----------
+    plan
+        The :class:`~esail_opt.nav.plan.NavigationPlan` that was replayed.
+    result
+        Its :class:`~esail_opt.nav.propagate.ReplayResult`.
+
+    Returns
+    -------
+    Figure
+        Left: the paths (au). Right: the distance of the replay from the plan's collocation nodes
+        (km, log scale) and the arrival miss (replayed final state minus the target state) at t_f.
+    """
+    nt, ns = plan.nominal()
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), gridspec_kw=dict(width_ratios=(1, 1.25)))
+    ax = axes[0]
+    ax.plot(ns[0] / AU_M, ns[1] / AU_M, "o", ms=3, color="tab:blue", label="plan nodes (collocation)")
+    xs = result.dense_states if result.dense_states is not None else result.states
+    ax.plot(xs[0] / AU_M, xs[1] / AU_M, "-", color=THRUST_COLOR, lw=1, label=f"replay ({result.integrator})")
+    ax.plot(0, 0, "o", color=SUN_COLOR, mec="darkorange", ms=10, ls="none", label="Sun")
+    ax.plot(ns[0, 0] / AU_M, ns[1, 0] / AU_M, "o", color=DEPARTURE_COLOR, mec="k", ms=8, ls="none", label="departure (day 0)")
+    ax.plot(result.states[0, -1] / AU_M, result.states[1, -1] / AU_M, "s", color=ARRIVAL_COLOR, mec="k", ms=8, ls="none",
+            label=f"arrival (day {result.tf_days:.1f})")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (au)")
+    ax.set_ylabel("y (au)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3)
+    ax.set_title(f"{plan.problem}: replay of the plan", fontsize=10)
+
+    ax = axes[1]
+    t, dist = replay_deviation(plan, result)
+    keep = dist > 0  # the common start is exactly zero
+    ax.semilogy(t[keep], dist[keep], "o-", ms=3, color="tab:blue",
+                label="deviation along the way:\n|replayed position - plan node position|")
+    miss = max(result.miss_position_km, 1e-6)
+    ax.semilogy([result.tf_days], [miss], "*", ms=15, color=ARRIVAL_COLOR, mec="k", ls="none",
+                label=f"arrival miss at $t_f$: |replayed final state - target|\n= {result.miss_position_km:.1f} km")
+    shade_coasts(ax, plan.coast_arcs_days)
+    ax.set_xlabel("time from departure (days)")
+    ax.set_ylabel("distance (km)")
+    ax.set_title("deviation from the plan's nodes vs arrival miss", fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    text = (f"arrival miss (replayed final state - target state):\n"
+            f"  position {result.miss_position_km:.1f} km, velocity {result.miss_velocity_m_s:.3f} m/s\n"
+            f"largest deviation from the plan's nodes: {result.max_deviation_km:.1f} km\n"
+            f"{_target_text(plan.target)}")
+    ax.text(0.98, 0.03, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=7.5, family="monospace",
+            bbox=dict(boxstyle="round", facecolor="white", edgecolor="0.6", alpha=0.9))
+    unique_legend(ax, [coast_patch()] if plan.coast_arcs_days else [], loc="upper left", fontsize=7.5)
+    lo = min(float(dist[keep].min()) if keep.any() else miss, miss)
+    hi = max(float(dist.max()) if dist.size else miss, miss)
+    ax.set_ylim(lo / 30.0, hi * 100.0)
+    fig.suptitle(f"Replay of {plan.problem} with an integrator independent of the collocation")
+    fig.tight_layout()
+    return fig
+
+
+def replay_figure(plan, result, path: Path) -> Path:
+    """Write :func:`build_replay_figure` to ``path`` and return it."""
+    return save_figure(build_replay_figure(plan, result), path)
+
+
+# --- ensembles -----------------------------------------------------------------------------------
+
+CLASS_LINES = ((1.0, "-", "A | B"), (0.1, "--", "B | C"), (0.01, "-.", "C | D"), (0.001, (0, (3, 1, 1, 1, 1, 1)), "D | E"))
+CLASS_RANGES = {"A": "ratio >= 1", "B": "0.1 - 1", "C": "0.01 - 0.1", "D": "0.001 - 0.01", "E": "< 0.001",
+                "F": "speed < 1 m/s"}
+
+
+def build_ensemble_figure(result) -> Figure:
+    """Closest approaches in the (distance, relative speed) plane with T&J 2009 Table 2's classes.
+
+    Parameters
+    ----------
+    result
+        An :class:`~esail_opt.nav.montecarlo.EnsembleResult`.
+
+    Returns
+    -------
+    Figure
+        Log-log axes (Mars radii, m/s) with the lines v = f v_esc(d) for f = 1, 0.1, 0.01, 0.001,
+        the 1 m/s line, the Mars surface, the class letters A-F and their counts.
+    """
+    from esail_opt.nav.arrival import MARS_GM_M3_S2, MARS_RADIUS_M
+
+    r_km = MARS_RADIUS_M / 1e3
+    d = np.array(result.members["distance_km"]) / r_km
+    v = np.array(result.members["relative_speed_m_s"])
+    fig, ax = plt.subplots(figsize=(10, 5.6))
+    x = np.logspace(-0.5, 5, 100)
+
+    def v_esc(xx):
+        return np.sqrt(2 * MARS_GM_M3_S2 / (np.asarray(xx) * MARS_RADIUS_M))
+
+    y_low, y_high = 3e-3, 3e4
+    ax.axhspan(y_low, 1.0, facecolor="tab:green", alpha=0.07, zorder=0)
+    for frac, style, between in CLASS_LINES:
+        name = "v = v_esc" if frac == 1 else f"v = {frac:g} v_esc"
+        ax.loglog(x, frac * v_esc(x), ls=style, color="k", lw=0.9, label=f"{name}  ({between})")
+    ax.axhline(1.0, color="tab:green", lw=1.2, label="v = 1 m/s  (F below)")
+    ax.axvline(1.0, color="k", lw=2.0, label=f"Mars surface (1 Mars radius = {r_km:.0f} km)")
+    ax.loglog(d, np.maximum(v, y_low * 1.5), "d", color=THRUST_COLOR, mec="k", mew=0.4, ms=5, ls="none",
+              label=f"spacecraft ({result.mode} navigation, V0 = {result.max_voltage_kv:g} kV)")
+    # class letters in the middle of their bands, far right (clear of the usual cloud of points)
+    xl = 10 ** 3.3
+    box = dict(boxstyle="circle,pad=0.25", facecolor="white", edgecolor="0.4")
+    for letter, frac in zip("ABCDE", (10 ** 0.5, 10 ** -0.5, 10 ** -1.5, 10 ** -2.5, 10 ** -3.5)):
+        ax.text(xl, frac * v_esc(xl), letter, ha="center", va="center", fontsize=11, fontweight="bold", bbox=box)
+    ax.text(10 ** -0.25, 0.3, "F", ha="center", va="center", fontsize=11, fontweight="bold", color="tab:green",
+            bbox=dict(box, edgecolor="tab:green"))
+    ax.set_xlim(10 ** -0.5, 1e5)
+    ax.set_ylim(y_low, y_high)
+    ax.set_xlabel("distance to Mars at closest approach (Mars radii)")
+    ax.set_ylabel("speed relative to Mars (m/s)")
+    ax.set_title(f"Closest approach to Mars, {result.runs} spacecraft (cf. Toivanen & Janhunen 2009, Fig. 11)", fontsize=10.5)
+    ax.grid(alpha=0.25, which="both")
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    counts = result.classes
+    rows = "\n".join(f"  {c}  {CLASS_RANGES[c]:<14} {counts.get(c, 0):>4}" for c in "ABCDEF")
+    text = ("classes (T&J 2009 Table 2)\n"
+            "by v / v_esc at closest approach:\n"
+            f"{rows}\n"
+            "(F counts across A-E)")
+    ax.text(1.02, 0.0, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=8, family="monospace",
+            bbox=dict(boxstyle="round", facecolor="white", edgecolor="0.6"))
+    fig.tight_layout()
+    return fig
+
+
+def ensemble_figure(result, path: Path) -> Path:
+    """Write :func:`build_ensemble_figure` to ``path`` and return it."""
+    return save_figure(build_ensemble_figure(result), path)

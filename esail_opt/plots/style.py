@@ -1,0 +1,125 @@
+"""Shared styles and helpers of the figures: colours, labels, legends, coast shading, flight arrows.
+
+Thrust arcs red and solid, coast arcs grey and dashed, coast intervals shaded light grey with a
+"coast arc" legend patch, departure blue, arrival orange; times in days from departure, distances
+in au (heliocentric) or km (deviations), speeds in m/s.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+
+from esail_opt.units import AU_M, DAY_S
+
+THRUST_COLOR = "tab:red"
+COAST_COLOR = "tab:gray"
+COAST_SHADE = "0.9"
+DEPARTURE_COLOR = "tab:blue"
+ARRIVAL_COLOR = "tab:orange"
+SUN_COLOR = "gold"
+THRUST_STYLE = dict(color=THRUST_COLOR, ls="-", lw=1.8)
+COAST_STYLE = dict(color=COAST_COLOR, ls="--", lw=1.5)
+DPI = 120
+THRUST_LABEL = "thrust arc (sail on)"
+COAST_LABEL = "coast arc (sail off)"
+
+
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Write ``fig`` to ``path`` and close it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def coast_patch() -> Patch:
+    """The legend patch that explains the shaded coast intervals."""
+    return Patch(facecolor=COAST_SHADE, edgecolor="0.7", label="coast arc")
+
+
+def shade_coasts(ax, arcs_days) -> None:
+    for a, b in arcs_days:
+        ax.axvspan(a, b, color=COAST_SHADE, zorder=0)
+
+
+def unique_legend(ax, extra: list | None = None, **kwargs):
+    """A legend with one entry per label (the first handle of each), plus ``extra`` handles."""
+    handles, labels = ax.get_legend_handles_labels()
+    seen: dict = {}
+    for h, lab in zip(handles, labels):
+        if not lab.startswith("_"):
+            seen.setdefault(lab, h)
+    for h in extra or []:
+        seen.setdefault(h.get_label(), h)
+    return ax.legend(list(seen.values()), list(seen.keys()), **kwargs)
+
+
+def planet_for_radius(radius_au: float) -> str | None:
+    """The planet whose mean semi-major axis is within 1 % of ``radius_au`` (None if none is)."""
+    from esail_opt.astro.ephemeris import PLANETS, planet_mean_elements, J2000_JD
+
+    for name in PLANETS:
+        a_au = planet_mean_elements(name, J2000_JD)[0] / AU_M
+        if abs(a_au - radius_au) < 0.01 * a_au:
+            return name.capitalize()
+    return None
+
+
+def endpoint_orbit(problem, spec, jd: float) -> tuple[str, np.ndarray | None]:
+    """Label and ecliptic (x, y) points (au) of the orbit an endpoint lies on (None: no orbit)."""
+    ring = np.linspace(0.0, 2.0 * np.pi, 361)
+    if spec.kind in ("circular", "distance"):
+        planet = planet_for_radius(spec.radius_au)
+        r = spec.radius_au
+        if spec.kind == "distance":
+            label = f"Sun distance {r:g} au"
+        else:
+            label = f"{planet} orbit ({r:g} au)" if planet else f"circular orbit ({r:g} au)"
+        return label, np.vstack([r * np.cos(ring), r * np.sin(ring)])
+    if spec.kind in ("body", "elements"):
+        from esail_opt.ocp.boundary import endpoint_elements, epoch_jd
+
+        el = endpoint_elements(spec, jd if spec.kind == "body" else epoch_jd(problem))
+        days = el.period_s / DAY_S
+        pts = np.column_stack([el.state(jd + d)[0][:2] for d in np.linspace(0.0, days, 361)]) / AU_M
+        name = spec.body.capitalize() if spec.body else "target body"
+        return f"{name} orbit (a = {el.semi_major_axis_m / AU_M:.3f} au)", pts
+    return "", None
+
+
+def has_dates(problem) -> bool:
+    """Whether the problem's times refer to calendar dates (planets, small bodies, a given date)."""
+    return any(s.kind in ("body", "elements") or s.date for s in (problem.departure, problem.arrival))
+
+
+def event_label(what: str, day: float, jd: float | None) -> str:
+    from esail_opt.astro.ephemeris import iso_from_jd
+
+    return f"{what}: day {day:.1f}" + (f", {iso_from_jd(jd)[:10]}" if jd is not None else "")
+
+
+def flight_arrows(ax, xy: np.ndarray, kinds: list[str], count: int = 7) -> None:
+    """Arrows along a path ``xy`` (2, n) in the direction of flight; ``kinds`` per point."""
+    seg = np.linalg.norm(np.diff(xy, axis=1), axis=0)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] <= 0.0:
+        return
+    for f in (np.arange(count) + 0.5) / count:
+        i = int(np.clip(np.searchsorted(s, f * s[-1]) - 1, 0, xy.shape[1] - 2))
+        j = i + 1
+        while j < xy.shape[1] - 1 and np.linalg.norm(xy[:, j] - xy[:, i]) < 1e-9:
+            j += 1
+        color = COAST_COLOR if kinds[i] == "coast" else THRUST_COLOR
+        ax.annotate("", xy=xy[:, j], xytext=xy[:, i],
+                    arrowprops=dict(arrowstyle="-|>", color=color, lw=0, mutation_scale=16, shrinkA=0, shrinkB=0))
+
+
+def arrow_handle() -> Line2D:
+    return Line2D([], [], ls="none", marker=r"$\rightarrow$", ms=14, color="k", label="direction of flight")

@@ -118,15 +118,14 @@ def test_gaps_are_stacked_or_bridged(omni_record):
     np.testing.assert_array_equal(bridged.speed_m_s[ok], omni_record.speed_m_s[ok])
 
 
-def test_synthetic_wind_matches_the_omni_record_within_10_percent(omni_record, capsys):
+def test_synthetic_wind_matches_the_omni_record_within_10_percent(omni_record):
     observed = wind_statistics(omni_record)
     synthetic = wind_statistics(SyntheticWind.calibrate(omni_record).sample(len(omni_record), seed=1))
     keys = ["speed_mean_km_s", "density_mean_cm3", "log_speed_std", "log_density_std", "speed_std_km_s",
             "corr_log_speed_log_density", "speed_efold_hours", "log_density_efold_hours", "speed_acf_27d", "log_density_acf_27d"]
-    with capsys.disabled():
-        print(f"\n{'statistic':30s} {'OMNI':>10s} {'synthetic':>10s}")
-        for k in keys + ["density_std_cm3"]:
-            print(f"{k:30s} {observed[k]:10.4f} {synthetic[k]:10.4f}")
+    print(f"\n{'statistic':30s} {'OMNI':>10s} {'synthetic':>10s}")  # shown with pytest -s or -rP
+    for k in keys + ["density_std_cm3"]:
+        print(f"{k:30s} {observed[k]:10.4f} {synthetic[k]:10.4f}")
     for k in keys:
         assert synthetic[k] == pytest.approx(observed[k], rel=0.10), k
 

@@ -28,12 +28,13 @@ import numpy as np
 from esail_opt import __version__
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PlanError
+from esail_opt.physics.vectoring import LAWS as THRUST_LAWS
 
 PLAN_SCHEMA_VERSION = 1
 FRAME = "heliocentric_ecliptic_j2000"
 ATTITUDE_FRAME = "rtn"
 INTERPOLATIONS = ("hermite_simpson", "radau")
-LAWS = ("cone", "flat", "shaped", "coned")
+LAWS = tuple(THRUST_LAWS)  # the names of the thrust-vector laws, as the physics layer registers them
 
 
 @dataclass(frozen=True)

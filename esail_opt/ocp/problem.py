@@ -37,11 +37,12 @@ from pathlib import Path
 from typing import Any
 
 from esail_opt.errors import ProblemError
+from esail_opt.physics.vectoring import LAWS as THRUST_LAWS
 
 FRAMES = ("planar", "3d")
 DEPARTURE_KINDS = ("circular", "body", "elements", "state")
 ARRIVAL_KINDS = ("circular", "body", "elements", "state", "distance")
-LAWS = ("cone", "flat", "shaped", "coned")
+LAWS = tuple(THRUST_LAWS)  # the names of the thrust-vector laws, as the physics layer registers them
 TRANSCRIPTIONS = ("hermite_simpson", "radau")
 
 

@@ -82,7 +82,7 @@ def replay_table() -> None:
     """Replay time of the earth_mars plan, and the solve time each replay tolerance costs."""
     from esail_opt.nav.plan import plan_from_solution
     from esail_opt.nav.propagate import replay
-    from esail_opt.nav.refine import solve_to_replay_tolerance
+    from esail_opt.nav.verify import solve_verified
 
     plan = plan_from_solution(solve(Problem.from_file(PROBLEM)))
     print(f"{'integrator':10s} {'replay_s':>9s} {'miss_km':>9s} {'miss_m_s':>9s}")
@@ -92,8 +92,8 @@ def replay_table() -> None:
     print()
     print(f"{'tol_km':>7s} {'segments':>8s} {'rounds':>6s} {'solve_s':>8s} {'miss_km':>9s} {'miss_m_s':>9s}")
     for tol in (100.0, 10.0, 1.0):
-        wall, o = _best_of(lambda: solve_to_replay_tolerance(Problem.from_file(PROBLEM), tol), 3)
-        print(f"{tol:7.0f} {o.history[-1][0]:8d} {len(o.history):6d} {wall:8.3f} {o.replay.miss_position_km:9.3f} {o.replay.miss_velocity_m_s:9.5f}")
+        wall, o = _best_of(lambda: solve_verified(Problem.from_file(PROBLEM), tol), 3)
+        print(f"{tol:7.0f} {o.rounds[-1]['segments']:8d} {len(o.rounds):6d} {wall:8.3f} {o.replay.miss_position_km:9.3f} {o.replay.miss_velocity_m_s:9.5f}")
 
 
 def ensemble_table() -> None:

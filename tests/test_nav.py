@@ -15,7 +15,7 @@ from esail_opt.errors import PlanError
 from esail_opt.nav.io import export_csv, export_oem, load_plan, plan_to_dict, read_csv, read_oem, save_plan
 from esail_opt.nav.plan import NavigationPlan, PlanSegment, plan_from_solution
 from esail_opt.nav.propagate import replay
-from esail_opt.nav.refine import solve_to_replay_tolerance
+from esail_opt.nav.verify import solve_verified
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solve import solve
 from esail_opt.units import MU_SUN_M3_S2
@@ -36,10 +36,10 @@ def test_default_earth_mars_replay_misses_by_less_than_100_km(earth_mars_plan):
 
 
 def test_replay_tolerance_refinement_reaches_1_km():
-    outcome = solve_to_replay_tolerance(Problem.from_file(PROBLEMS / "earth_mars.toml"), 1.0)
-    assert outcome.reached and outcome.replay.miss_position_km < 1.0
-    assert outcome.history[0][1] > 1.0  # the first mesh did not meet it: refinement did the work
-    assert "<= 1 km" in outcome.message()
+    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml"), 1.0)
+    assert outcome.verified and outcome.replay.miss_position_km < 1.0
+    assert outcome.rounds[0]["miss_position_km"] > 1.0  # the first mesh did not meet it: refinement did the work
+    assert "within 1 km" in outcome.message()
 
 
 def test_plan_switching_times_are_the_solution_phase_boundaries(earth_mars_plan):

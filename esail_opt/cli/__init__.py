@@ -5,8 +5,9 @@
 * :mod:`esail_opt.cli.attitude`: ``attitude``, ``heliostationary``; :mod:`esail_opt.cli.physics`: ``summary``.
 
 Every failure a user can cause ends in one line on stderr, ``esail-opt: error: ...``, with exit
-status 2 (``--debug`` shows the traceback). Exit status 3: ``--replay-tol-km`` was not reached.
-Ctrl-C stops the command with status 130. Nothing else in the package imports this one.
+status 2 (``--debug`` shows the traceback); a solve that did not converge, or whose plan does not
+replay within tolerance, exits with status 1. Ctrl-C stops the command with status 130. Nothing
+else in the package imports this one.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import sys
 from esail_opt import __version__
 from esail_opt.cli import attitude, navigation, physics, solve
 from esail_opt.cli.common import HelpFormatter
-from esail_opt.errors import EsailError
+from esail_opt.errors import EsailError, SolveError
 
 EXAMPLES = """examples:
   esail-opt run                                   # the main job: solve earth_mars, plan, replay, plots in out/
@@ -56,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"esail-opt: error: {exc}", file=sys.stderr)
-        return 2
+        return 1 if isinstance(exc, SolveError) else 2
     except KeyboardInterrupt:
         print("esail-opt: interrupted; files already written are complete, nothing was half-written", file=sys.stderr)
         return 130

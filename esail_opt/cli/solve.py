@@ -31,39 +31,27 @@ def coast_lines(arcs_days: list) -> str:
 
 
 def solve_and_write(args: argparse.Namespace):
-    """Solve (refining until the replay meets --replay-tol-km, if given); write files under --out."""
+    """Solve and verify by replay (unless --unverified lets an unverified one through); write under --out."""
     from esail_opt.nav.io import save_plan
-    from esail_opt.nav.plan import plan_from_solution
+    from esail_opt.nav.verify import solve_verified
     from esail_opt.ocp.catalog import resolve_problem_path
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solution import Solution
-    from esail_opt.ocp.solve import solve
 
     problem = Problem.from_file(resolve_problem_path(args.file), args.set)
-    refinement = None
-    if getattr(args, "replay_tol_km", None):
-        from esail_opt.nav.refine import solve_to_replay_tolerance
-
-        refinement = solve_to_replay_tolerance(problem, args.replay_tol_km)
-        solution, plan = refinement.solution, refinement.plan
-    else:
-        warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
-        solution = solve(problem, warm_start=warm)
-        plan = plan_from_solution(solution)
-    summary = solution.summary()
-    if refinement is not None:
-        summary["replay_refinement"] = {
-            "tolerance_km": refinement.tolerance_km, "reached": refinement.reached, "message": refinement.message(),
-            "rounds": [{"segments": h[0], "miss_position_km": h[1], "miss_velocity_m_s": h[2], "solve_seconds": h[3]}
-                       for h in refinement.history],
-        }
+    warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
+    outcome = solve_verified(problem, args.replay_tol_km, args.replay_tol_m_s, warm_start=warm,
+                             require=not args.unverified)
+    solution, plan = outcome.solution, outcome.plan
+    summary = outcome.summary()
     if args.out:
         out = Path(args.out)
         summary["figures"] = [str(p) for p in plots().solution_figures(solution, out)]
-        solution.extra.update({k: summary[k] for k in ("figures", "replay_refinement") if k in summary})
+        solution.extra.update({k: summary[k] for k in ("figures", "verified", "verification", "replay_miss_position_km",
+                                                       "replay_miss_velocity_m_s") if k in summary})
         solution.save(out)
         summary["plan"] = str(save_plan(plan, out / "plan.json"))
-    return solution, plan, summary, refinement
+    return solution, plan, summary, outcome
 
 
 def format_solution(s: dict) -> str:
@@ -77,6 +65,7 @@ def format_solution(s: dict) -> str:
         f"iterations       {s['iterations']}",
         f"build+solve_s    {s['build_seconds']:.3f} + {s['solve_seconds']:.3f} (wall {s['wall_seconds']:.3f})",
         f"max_violation    {s['max_constraint_violation']:.2e}",
+        f"verified         {'yes' if s['verified'] else 'NO'}: {s['verification']}",
     ]
     lines += [f"figure           {f}" for f in s.get("figures", [])]
     if "plan" in s:
@@ -85,14 +74,12 @@ def format_solution(s: dict) -> str:
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
-    _, _, summary, refinement = solve_and_write(args)
+    _, _, summary, _ = solve_and_write(args)
     if args.json:
         print_json(summary)
     else:
         print(format_solution(summary))
-        if refinement is not None:
-            print(f"replay           {refinement.message()}")
-    return 0 if refinement is None or refinement.reached else 3
+    return 0
 
 
 DEVIATION_NOTE = ("largest distance between the replayed path and the plan's collocation nodes along the way; "
@@ -153,6 +140,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     rows = [
         ("problem", summary["problem"]),
         ("status", f"{summary['status']} ({summary['ipopt_status']})"),
+        ("verified", f"{'yes' if summary['verified'] else 'NO'}: {summary['verification']}"),
         ("tf_days", f"{summary['tf_days']:.3f}"),
         ("coast arcs", coast_lines(summary["coast_arcs_days"])),
         ("transcription", f"{summary['transcription']}, {summary['nodes']} nodes, {summary['iterations']} iterations"),
@@ -172,6 +160,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _verification_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--replay-tol-km", type=float, metavar="KM",
+                   help="position miss the replayed plan may have at the target (default: the problem's "
+                        "solver.replay_tol_km, 100 km); the mesh is refined until it is met")
+    p.add_argument("--replay-tol-m-s", type=float, metavar="M_S",
+                   help="velocity miss allowed (default: the problem's solver.replay_tol_m_s, 0.1 m/s)")
+    p.add_argument("--unverified", action="store_true",
+                   help="return a solution whose replay misses the tolerance, marked unverified, instead of failing")
+
+
 def register(sub) -> None:
     """Add the transfer and plan subcommands to an argparse subparsers object."""
     p = add_parser(sub, "problems", "list the shipped problems, one line each", """
@@ -189,8 +187,7 @@ def register(sub) -> None:
                    "(no files without it)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--warm-start", metavar="DIR", help="start from the solution saved in DIR by an earlier --out")
-    p.add_argument("--replay-tol-km", type=float, metavar="KM",
-                   help="refine the mesh until the replayed arrival miss is below KM km (exit code 3 if not reached)")
+    _verification_options(p)
     p.set_defaults(func=_cmd_solve)
 
     p = add_parser(sub, "replay", "replay a plan in the validating propagator and print the arrival miss", """
@@ -218,6 +215,5 @@ def register(sub) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
     p.add_argument("--out", metavar="DIR", default="out", help="output directory")
-    p.add_argument("--replay-tol-km", type=float, metavar="KM",
-                   help="refine the mesh until the replayed arrival miss is below KM km")
+    _verification_options(p)
     p.set_defaults(func=_cmd_run)

@@ -5,7 +5,7 @@ Above :mod:`esail_opt.ocp` (a plan is made from a Solution) and below :mod:`esai
 * :mod:`~esail_opt.nav.plan` (NavigationPlan), :mod:`~esail_opt.nav.io` (JSON, CSV, CCSDS OEM),
   :mod:`~esail_opt.nav.controls` (a plan's control interpolant and its thrust mapping);
 * :mod:`~esail_opt.nav.propagate` (the validating replay), :mod:`~esail_opt.nav.target`,
-  :mod:`~esail_opt.nav.refine` (refine a solve until its replay meets a tolerance);
+  :mod:`~esail_opt.nav.verify` (a solve counts only when its plan replays within tolerance);
 * :mod:`~esail_opt.nav.sail_in_wind`, :mod:`~esail_opt.nav.flight` (passive and active flights),
   :mod:`~esail_opt.nav.replan`, :mod:`~esail_opt.nav.arrival` (closest approach, Table 2 classes),
   :mod:`~esail_opt.nav.montecarlo` (ensembles on local processes or Dask).

@@ -17,6 +17,7 @@ from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.boundary import Endpoint, arrival_constraint, departure_constraint
 from esail_opt.ocp.guess import Guess
+from esail_opt.ocp.ipopt_options import stdout_to_stderr
 from esail_opt.ocp.model import TransferModel
 from esail_opt.ocp.transcription import PhaseVariables
 
@@ -71,6 +72,10 @@ IPOPT_HINTS = {
     "Maximum_Iterations_Exceeded": "raise solver.max_iter, or refine the guess (more segments, a warm start)",
     "Restoration_Failed": "IPOPT could not reduce the infeasibility: try another transcription or more segments",
     "Search_Direction_Becomes_Too_Small": "the problem may be badly scaled or nearly infeasible",
+    "Invalid_Option": "IPOPT refused an option: is the solver.linear_solver (or solver.ipopt.linear_solver) installed? "
+    "mumps always is",
+    "Maximum_WallTime_Exceeded": "raise solver.ipopt.max_wall_time",
+    "Maximum_CpuTime_Exceeded": "raise solver.ipopt.max_cpu_time",
 }
 
 
@@ -84,7 +89,7 @@ def ipopt_options(model: TransferModel) -> dict:
         "linear_solver": s.linear_solver,
         "mu_strategy": "adaptive",
     }
-    opts.update(s.ipopt)
+    opts.update(s.ipopt)  # validated by the problem (esail_opt.ocp.ipopt_options)
     return opts
 
 
@@ -186,7 +191,8 @@ def solve_phases(
     solver = ca.nlpsol("transfer", "ipopt", nlp, {"ipopt": options, "print_time": False})
     build_seconds = time.perf_counter() - t_build
     t0 = time.perf_counter()
-    sol = solver(x0=ca.DM(w0), lbx=ca.DM(lbw), ubx=ca.DM(ubw), lbg=ca.DM(lbg), ubg=ca.DM(ubg))
+    with stdout_to_stderr(options.get("print_level", 0) > 0):  # IPOPT's printing never reaches stdout
+        sol = solver(x0=ca.DM(w0), lbx=ca.DM(lbw), ubx=ca.DM(ubw), lbg=ca.DM(lbg), ubg=ca.DM(ubg))
     solve_seconds = time.perf_counter() - t0
     stats = solver.stats()
     status = stats.get("return_status", "unknown")
@@ -195,6 +201,8 @@ def solve_phases(
     violation = float(max(np.max(np.maximum(np.array(lbg) - gv, 0.0)), np.max(np.maximum(gv - np.array(ubg), 0.0))))
     if not stats.get("success", False):
         hint = IPOPT_HINTS.get(status, "try more segments, the other transcription, or a warm start")
+        if status == "Invalid_Option":  # IPOPT did not start: its statistics are not set
+            raise SolveError(f"{model.problem.source}: IPOPT did not start (status {status}); hint: {hint}")
         raise SolveError(
             f"{model.problem.source}: IPOPT did not converge (status {status}, {stats.get('iter_count', 0)} "
             f"iterations, constraint violation {violation:.2e}); hint: {hint}",

@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from esail_opt.errors import ProblemError
+from esail_opt.ocp.ipopt_options import LINEAR_SOLVERS, validate_ipopt_options
 from esail_opt.physics.vectoring import LAWS as THRUST_LAWS
 
 FRAMES = ("planar", "3d")
@@ -104,14 +105,18 @@ class SolverSpec:
     the phases in proportion to their durations); ``radau_degree``: LGR points per segment;
     ``max_tf_days``: upper bound of the final time (a problem that needs more is infeasible);
     ``mesh_tol``: largest allowed local state error (canonical units) for mesh refinement, 0 = off;
-    ``multistart``: number of departure dates tried when the date is free; ``ipopt``: options passed
-    to IPOPT unchanged (for example ``linear_solver = "ma57"`` with HSL); ``coordinates``: the
+    ``multistart``: number of departure dates tried when the date is free; ``ipopt``: IPOPT options,
+    among those :mod:`esail_opt.ocp.ipopt_options` allows, each checked for type and range (for
+    example ``linear_solver = "ma57"`` with HSL); ``coordinates``: the
     state the transcription collocates, "auto" (planar: polar; 3-D: modified equinoctial elements,
     smooth under low thrust), or "cartesian" for 3-D; ``mesh_spacing``: "uniform" in time, or
     "sundman": segments evenly spaced in the regularized time dt / r^(3/2) of the guess (dense where
     the orbit is fast, for transfers that dive toward the Sun and then go far out);
     ``continuation_steps`` = n > 0: solve first with 2^n, 2^(n-1), ... times the characteristic
     acceleration (easier, shorter transfers), each warm-starting the next, down to the real sail.
+    ``replay_tol_km``, ``replay_tol_m_s``: the position and velocity misses a replayed plan may have
+    at a body, state or circular-orbit target to count as verified; ``replay_tol_days``: the arrival
+    time error allowed at a Sun-distance target (see :mod:`esail_opt.nav.verify`).
     """
 
     transcription: str = "hermite_simpson"
@@ -128,6 +133,9 @@ class SolverSpec:
     coordinates: str = "auto"
     mesh_spacing: str = "uniform"
     continuation_steps: int = 0
+    replay_tol_km: float = 100.0
+    replay_tol_m_s: float = 0.1
+    replay_tol_days: float = 5.0
     ipopt: dict = field(default_factory=dict)
 
 
@@ -164,12 +172,19 @@ class Problem:
     def from_file(cls, path: str | Path, overrides: list[str] | None = None) -> "Problem":
         """Read a TOML problem file and apply ``section.key=value`` overrides."""
         path = Path(path)
+        if path.is_dir():
+            raise ProblemError(f"{path}: is a folder; a problem is a TOML file (or the name of a shipped problem)")
         try:
-            data = tomllib.loads(path.read_text())
+            data = tomllib.loads(path.read_bytes().decode("utf-8"))
         except FileNotFoundError as exc:
             raise ProblemError(f"{path}: problem file not found") from exc
+        except UnicodeDecodeError as exc:
+            raise ProblemError(f"{path}: not a text file in UTF-8 (byte {exc.start}: {exc.reason}); "
+                               "a problem is a TOML file") from exc
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML: {exc}") from exc
+        except OSError as exc:
+            raise ProblemError(f"{path}: cannot be read ({exc.strerror or exc})") from exc
         for item in overrides or []:
             apply_override(data, item, str(path))
         return cls.from_dict(data, source=str(path))
@@ -212,6 +227,12 @@ class Problem:
     def validate(self) -> None:
         """Raise :class:`ProblemError` naming the key, value and what is allowed."""
         src = self.source
+        for key in ("name", "description"):
+            text = getattr(self, key)
+            limit = 100 if key == "name" else 1000
+            if len(text) > limit or any(not c.isprintable() for c in text):
+                raise ProblemError(f"{src}: {key} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
+                                   f"of at most {limit} characters (no newlines or control characters)")
         _choice(src, "frame", self.frame, FRAMES)
         _choice(src, "departure.kind", self.departure.kind, DEPARTURE_KINDS)
         _choice(src, "arrival.kind", self.arrival.kind, ARRIVAL_KINDS)
@@ -253,6 +274,12 @@ class Problem:
         _range(src, "solver.mesh_iterations", v.mesh_iterations, 0, 20)
         _range(src, "solver.multistart", v.multistart, 1, 50)
         _range(src, "solver.continuation_steps", v.continuation_steps, 0, 6)
+        _range(src, "solver.replay_tol_km", v.replay_tol_km, 1e-3, 1e7, low_open=False)
+        _range(src, "solver.replay_tol_m_s", v.replay_tol_m_s, 1e-6, 1e4)
+        _range(src, "solver.replay_tol_days", v.replay_tol_days, 1e-3, 1e3)
+        _range(src, "solver.print_level", v.print_level, 0, 12)
+        _choice(src, "solver.linear_solver", v.linear_solver, LINEAR_SOLVERS)
+        validate_ipopt_options(v.ipopt, src)
         if v.continuation_steps and s.max_voltage_kv:
             raise ProblemError(f"{src}: solver.continuation_steps = {v.continuation_steps} needs a sail given by "
                                "characteristic_acceleration_mm_s2, not by a physical design (max_voltage_kv)")
@@ -275,8 +302,13 @@ class Problem:
         elif e.kind == "state":
             for key in ("position_au", "velocity_km_s"):
                 vec = getattr(e, key)
-                if len(vec) != 3 or not all(isinstance(c, (int, float)) and math.isfinite(c) for c in vec):
+                if len(vec) != 3 or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c)
+                                            for c in vec):
                     raise ProblemError(f"{src}: {name}.{key} = {list(vec)!r} must be three finite numbers")
+            r_au = math.sqrt(sum(c * c for c in e.position_au))
+            if not 0.05 <= r_au <= 1000.0:
+                raise ProblemError(f"{src}: {name}.position_au = {list(e.position_au)!r} is {r_au:.3g} au from the Sun; "
+                                   "allowed: 0.05 to 1000 au")
         if self.departure.kind == "body" and self.departure.window_days < 0:
             raise ProblemError(f"{src}: departure.window_days must be >= 0")
 

@@ -1,0 +1,177 @@
+"""Verified solves: a solution counts as solved only when its plan replays within tolerance.
+
+The transfer solver (:mod:`esail_opt.ocp.solve`) converges on its own collocation mesh; whether the
+answer flies is decided here, by the validating propagator (:mod:`esail_opt.nav.propagate`), an
+integrator independent of the collocation. :func:`solve_verified` solves, turns the solution into a
+plan, replays it, and while the replayed arrival misses the target by more than the tolerance
+re-solves on a finer mesh (segments x 1.5, warm-started from the previous round), within a bound on
+rounds and segments. The tolerance depends on the target:
+
+* a body, a state or a circular orbit: position miss <= ``solver.replay_tol_km`` (default 100 km)
+  and velocity miss <= ``solver.replay_tol_m_s`` (default 0.1 m/s);
+* a Sun distance to reach: the arrival-time error <= ``solver.replay_tol_days`` (default 5 days).
+
+A solution that cannot be verified raises :class:`~esail_opt.errors.SolveError` with the best miss
+reached and what to try, unless the caller asks for it anyway (``require=False``): it is then
+returned marked ``verified = False``. Every summary carries ``verified``, ``replay_miss_position_km``
+and ``replay_miss_velocity_m_s``. Bounds: at most ``MAX_ROUNDS`` rounds and ``MAX_SEGMENTS``
+segments.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from esail_opt.errors import SolveError
+from esail_opt.nav.plan import NavigationPlan, plan_from_solution
+from esail_opt.nav.propagate import ReplayResult, replay
+from esail_opt.ocp.problem import Problem
+from esail_opt.ocp.solution import Solution
+from esail_opt.ocp.solve import solve
+
+MAX_ROUNDS = 6
+MAX_SEGMENTS = 400
+GROWTH = 1.5
+
+
+@dataclass(frozen=True)
+class ReplayTolerance:
+    """What a replayed arrival must meet: position and velocity misses, or (distance targets) time."""
+
+    position_km: float
+    velocity_m_s: float
+    arrival_days: float
+
+    @classmethod
+    def of(cls, problem: Problem, position_km: float | None = None, velocity_m_s: float | None = None) -> "ReplayTolerance":
+        s = problem.solver
+        return cls(s.replay_tol_km if position_km is None else position_km,
+                   s.replay_tol_m_s if velocity_m_s is None else velocity_m_s, s.replay_tol_days)
+
+    def met_by(self, result: ReplayResult) -> bool:
+        if result.arrival_time_error_days is not None:  # a Sun distance to reach: a matter of timing
+            return abs(result.arrival_time_error_days) <= self.arrival_days
+        return result.miss_position_km <= self.position_km and result.miss_velocity_m_s <= self.velocity_m_s
+
+    def describe(self, result: ReplayResult | None = None) -> str:
+        if result is not None and result.arrival_time_error_days is not None:
+            return f"{self.arrival_days:g} days of the planned arrival"
+        return f"{self.position_km:g} km and {self.velocity_m_s:g} m/s"
+
+
+@dataclass
+class VerifiedSolve:
+    """A solution, its plan and replay, and whether the replay met the tolerance."""
+
+    solution: Solution
+    plan: NavigationPlan
+    replay: ReplayResult
+    verified: bool
+    tolerance: ReplayTolerance
+    rounds: list = field(default_factory=list)  # per round: segments, misses, seconds
+    seconds: float = 0.0  # wall time of every round: solves and replays
+    starts: list = field(default_factory=list)  # what each start gave, when more than one was tried
+    kept: str = ""  # the start whose optimum was kept
+
+    def message(self) -> str:
+        r = self.replay
+        miss = (f"{r.arrival_time_error_days:+.2f} days of arrival time" if r.arrival_time_error_days is not None
+                else f"{r.miss_position_km:.3f} km, {r.miss_velocity_m_s:.4f} m/s")
+        segs = self.rounds[-1]["segments"]
+        verdict = "within" if self.verified else "NOT within"
+        return (f"replayed miss {miss}, {verdict} {self.tolerance.describe(r)}, with {segs} segments "
+                f"({len(self.rounds)} round{'s' if len(self.rounds) > 1 else ''})")
+
+    def summary(self) -> dict:
+        """The solution's summary with the verification: ``verified`` and the replayed misses."""
+        out = self.solution.summary()
+        if not self.verified:
+            out["status"] = "unverified"
+        out.update({
+            "verified": self.verified,
+            "replay_miss_position_km": self.replay.miss_position_km,
+            "replay_miss_velocity_m_s": self.replay.miss_velocity_m_s,
+            "replay_tolerance": {"position_km": self.tolerance.position_km, "velocity_m_s": self.tolerance.velocity_m_s,
+                                 "arrival_days": self.tolerance.arrival_days},
+            "verification": self.message(),
+            "verification_rounds": self.rounds,
+            "verified_solve_seconds": self.seconds,
+        })
+        if self.replay.arrival_time_error_days is not None:
+            out["replay_arrival_time_error_days"] = self.replay.arrival_time_error_days
+        if self.starts:
+            out["starts"] = self.starts
+            out["kept_start"] = self.kept
+        return out
+
+
+def solve_verified(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
+                   warm_start: Solution | None = None, require: bool = True) -> VerifiedSolve:
+    """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
+
+    A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
+    from the automatic guess: the better verified optimum is kept, and ``starts`` in the summary
+    says what each start gave.
+
+    Parameters
+    ----------
+    problem
+        A validated problem; its ``solver.replay_tol_*`` keys give the default tolerance.
+    tolerance_km, tolerance_m_s
+        Position and velocity tolerances of the replayed arrival (override the problem's).
+    warm_start
+        A previous solution to start from.
+    require
+        When True (the default) a solution that cannot be verified raises SolveError; when False
+        it is returned with ``verified = False``.
+
+    Raises
+    ------
+    SolveError
+        The solver did not converge, or (with ``require``) no round met the tolerance.
+    """
+    t_start = time.perf_counter()
+    tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
+    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start))
+    if problem.solver.continuation_steps > 0 and warm_start is None:
+        starts = [("continuation", outcome)]
+        direct = problem.with_overrides(["solver.continuation_steps=0"])
+        try:
+            starts.append(("direct", _refined(direct, tolerance, solve(direct))))
+        except SolveError as exc:
+            starts.append(("direct", str(exc)))
+        done = [(name, o) for name, o in starts if isinstance(o, VerifiedSolve)]
+        name, outcome = min(done, key=lambda item: (not item[1].verified, item[1].solution.tf_days))
+        outcome.starts = [{"start": n, "tf_days": o.solution.tf_days, "verified": o.verified} if isinstance(o, VerifiedSolve)
+                          else {"start": n, "error": o} for n, o in starts]
+        outcome.kept = name
+    outcome.seconds = time.perf_counter() - t_start
+    if not outcome.verified and require:
+        raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
+                         "solver.segments, the radau transcription, or a looser solver.replay_tol_km; "
+                         "--unverified (API: require=False) returns the solution marked unverified")
+    return outcome
+
+
+def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -> VerifiedSolve:
+    """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
+    rounds = []
+    while True:
+        t0 = time.perf_counter()
+        plan = plan_from_solution(solution)
+        result = replay(plan)
+        segments = problem.solver.segments
+        rounds.append({"segments": segments, "miss_position_km": result.miss_position_km,
+                       "miss_velocity_m_s": result.miss_velocity_m_s, "tf_days": solution.tf_days,
+                       "solve_seconds": solution.wall_seconds, "replay_seconds": time.perf_counter() - t0})
+        ok = tolerance.met_by(result)
+        if ok or len(rounds) >= MAX_ROUNDS or segments >= MAX_SEGMENTS:
+            break
+        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, int(segments * GROWTH) + 1)}"])
+        try:
+            solution = solve(problem, warm_start=solution)
+        except SolveError as exc:
+            rounds[-1]["refinement_error"] = str(exc)
+            break
+    return VerifiedSolve(solution, plan, result, ok, tolerance, rounds)

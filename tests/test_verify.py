@@ -1,0 +1,75 @@
+"""Verified solves: solved means the plan replays within tolerance; IPOPT options are checked."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from esail_opt.errors import ProblemError, SolveError
+from esail_opt.nav import verify
+from esail_opt.nav.verify import solve_verified
+from esail_opt.ocp.ipopt_options import validate_ipopt_options
+from esail_opt.ocp.problem import Problem
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+COARSE_VENUS = ["solver.segments=10", 'solver.transcription="hermite_simpson"', "sail.characteristic_acceleration_mm_s2=0.369",
+                "sail.max_cone_angle_deg=15.63", "arrival.radius_au=0.723"]
+
+
+def test_a_coarse_mesh_is_refined_until_its_plan_replays_within_tolerance():
+    # reported `solved` with a 144,376 km replay miss before solves were verified
+    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS))
+    assert outcome.verified and len(outcome.rounds) > 1
+    assert outcome.rounds[0]["miss_position_km"] > 100.0  # the first mesh did not fly
+    assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1
+    s = outcome.summary()
+    assert s["verified"] is True and s["status"] == "solved"
+    assert s["replay_miss_position_km"] == outcome.replay.miss_position_km
+
+
+def test_a_solution_that_cannot_be_verified_is_an_error_or_marked_unverified(monkeypatch):
+    monkeypatch.setattr(verify, "MAX_ROUNDS", 1)  # the bound on rounds, made small so that the test is quick
+    problem = Problem.from_file(PROBLEMS / "earth_mars.toml")
+    with pytest.raises(SolveError, match="not verified: replayed miss 17.*NOT within 0.001 km"):
+        solve_verified(problem, tolerance_km=1e-3)
+    outcome = solve_verified(problem, tolerance_km=1e-3, require=False)
+    assert outcome.verified is False and outcome.summary()["status"] == "unverified"
+
+
+def test_continuation_is_checked_against_a_direct_solve():
+    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars_flat.toml", ["solver.continuation_steps=2"]))
+    starts = {s["start"]: s for s in outcome.starts}
+    assert set(starts) == {"continuation", "direct"} and outcome.verified
+    assert outcome.solution.tf_days == min(s["tf_days"] for s in starts.values() if s["verified"])
+    assert outcome.solution.tf_days == pytest.approx(741.59, abs=0.05)  # the flat-sail optimum (tests/test_solve.py)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"tol": 1e6}, r"solver.ipopt.tol = 1000000.0 is out of range"),
+    ({"output_file": "x.txt"}, r"output_file writes files or prints"),
+    ({"print_options_documentation": "yes"}, r"writes files or prints"),
+    ({"max_iter": "many"}, r"max_iter = 'many' must be an integer"),
+    ({"linear_solver": "magic"}, r"choose one of: mumps"),
+    ({"hessian_approximation": 3}, r"not allowed"),
+    ({"derivative_test": "first-order"}, r"is not among the options"),
+])
+def test_ipopt_options_outside_the_allow_list_are_refused(options, message):
+    with pytest.raises(ProblemError, match=message):
+        validate_ipopt_options(options, "p.toml")
+    with pytest.raises(ProblemError, match=message):
+        Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.ipopt={{{', '.join(f'{k} = {json.dumps(v)}' for k, v in options.items())}}}"])
+
+
+def test_ipopt_options_in_range_pass_checked():
+    assert validate_ipopt_options({"tol": 1e-9, "max_iter": 500, "mu_strategy": "monotone"}, "p") == \
+        {"tol": 1e-9, "max_iter": 500, "mu_strategy": "monotone"}
+
+
+def test_ipopt_printing_never_breaks_json_output():
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json", "--set", "solver.print_level=5"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["verified"] is True
+    assert "Ipopt" in res.stderr  # the printing went to standard error

@@ -8,7 +8,6 @@ files, folders in place of files. The count of inputs and how they ended is prin
 import math
 import tomllib
 from collections import Counter
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings

@@ -77,32 +77,56 @@ def circular_start(radius_au: float, planar: bool) -> np.ndarray:
     return np.array([radius_au, 0.0, 0.0, v]) if planar else np.array([radius_au, 0.0, 0.0, 0.0, v, 0.0])
 
 
-def departure_constraint(ep: Endpoint, x0, t_dep, to_cartesian=None):
-    """Equality constraint g(x0, t_dep) = 0 of the departure (3-D: on the Cartesian state)."""
-    kind = ep.spec.kind
+def departure_data(ep: Endpoint) -> np.ndarray:
+    """The numbers a departure condition compares with: the circular-orbit or fixed state (else none)."""
+    if ep.planar or ep.spec.kind == "circular":
+        return circular_start(ep.spec.radius_au, ep.planar)
+    if ep.spec.kind == "state":
+        return fixed_state(ep.spec)
+    return np.zeros(0)
+
+
+def arrival_data(ep: Endpoint) -> np.ndarray:
+    """The numbers an arrival condition compares with: the radius, or the fixed state (else none)."""
+    if ep.spec.kind in ("circular", "distance"):
+        return np.array([ep.spec.radius_au])
+    if ep.spec.kind == "state":
+        return fixed_state(ep.spec)
+    return np.zeros(0)
+
+
+def departure_constraint(ep: Endpoint, x0, t_dep, to_cartesian=None, data=None):
+    """Equality constraint g(x0, t_dep) = 0 of the departure (3-D: on the Cartesian state).
+
+    ``data`` stands for :func:`departure_data` (a symbol of a built NLP), ``t_dep`` is in TU after
+    the epoch the endpoint's state function was made for.
+    """
+    data = departure_data(ep) if data is None else data
     if ep.planar:
-        return x0 - circular_start(ep.spec.radius_au, True)
+        return x0 - data
     x0 = to_cartesian(x0) if to_cartesian is not None else x0
-    if kind == "circular":
-        return x0 - circular_start(ep.spec.radius_au, False)
-    if kind == "state":
-        return x0 - fixed_state(ep.spec)
+    if ep.spec.kind in ("circular", "state"):
+        return x0 - data
     return x0 - ep.state_function(t_dep)
 
 
-def arrival_constraint(ep: Endpoint, xf, t_arr, to_cartesian=None):
-    """Equality constraint g(xf, t_arr) = 0 of the arrival (3-D: on the Cartesian state)."""
-    kind, r1 = ep.spec.kind, ep.spec.radius_au
+def arrival_constraint(ep: Endpoint, xf, t_arr, to_cartesian=None, data=None):
+    """Equality constraint g(xf, t_arr) = 0 of the arrival (3-D: on the Cartesian state); ``data`` as
+    :func:`arrival_data`."""
+    kind = ep.spec.kind
+    data = arrival_data(ep) if data is None else data
     if ep.planar:
+        r1 = data[0]
         if kind == "circular":
-            return ca.vertcat(xf[0] - r1, xf[2], xf[3] - 1.0 / math.sqrt(r1))
+            return ca.vertcat(xf[0] - r1, xf[2], xf[3] - 1.0 / ca.sqrt(r1))
         return xf[0] - r1  # distance
     xf = to_cartesian(xf) if to_cartesian is not None else xf
     pos, vel = xf[0:3], xf[3:6]
     if kind == "circular":
+        r1 = data[0]
         return ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2])
     if kind == "distance":
-        return ca.sumsqr(pos) - r1**2
+        return ca.sumsqr(pos) - data[0] ** 2
     if kind == "state":
-        return xf - fixed_state(ep.spec)
+        return xf - data
     return xf - ep.state_function(t_arr)

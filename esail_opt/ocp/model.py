@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import casadi as ca
+import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
 from esail_opt.astro.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
@@ -114,32 +115,48 @@ class TransferModel:
             return states
         raise ValueError("planar guesses are built in polar coordinates")
 
-    def dynamics(self, coasting_relaxed: bool, coast: bool = False) -> ca.Function:
-        """CasADi Function (x, u) -> dx/dt (u is empty for a coast phase)."""
+    def dynamics(self, coasting_relaxed: bool, coast: bool = False, scaled: bool = False) -> ca.Function:
+        """CasADi Function (x, u) -> dx/dt (u is empty for a coast phase).
+
+        With ``scaled`` the Function takes a third input, the thrust scale s (the problem's a_c over
+        the law's), and returns the dynamics under s times the law's thrust: a built NLP is then
+        re-solved for another characteristic acceleration by changing a parameter.
+        """
         x = ca.SX.sym("x", self.nx)
+        scale = ca.SX.sym("s")
         if coast:
             u = ca.SX.sym("u", 0)
             acc = ca.DM.zeros(3)
         else:
             u = ca.SX.sym("u", self.nu(coasting_relaxed))
-            acc = self.acceleration_rtn(x, u, coasting_relaxed)
-        return ca.Function("f", [x, u], [self.rhs(x, acc)])
+            acc = self.acceleration_rtn(x, u, coasting_relaxed) * (scale if scaled else 1.0)
+        inputs = [x, u, scale] if scaled else [x, u]
+        return ca.Function("f", inputs, [self.rhs(x, acc)])
+
+    def cone_constants(self, max_angle_rad: float | None = None) -> np.ndarray:
+        """(tan^2, cos) of the cone or pitch limit: the numbers the path constraint takes as input."""
+        angle = self.max_angle_rad if max_angle_rad is None else max_angle_rad
+        return np.array([math.tan(angle) ** 2, math.cos(angle)])
 
     def control_constraints(self, coasting_relaxed: bool, thrusting: bool) -> tuple[ca.Function, list, list]:
-        """Path constraints on one control point: Function u -> g, with bounds (lbg, ubg)."""
+        """Path constraints on one control point: Function (u, c) -> g, with bounds (lbg, ubg).
+
+        c = (tan^2, cos) of the cone or pitch limit (:meth:`cone_constants`), an input so that a built
+        NLP can be re-solved for another limit.
+        """
         u = ca.SX.sym("u", self.nu(coasting_relaxed))
+        c = ca.SX.sym("c", 2)
         a = u[: self.n_attitude]
         lateral = ca.sumsqr(a[1:])
-        tan2 = math.tan(self.max_angle_rad) ** 2
         if self.is_cone:
-            g = [ca.sumsqr(a), lateral - tan2 * a[0] ** 2]
+            g = [ca.sumsqr(a), lateral - c[0] * a[0] ** 2]
             lb = [1.0 if thrusting and not coasting_relaxed else 0.0, -ca.inf]
             ub = [1.0, 0.0]
         else:
-            g = [ca.sumsqr(a), a[0] - math.cos(self.max_angle_rad) * ca.sqrt(ca.sumsqr(a) + 1e-16)]
+            g = [ca.sumsqr(a), a[0] - c[1] * ca.sqrt(ca.sumsqr(a) + 1e-16)]
             lb = [1.0, 0.0]
             ub = [1.0, ca.inf]
-        return ca.Function("path_u", [u], [ca.vertcat(*g)]), lb, ub
+        return ca.Function("path_u", [u, c], [ca.vertcat(*g)]), lb, ub
 
     def control_bounds(self, coasting_relaxed: bool) -> tuple[list, list]:
         n = self.n_attitude

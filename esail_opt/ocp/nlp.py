@@ -1,13 +1,21 @@
-"""Assemble the multi-phase collocation NLP and solve it with IPOPT.
+"""Assemble the multi-phase collocation NLP, build its IPOPT solver once per structure, and solve it.
 
 Decision vector: [phase durations (P), departure time (when free), then per phase vec(X), vec(U)].
 Phases are linked by state continuity; a phase is "relaxed" (throttle free in [0, 1], used to find
 the thrust/coast structure), "thrust" (full throttle) or "coast" (no thrust: a Kepler arc).
+
+Parameter vector: [thrust scale (the problem's a_c over the built law's), fixed departure time,
+epoch shift (TU from the built ephemeris epoch), departure data, arrival data, (tan^2, cos) of the
+cone limit, then each phase's mesh fractions]. Solvers are kept by :func:`structure_key` (phase
+kinds and segment counts, law, transcription, endpoint kinds and bodies, options), so refinement
+rounds, continuation, re-planning and sweeps re-solve a built solver with new numbers.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -19,7 +27,6 @@ from esail_opt.ocp.boundary import Endpoint, arrival_constraint, departure_const
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
 from esail_opt.ocp.model import TransferModel
-from esail_opt.ocp.transcription import PhaseVariables
 
 
 @dataclass
@@ -64,6 +71,7 @@ class NlpResult:
     build_seconds: float
     max_violation: float
     stats: dict = field(default_factory=dict)
+    multipliers: tuple | None = None  # (lam_x, lam_g) of the solution, for a warm start of the duals
 
 
 IPOPT_HINTS = {
@@ -79,7 +87,8 @@ IPOPT_HINTS = {
 }
 
 
-def ipopt_options(model: TransferModel) -> dict:
+def ipopt_options(model: TransferModel, mode: str = "cold") -> dict:
+    """IPOPT's options: ours, then those of a warm start (``mode``), then the problem's own."""
     s = model.problem.solver
     opts = {
         "print_level": s.print_level,
@@ -88,6 +97,7 @@ def ipopt_options(model: TransferModel) -> dict:
         "max_iter": s.max_iter,
         "linear_solver": s.linear_solver,
         "mu_strategy": "adaptive",
+        **WARM_OPTIONS.get(mode, {}),
     }
     opts.update(s.ipopt)  # validated by the problem (esail_opt.ocp.ipopt_options)
     return opts
@@ -102,103 +112,52 @@ def solve_phases(
     guess: Guess,
     free_departure_window: float = 0.0,
     warm: bool = False,
+    multipliers: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> NlpResult:
-    """Build and solve the NLP of ``phases``; raises SolveError when IPOPT does not converge.
+    """Solve the NLP of ``phases``, built once per structure; raises SolveError when IPOPT does not converge.
 
-    ``warm``: the guess is a converged solution (of another mesh), so IPOPT starts with a small
-    barrier parameter instead of pushing the point far into the interior.
+    The numbers of a problem (thrust scale, mesh fractions, departure time and epoch, boundary data,
+    cone limit) are parameters of the NLP: a problem of the same structure (:func:`structure_key`)
+    re-solves the solver built before, in this process, without building anything.
+
+    ``warm``: the guess is a converged solution (of another mesh or other parameters), so IPOPT
+    starts with a small barrier parameter instead of pushing the point far into the interior;
+    ``multipliers`` (lam_x, lam_g) of that solution, when they fit, warm-start the duals too.
     """
     t_build = time.perf_counter()
-    nx = model.nx
-    tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
-    r_min = model.problem.path.min_sun_distance_au
-    durations = ca.SX.sym("T", len(phases))
-    t_dep = ca.SX.sym("t_dep", 1 if free_departure_window > 0 else 0)
-    t_dep_expr = t_dep[0] if free_departure_window > 0 else guess.t_dep
-
-    w, w0, lbw, ubw = [durations], [], [], []
-    g, lbg, ubg = [], [], []
-    for p in phases:
-        w0.append(p.duration_guess)
-        lbw.append(0.0 if p.kind != "relaxed" else 1e-3)
-        ubw.append(tf_max)
-    if free_departure_window > 0:
-        w.append(t_dep)
-        w0.append(guess.t_dep)
-        lbw.append(0.0)
-        ubw.append(free_departure_window)
-
-    layouts: list[PhaseVariables] = []
-    t_start_guess = 0.0
-    prev_end = None
-    x_lb, x_ub = _state_bounds(model)
-    for i, p in enumerate(phases):
-        coast = p.kind == "coast"
-        f = model.dynamics(p.coasting_relaxed, coast=coast)
-        nu = 0 if coast else model.nu(p.coasting_relaxed)
-        pv = transcription.transcribe(f, nx, nu, durations[i], p.mesh, f"p{i}")
-        layouts.append(pv)
-        xs_t = t_start_guess + p.duration_guess * pv.state_tau
-        us_t = t_start_guess + p.duration_guess * pv.control_tau
-        x_guess = guess.at(xs_t, "x")
-        w.append(ca.vec(pv.states))
-        w0.extend(np.asarray(x_guess).ravel(order="F"))
-        lbw.extend(np.tile(x_lb, pv.states.shape[1]))
-        ubw.extend(np.tile(x_ub, pv.states.shape[1]))
-        if nu:
-            u_guess = _controls_for(model, p, guess.at(us_t, "u"))
-            u_lb, u_ub = model.control_bounds(p.coasting_relaxed)
-            w.append(ca.vec(pv.controls))
-            w0.extend(u_guess.ravel(order="F"))
-            lbw.extend(np.tile(u_lb, pv.controls.shape[1]))
-            ubw.extend(np.tile(u_ub, pv.controls.shape[1]))
-            path, plb, pub = model.control_constraints(p.coasting_relaxed, thrusting=True)
-            m = pv.controls.shape[1]
-            g.append(ca.vec(path.map(m)(pv.controls)))
-            lbg.extend(np.tile(plb, m))
-            ubg.extend(np.tile(pub, m))
-        g.append(pv.defects)
-        lbg.extend([0.0] * pv.defects.shape[0])
-        ubg.extend([0.0] * pv.defects.shape[0])
-        if r_min > 0 and not model.planar:
-            xs = ca.SX.sym("xs", nx)
-            dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(pv.states.shape[1])
-            g.append(dist(pv.states).T)
-            lbg.extend([r_min] * pv.states.shape[1])
-            ubg.extend([ca.inf] * pv.states.shape[1])
-        if prev_end is not None:
-            g.append(pv.states[:, 0] - prev_end)
-            lbg.extend([0.0] * nx)
-            ubg.extend([0.0] * nx)
-        prev_end = pv.states[:, -1]
-        t_start_guess += p.duration_guess
-    tf = ca.sum1(durations)
-    dep = departure_constraint(departure, layouts[0].states[:, 0], t_dep_expr, model.to_cartesian)
-    arr = arrival_constraint(arrival, layouts[-1].states[:, -1], t_dep_expr + tf, model.to_cartesian)
-    for c in (dep, arr):
-        g.append(c)
-        lbg.extend([0.0] * c.shape[0])
-        ubg.extend([0.0] * c.shape[0])
-    g.append(tf)
-    lbg.append(1e-3)
-    ubg.append(tf_max)
-
-    nlp = {"x": ca.vertcat(*w), "f": tf, "g": ca.vertcat(*g)}
-    options = ipopt_options(model)
-    if warm:
-        options = {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-                   "warm_start_mult_bound_push": 1e-9, **options}
-    solver = ca.nlpsol("transfer", "ipopt", nlp, {"ipopt": options, "print_time": False})
+    shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
+    built = _STRUCTURES.get(shape_key)
+    if built is None:
+        built = _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window)
+        _remember(shape_key, built)
+    else:
+        _STRUCTURES.move_to_end(shape_key)
+    w0, lbw, ubw, taus = _initial_values(model, transcription, phases, guess, free_departure_window, built.shapes)
+    lbg = built.lbg.copy()
+    lbg[built.r_min_rows] = model.problem.path.min_sun_distance_au
+    duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
+    mode = "dual" if (warm and duals) else ("warm" if warm else "cold")
+    options = ipopt_options(model, mode)
+    solver_key = (mode, repr(sorted(options.items())))
+    solver = built.solvers.get(solver_key)
+    if solver is None:
+        solver = ca.nlpsol("transfer", "ipopt", {"x": built.x, "f": built.f, "g": built.g, "p": built.p},
+                           {"ipopt": options, "print_time": False})
+        built.solvers[solver_key] = solver
+    p_value = _parameter_values(model, phases, departure, arrival, guess, built.reference)
     build_seconds = time.perf_counter() - t_build
+    args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": built.ubg, "p": p_value}
+    if mode == "dual":
+        args["lam_x0"], args["lam_g0"] = multipliers
     t0 = time.perf_counter()
     with stdout_to_stderr(options.get("print_level", 0) > 0):  # IPOPT's printing never reaches stdout
-        sol = solver(x0=ca.DM(w0), lbx=ca.DM(lbw), ubx=ca.DM(ubw), lbg=ca.DM(lbg), ubg=ca.DM(ubg))
+        sol = solver(**{k: ca.DM(v) for k, v in args.items()})
     solve_seconds = time.perf_counter() - t0
     stats = solver.stats()
     status = stats.get("return_status", "unknown")
     z = np.array(sol["x"]).ravel()
     gv = np.array(sol["g"]).ravel()
-    violation = float(max(np.max(np.maximum(np.array(lbg) - gv, 0.0)), np.max(np.maximum(gv - np.array(ubg), 0.0))))
+    violation = float(max(np.max(np.maximum(lbg - gv, 0.0)), np.max(np.maximum(gv - built.ubg, 0.0))))
     if not stats.get("success", False):
         hint = IPOPT_HINTS.get(status, "try more segments, the other transcription, or a warm start")
         if status == "Invalid_Option":  # IPOPT did not start: its statistics are not set
@@ -208,7 +167,7 @@ def solve_phases(
             f"iterations, constraint violation {violation:.2e}); hint: {hint}",
         )
     return NlpResult(
-        phases=_unpack(z, phases, layouts, model, free_departure_window > 0),
+        phases=_unpack(z, phases, built.shapes, taus, free_departure_window > 0),
         t_dep=float(z[len(phases)]) if free_departure_window > 0 else guess.t_dep,
         status=status,
         success=True,
@@ -217,7 +176,198 @@ def solve_phases(
         build_seconds=build_seconds,
         max_violation=violation,
         stats={k: stats[k] for k in ("return_status", "iter_count") if k in stats},
+        multipliers=(np.array(sol["lam_x"]).ravel(), np.array(sol["lam_g"]).ravel()),
     )
+
+
+# --- the built solvers: one per structure, in this process ----------------------------------------
+
+CACHE_SIZE = 64  # structures kept per process (least recently used dropped first)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What a built NLP's parameters are measured against: the law's a_c and the epoch of its ephemeris."""
+
+    characteristic_acceleration_m_s2: float
+    epoch_jd: float
+
+
+@dataclass
+class _SymbolicNlp:
+    """The expressions of one structure's NLP in its parameters, and the IPOPT solvers built on them."""
+
+    x: ca.SX
+    f: ca.SX
+    g: ca.SX
+    p: ca.SX
+    lbg: np.ndarray
+    ubg: np.ndarray
+    r_min_rows: np.ndarray  # constraint rows whose lower bound is the minimum Sun distance
+    shapes: list  # per phase: (state shape, control shape)
+    reference: Reference
+    solvers: dict = field(default_factory=dict)  # (warm-start mode, options) -> nlpsol
+
+
+_STRUCTURES: "OrderedDict[tuple, _SymbolicNlp]" = OrderedDict()
+
+
+def _remember(key: tuple, built: _SymbolicNlp) -> None:
+    _STRUCTURES[key] = built
+    while len(_STRUCTURES) > CACHE_SIZE:
+        _STRUCTURES.popitem(last=False)
+
+
+def clear_solver_cache() -> None:
+    """Forget every built NLP and solver (the next solve of each structure builds it afresh)."""
+    _STRUCTURES.clear()
+
+
+def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], departure: Endpoint,
+                  arrival: Endpoint, free_departure_window: float) -> tuple:
+    """Everything that shapes the NLP's expressions and options, and nothing that is a parameter."""
+    def endpoint(ep: Endpoint):
+        spec = ep.spec
+        moving = spec.kind in ("body", "elements")
+        detail = dataclasses.replace(spec, date="", window_days=0.0, radius_au=0.0, position_au=(), velocity_km_s=())
+        return (spec.kind, repr(detail) if moving else "", ep.planar)
+
+    parameters = ("characteristic_acceleration_m_s2", "max_cone_angle_rad")  # parameters of the NLP, not structure
+    law = (type(model.law).__name__,) + tuple((f.name, getattr(model.law, f.name)) for f in dataclasses.fields(model.law)
+                                              if f.name not in parameters)
+    return (
+        model.coordinates, model.nx, model.n_attitude, repr(law), type(transcription).__name__,
+        getattr(transcription, "degree", 0), tuple((p.kind, len(p.mesh)) for p in phases), endpoint(departure),
+        endpoint(arrival), free_departure_window > 0, model.problem.path.min_sun_distance_au > 0 and not model.planar,
+        model.problem.solver.max_tf_days,
+    )
+
+
+# IPOPT options of warm starts: from a converged solution of another mesh ("warm": primal only, a small
+# barrier parameter), or of the same structure with its multipliers ("dual": a monotone barrier from
+# 1e-8, which on earth_mars re-solves a 1 % change of a_c in 10 iterations instead of 12-19)
+WARM_OPTIONS = {
+    "warm": {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+             "warm_start_mult_bound_push": 1e-9},
+    "dual": {"mu_strategy": "monotone", "mu_init": 1e-8, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+             "warm_start_mult_bound_push": 1e-9},
+}
+
+
+def reference_of(model: TransferModel) -> Reference:
+    from esail_opt.ocp.boundary import epoch_jd
+
+    return Reference(model.law.characteristic_acceleration_m_s2, epoch_jd(model.problem))
+
+
+def _parameter_values(model, phases, departure, arrival, guess, reference: Reference) -> np.ndarray:
+    """The NLP's parameter vector (module docstring) for this problem, against a built solver's reference."""
+    from esail_opt.ocp.boundary import arrival_data, departure_data, epoch_jd
+
+    values = [[model.law.characteristic_acceleration_m_s2 / reference.characteristic_acceleration_m_s2], [guess.t_dep],
+              [(epoch_jd(model.problem) - reference.epoch_jd) / CANONICAL.time_days], departure_data(departure),
+              arrival_data(arrival), model.cone_constants()]
+    values += [np.asarray(p.mesh, dtype=float) for p in phases]
+    return np.concatenate([np.ravel(v) for v in values]).astype(float)
+
+
+def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window) -> _SymbolicNlp:
+    """The NLP's expressions in its decision variables and parameters, and the bounds of its constraints.
+
+    The layout of the decision vector is the module docstring's, the same as :func:`_initial_values`.
+    """
+    from esail_opt.ocp.boundary import arrival_data, departure_data
+
+    nx = model.nx
+    tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
+    durations = ca.SX.sym("T", len(phases))
+    t_dep = ca.SX.sym("t_dep", 1 if free_departure_window > 0 else 0)
+    # parameters: thrust scale, departure time (fixed departures), epoch shift, boundary data, cone, meshes
+    p_scale, p_tdep, p_shift, p_cone = (ca.SX.sym(n, k) for n, k in (("scale", 1), ("t_dep0", 1), ("shift", 1), ("cone", 2)))
+    p_dep, p_arr = ca.SX.sym("dep", departure_data(departure).size), ca.SX.sym("arr", arrival_data(arrival).size)
+    p_mesh = [ca.SX.sym(f"mesh{i}", len(p.mesh)) for i, p in enumerate(phases)]
+    params = [p_scale, p_tdep, p_shift, p_dep, p_arr, p_cone] + p_mesh
+    t_dep_expr = t_dep[0] if free_departure_window > 0 else p_tdep
+
+    w = [durations, t_dep] if free_departure_window > 0 else [durations]
+    g, lbg, ubg, r_min_rows = [], [], [], []
+    shapes = []
+    prev_end = None
+    path_limit = model.problem.path.min_sun_distance_au > 0 and not model.planar
+    for i, p in enumerate(phases):
+        coast = p.kind == "coast"
+        f = model.dynamics(p.coasting_relaxed, coast=coast, scaled=True)
+        nu = 0 if coast else model.nu(p.coasting_relaxed)
+        pv = transcription.transcribe(f, nx, nu, durations[i], p.mesh, f"p{i}", mesh_symbols=p_mesh[i], extra=(p_scale,))
+        shapes.append((pv.states.shape, pv.controls.shape))
+        if i == 0:
+            first_state = pv.states[:, 0]
+        w.append(ca.vec(pv.states))
+        if nu:
+            w.append(ca.vec(pv.controls))
+            path, plb, pub = model.control_constraints(p.coasting_relaxed, thrusting=True)
+            m = pv.controls.shape[1]
+            g.append(ca.vec(path.map(m)(pv.controls, p_cone)))
+            lbg.extend(np.tile(plb, m))
+            ubg.extend(np.tile(pub, m))
+        g.append(pv.defects)
+        lbg.extend([0.0] * pv.defects.shape[0])
+        ubg.extend([0.0] * pv.defects.shape[0])
+        if path_limit:
+            xs = ca.SX.sym("xs", nx)
+            dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(pv.states.shape[1])
+            g.append(dist(pv.states).T)
+            r_min_rows.extend(range(len(lbg), len(lbg) + pv.states.shape[1]))
+            lbg.extend([0.0] * pv.states.shape[1])  # the minimum Sun distance, set at each solve
+            ubg.extend([ca.inf] * pv.states.shape[1])
+        if prev_end is not None:
+            g.append(pv.states[:, 0] - prev_end)
+            lbg.extend([0.0] * nx)
+            ubg.extend([0.0] * nx)
+        prev_end = pv.states[:, -1]
+    tf = ca.sum1(durations)
+    dep = departure_constraint(departure, first_state, t_dep_expr + p_shift, model.to_cartesian, p_dep)
+    arr = arrival_constraint(arrival, prev_end, t_dep_expr + p_shift + tf, model.to_cartesian, p_arr)
+    for c in (dep, arr):
+        g.append(c)
+        lbg.extend([0.0] * c.shape[0])
+        ubg.extend([0.0] * c.shape[0])
+    g.append(tf)
+    lbg.append(1e-3)
+    ubg.append(tf_max)
+    rows = np.zeros(len(lbg), dtype=bool)
+    rows[r_min_rows] = True
+    return _SymbolicNlp(ca.vertcat(*w), tf, ca.vertcat(*g), ca.vertcat(*params), np.asarray(lbg, dtype=float),
+                        np.asarray(ubg, dtype=float), rows, shapes, reference_of(model))
+
+
+def _initial_values(model, transcription, phases, guess, free_departure_window, shapes):
+    """Initial point and simple bounds of the decision vector (the layout of :func:`_symbolic_nlp`), and
+    each phase's normalized state and control times."""
+    tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
+    w0 = [p.duration_guess for p in phases]
+    lbw = [0.0 if p.kind != "relaxed" else 1e-3 for p in phases]
+    ubw = [tf_max] * len(phases)
+    if free_departure_window > 0:
+        w0.append(guess.t_dep)
+        lbw.append(0.0)
+        ubw.append(free_departure_window)
+    x_lb, x_ub = _state_bounds(model)
+    taus, t_start = [], 0.0
+    for p, (x_shape, u_shape) in zip(phases, shapes):
+        state_tau, control_tau = transcription.points(p.mesh)
+        taus.append((state_tau, control_tau))
+        w0.extend(np.asarray(guess.at(t_start + p.duration_guess * state_tau, "x")).ravel(order="F"))
+        lbw.extend(np.tile(x_lb, x_shape[1]))
+        ubw.extend(np.tile(x_ub, x_shape[1]))
+        if u_shape[0]:
+            u_guess = _controls_for(model, p, guess.at(t_start + p.duration_guess * control_tau, "u"))
+            u_lb, u_ub = model.control_bounds(p.coasting_relaxed)
+            w0.extend(u_guess.ravel(order="F"))
+            lbw.extend(np.tile(u_lb, u_shape[1]))
+            ubw.extend(np.tile(u_ub, u_shape[1]))
+        t_start += p.duration_guess
+    return (np.asarray(w0, dtype=float), np.asarray(lbw, dtype=float), np.asarray(ubw, dtype=float), taus)
 
 
 def _state_bounds(model: TransferModel) -> tuple[np.ndarray, np.ndarray]:
@@ -244,18 +394,18 @@ def _controls_for(model: TransferModel, p: PhaseSpec, u_guess: np.ndarray) -> np
     return att
 
 
-def _unpack(z, phases, layouts, model, has_t_dep) -> list[PhaseResult]:
+def _unpack(z, phases, shapes, taus, has_t_dep) -> list[PhaseResult]:
     out = []
     k = len(phases) + (1 if has_t_dep else 0)
     t = 0.0
-    for i, (p, pv) in enumerate(zip(phases, layouts)):
-        nxs = pv.states.numel()
-        xs = z[k:k + nxs].reshape(pv.states.shape, order="F")
+    for i, (p, (x_shape, u_shape), (state_tau, control_tau)) in enumerate(zip(phases, shapes, taus)):
+        nxs = x_shape[0] * x_shape[1]
+        xs = z[k:k + nxs].reshape(x_shape, order="F")
         k += nxs
-        nus = pv.controls.numel()
-        us = z[k:k + nus].reshape(pv.controls.shape, order="F") if nus else np.zeros((0, len(pv.control_tau)))
+        nus = u_shape[0] * u_shape[1]
+        us = z[k:k + nus].reshape(u_shape, order="F") if nus else np.zeros((0, len(control_tau)))
         k += nus
         dur = float(z[i])
-        out.append(PhaseResult(p.kind, p.mesh, t, dur, pv.state_tau, pv.control_tau, xs, us))
+        out.append(PhaseResult(p.kind, p.mesh, t, dur, state_tau, control_tau, xs, us))
         t += dur
     return out

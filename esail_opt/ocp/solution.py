@@ -62,6 +62,8 @@ class Solution:
     status: str = "solved"
     coordinates: str = "polar"
     extra: dict = field(default_factory=dict)
+    # IPOPT's multipliers (lam_x, lam_g) of the final NLP, for a warm start of the duals (in memory only)
+    multipliers: tuple | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def from_result(cls, problem, model, result, transcription, epoch_jd, iterations, build_seconds, solve_seconds, wall_seconds):
@@ -78,6 +80,7 @@ class Solution:
             departure_offset_days=result.t_dep * tu, phases=phases, iterations=iterations,
             build_seconds=build_seconds, solve_seconds=solve_seconds, wall_seconds=wall_seconds,
             max_violation=result.max_violation, ipopt_status=result.status, coordinates=model.coordinates,
+            multipliers=result.multipliers if len(kept) == len(result.phases) else None,
         )
 
     # --- derived quantities -------------------------------------------------------------------------

@@ -107,7 +107,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
             else:
                 mesh = phase_mesh(model, guess, 0.0, guess.tf, n_relaxed)
                 result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
-                                      departure, arrival, guess, window, warm=warm_start is not None)
+                                      departure, arrival, guess, window, warm=warm_start is not None,
+                                      multipliers=getattr(warm_start, "multipliers", None))
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds
@@ -118,8 +119,9 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         if relax:
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
+                duals = warm_start.multipliers if (warm_start is not None and result is None) else None
                 result = solve_phases(model, transcription, phases_from_arcs(arcs, n, model, seed), departure, arrival,
-                                      seed, window, warm=warm_start is not None)
+                                      seed, window, warm=warm_start is not None, multipliers=duals)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds

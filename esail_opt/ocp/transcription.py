@@ -59,15 +59,19 @@ class HermiteSimpson:
         control[0::2], control[1::2] = nodes, mids
         return nodes, control
 
-    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str) -> PhaseVariables:
+    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
+                   mesh_symbols=None, extra=()) -> PhaseVariables:
+        """Variables and defects of one phase; ``mesh_symbols`` (n,) stand for the fractions in the
+        defects when given (the numeric ``mesh`` still places the points), ``extra`` are further
+        inputs of ``f`` shared by every point."""
         n = len(mesh)
         state_tau, control_tau = self.points(mesh)
         x = ca.SX.sym(f"x_{tag}", nx, n + 1)
         u = ca.SX.sym(f"u_{tag}", nu, 2 * n + 1)
-        h = duration * ca.DM(mesh).T  # (1, n)
-        f_nodes = f.map(n + 1)(x, u[:, 0::2])
+        h = duration * (ca.DM(mesh).T if mesh_symbols is None else mesh_symbols.T)  # (1, n)
+        f_nodes = f.map(n + 1)(x, u[:, 0::2], *extra)
         x_mid = 0.5 * (x[:, :-1] + x[:, 1:]) + ca.repmat(h, nx, 1) / 8.0 * (f_nodes[:, :-1] - f_nodes[:, 1:])
-        f_mid = f.map(n)(x_mid, u[:, 1::2])
+        f_mid = f.map(n)(x_mid, u[:, 1::2], *extra)
         defects = x[:, 1:] - x[:, :-1] - ca.repmat(h, nx, 1) / 6.0 * (f_nodes[:, :-1] + 4.0 * f_mid + f_nodes[:, 1:])
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(defects))
 
@@ -89,17 +93,20 @@ class Radau:
         inner[-1] = 1.0
         return np.concatenate([[0.0], inner]), inner
 
-    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str) -> PhaseVariables:
+    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
+                   mesh_symbols=None, extra=()) -> PhaseVariables:
+        """Variables and defects of one phase (``mesh_symbols`` and ``extra`` as for Hermite-Simpson)."""
         n, d = len(mesh), self.degree
         state_tau, control_tau = self.points(mesh)
         x = ca.SX.sym(f"x_{tag}", nx, n * d + 1)
         u = ca.SX.sym(f"u_{tag}", nu, n * d)
-        f_col = f.map(n * d)(x[:, 1:], u)
+        f_col = f.map(n * d)(x[:, 1:], u, *extra)
         dmat = ca.DM(self.derivative[:, 1:])  # (d+1, d)
+        fractions = mesh if mesh_symbols is None else mesh_symbols
         defects = []
         for k in range(n):
             xk = x[:, k * d: k * d + d + 1]
-            defects.append(ca.mtimes(xk, dmat) - duration * mesh[k] * f_col[:, k * d: (k + 1) * d])
+            defects.append(ca.mtimes(xk, dmat) - duration * fractions[k] * f_col[:, k * d: (k + 1) * d])
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(ca.horzcat(*defects)))
 
 

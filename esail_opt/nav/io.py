@@ -13,6 +13,9 @@ import csv
 import io
 import json
 import math
+import os
+import re
+import tempfile
 from dataclasses import asdict, fields
 from pathlib import Path
 
@@ -40,15 +43,37 @@ def save_plan(plan: NavigationPlan, path: str | Path) -> Path:
     return write_text_atomic(path, text)
 
 
+MAX_PLAN_BYTES = 512 * 1024 * 1024  # a plan file larger than this is refused unread
+_SEGMENT_REQUIRED = ("kind", "t_start_s", "t_end_s")
+
+
 def load_plan(path: str | Path) -> NavigationPlan:
-    """Read and validate a JSON plan; PlanError names the file and the field at fault."""
+    """Read and validate a JSON plan; PlanError names the file and the field at fault.
+
+    The file must be UTF-8 JSON of at most ``MAX_PLAN_BYTES`` (512 MiB) holding finite numbers
+    only; the plan it holds is validated as :class:`~esail_opt.nav.plan.NavigationPlan` validates
+    (see :mod:`esail_opt.nav.plan` for every rule and cap).
+    """
     path = Path(path)
     try:
-        data = json.loads(path.read_text(), parse_constant=_refuse_constant)
+        if path.is_dir():
+            raise PlanError(f"{path}: is a directory, not a plan file")
+        size = path.stat().st_size
+        if size > MAX_PLAN_BYTES:
+            raise PlanError(f"{path}: {size} bytes; a plan file holds at most MAX_PLAN_BYTES = {MAX_PLAN_BYTES} bytes")
+        raw = path.read_bytes()
     except FileNotFoundError as exc:
         raise PlanError(f"{path}: plan file not found") from exc
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+    except OSError as exc:
+        raise PlanError(f"{path}: cannot read the plan file ({exc.strerror or exc})") from exc
+    try:
+        data = json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
+    except UnicodeDecodeError as exc:
+        raise PlanError(f"{path}: not a JSON plan: the file is not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+    except json.JSONDecodeError as exc:
         raise PlanError(f"{path}: not a JSON plan ({exc})") from exc
+    except RecursionError as exc:
+        raise PlanError(f"{path}: not a JSON plan: nested too deeply") from exc
     except ValueError as exc:
         raise PlanError(f"{path}: {exc}") from exc
     return plan_from_dict(data, str(path))
@@ -58,11 +83,19 @@ def _refuse_constant(name: str):
     raise ValueError(f"the plan contains {name}; plans hold finite numbers only")
 
 
+def _tuple(value):
+    """Lists (and lists of lists) as tuples; anything else as it is, for the validation to name."""
+    if isinstance(value, list):
+        return tuple(_tuple(v) if isinstance(v, list) else v for v in value)
+    return value
+
+
 def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
+    """The validated NavigationPlan of a plan's JSON object (PlanError names ``source`` and the field)."""
     if not isinstance(data, dict):
         raise PlanError(f"{source}: a plan is a JSON object, got {type(data).__name__}")
     version = data.get("schema_version")
-    if version != PLAN_SCHEMA_VERSION:
+    if version != PLAN_SCHEMA_VERSION or isinstance(version, bool) or not isinstance(version, int):
         raise PlanError(f"{source}: field 'schema_version' = {version!r}; this esail_opt reads schema "
                         f"{PLAN_SCHEMA_VERSION} and knows no migration from {version!r}")
     names = {f.name for f in fields(NavigationPlan)}
@@ -73,37 +106,29 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
     unknown = set(data) - names
     if unknown:
         raise PlanError(f"{source}: unknown field(s) {sorted(unknown)}; allowed: {sorted(names)}")
-    seg_fields = {f.name for f in fields(PlanSegment)}
-    segments = []
+    seg_fields = [f.name for f in fields(PlanSegment)]
     if not isinstance(data["segments"], list):
-        raise PlanError(f"{source}: field 'segments' must be a list")
+        raise PlanError(f"{source}: field 'segments' = {type(data['segments']).__name__} is invalid; a list of segments")
+    segments = []
     for i, s in enumerate(data["segments"]):
-        if not isinstance(s, dict) or "kind" not in s or "t_start_s" not in s or "t_end_s" not in s:
-            raise PlanError(f"{source}: field 'segments[{i}]' needs kind, t_start_s and t_end_s")
-        extra = set(s) - seg_fields
+        if not isinstance(s, dict):
+            raise PlanError(f"{source}: field 'segments[{i}]' = {type(s).__name__} is invalid; an object with "
+                            f"{', '.join(_SEGMENT_REQUIRED)}")
+        for key in _SEGMENT_REQUIRED:
+            if key not in s:
+                raise PlanError(f"{source}: required field 'segments[{i}].{key}' is missing; a segment needs "
+                                f"{', '.join(_SEGMENT_REQUIRED)}")
+        extra = set(s) - set(seg_fields)
         if extra:
-            raise PlanError(f"{source}: unknown field(s) {sorted(extra)} in 'segments[{i}]'")
-        s = dict(s)
-        for key in ("mesh", "control_tau"):
-            s[key] = tuple(s.get(key, ()))
-        s["controls"] = tuple(tuple(row) for row in s.get("controls", ()))
-        segments.append(PlanSegment(**s))
-    kwargs = dict(data)
+            raise PlanError(f"{source}: unknown field(s) {sorted(extra)} in 'segments[{i}]'; allowed: {seg_fields}")
+        segments.append(PlanSegment(**{k: _tuple(v) for k, v in s.items()}))
+    kwargs = {k: _tuple(v) for k, v in data.items()}
     kwargs["segments"] = tuple(segments)
-    for key in ("control_layout", "departure_state", "nominal_times_s"):
-        if not isinstance(kwargs[key], list):
-            raise PlanError(f"{source}: field '{key}' must be a list")
-        kwargs[key] = tuple(kwargs[key])
-    kwargs["nominal_states"] = tuple(tuple(row) for row in kwargs["nominal_states"])
-    for key in ("sail", "target"):
-        if not isinstance(kwargs[key], dict):
-            raise PlanError(f"{source}: field '{key}' must be an object")
     try:
         plan = NavigationPlan(**kwargs)  # validates
     except PlanError as exc:
-        raise PlanError(str(exc).replace("plan:", f"{source}:", 1)) from exc
-    except (TypeError, ValueError) as exc:
-        raise PlanError(f"{source}: {exc}") from exc
+        message = str(exc)
+        raise PlanError(f"{source}:{message[5:]}" if message.startswith("plan:") else f"{source}: {message}") from exc
     return plan
 
 
@@ -124,8 +149,36 @@ def _segment_index(plan: NavigationPlan, t: float) -> int:
     return len(plan.segments) - 1
 
 
-def export_csv(plan: NavigationPlan, path: str | Path) -> Path:
-    """One row per nominal node; units in the column names."""
+def _refuse_source(path: str | Path, source: str | Path | None) -> None:
+    """PlanError when the export target ``path`` is the plan file ``source`` (it would be lost)."""
+    if source is None:
+        return
+    target, src = Path(path), Path(source)
+    same = target.resolve() == src.resolve()
+    if not same and target.exists() and src.exists():
+        same = os.path.samefile(target, src)
+    if same:
+        raise PlanError(f"{path}: the export target is the plan file {source}; choose another output path")
+
+
+SAFE_NAME_MAX = 64  # characters of a name written into an OEM header
+_SAFE_NAME = re.compile(r"[^A-Za-z0-9_.+\-]")
+
+
+def safe_name(name: object, default: str = "UNNAMED") -> str:
+    """``name`` reduced to a header-safe token: ASCII letters, digits and ``_ . + -`` (others become
+    ``_``, control characters included), at most ``SAFE_NAME_MAX`` characters; ``default`` if empty."""
+    text = _SAFE_NAME.sub("_", str(name)).strip("_")[:SAFE_NAME_MAX]
+    return text or default
+
+
+def export_csv(plan: NavigationPlan, path: str | Path, source: str | Path | None = None) -> Path:
+    """One row per nominal node; units in the column names.
+
+    The file carries no free text: the header is :data:`CSV_COLUMNS`, the segment column
+    ``index:kind``. With ``source`` (the plan's file), a ``path`` naming that file is refused.
+    """
+    _refuse_source(path, source)
     t, x = plan.nominal()
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -164,14 +217,21 @@ def _require_oem() -> None:
         raise EsailError("CCSDS OEM files need the 'oem' package: pip install 'esail_opt[oem]'") from exc
 
 
-def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL") -> Path:
+def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL",
+               source: str | Path | None = None) -> Path:
     """The nominal trajectory as a CCSDS OEM 2.0 (KVN) message, one segment per plan segment.
 
     Written with the ``oem`` library; frame ECLIPJ2000 centred on the Sun, TDB, km and km/s.
-    Repeated node times at the segment boundaries start the next OEM segment.
+    Repeated node times at the segment boundaries start the next OEM segment. The library writes
+    into a uniquely named temporary file beside ``path`` (removed whatever happens), and the text
+    is then renamed over ``path`` atomically, so concurrent exports to one target do not race.
+    ``OBJECT_NAME`` and ``OBJECT_ID`` (the plan's problem name) pass through :func:`safe_name`, so
+    no name can add keys or lines to the header. With ``source`` (the plan's file), a ``path``
+    naming that file is refused.
     """
     import warnings
 
+    _refuse_source(path, source)
     _require_oem()
     from astropy.time import Time
     from oem import OrbitEphemerisMessage
@@ -189,19 +249,28 @@ def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL
             warnings.simplefilter("ignore")
             epochs = tuple(Time(plan.epoch_jd, t[j] / DAY_S, format="jd", scale="tdb") for j in idx)
         meta = MetaDataSection({
-            "OBJECT_NAME": object_name, "OBJECT_ID": plan.problem, "CENTER_NAME": "SUN", "REF_FRAME": "ECLIPJ2000",
+            "OBJECT_NAME": safe_name(object_name, "ESAIL"), "OBJECT_ID": safe_name(plan.problem), "CENTER_NAME": "SUN", "REF_FRAME": "ECLIPJ2000",
             "TIME_SYSTEM": "TDB", "START_TIME": epochs[0].isot, "STOP_TIME": epochs[-1].isot,
         })
         cols = tuple(tuple(float(v) / 1e3 for v in x[r, idx]) for r in range(6))
         oem_segments.append(EphemerisSegment(meta, (epochs, *cols)))
-    message = OrbitEphemerisMessage(header, oem_segments)
-    buf = Path(path).with_name(f".{Path(path).name}.oem-build")
+    if not oem_segments:
+        raise PlanError(f"{path}: the plan has no segment with two nominal nodes or more; an OEM needs states to list")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, build = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".oem-build", dir=path.parent)
+    os.close(fd)
     try:
-        message.save_as(buf, file_format="kvn")
-        text = buf.read_text()
+        try:
+            message = OrbitEphemerisMessage(header, oem_segments)
+            message.save_as(build, file_format="kvn")
+        except (ValueError, TypeError, KeyError, IndexError) as exc:  # the library's refusals of odd inputs
+            raise PlanError(f"{path}: the oem library refused the plan's nominal states "
+                            f"(fields 'nominal_times_s', 'nominal_states'): {exc}") from exc
+        text = Path(build).read_text(encoding="utf-8")
     finally:
-        if buf.exists():
-            buf.unlink()
+        if os.path.exists(build):
+            os.unlink(build)
     return write_text_atomic(path, text)
 
 

@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PlanError
 from esail_opt.nav.controls import interpolation_weights, mesh_point_slice, plan_thrust
-from esail_opt.nav.plan import NavigationPlan
+from esail_opt.nav.plan import MIN_RADIUS_M, NavigationPlan
 from esail_opt.nav.target import arrival_miss
 from esail_opt.physics.sail_thrust import SailThrust
 
@@ -124,20 +124,16 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
     inside each: ``dense_*``), the arrival miss against the target and the largest distance from the
     plan's nominal states at the common times.
     """
-    if until_s is not None and until_s > plan.t_end_s * (1 + 1e-12):
-        raise PlanError(f"plan: replay until t = {until_s:g} s is beyond the plan's end {plan.t_end_s:g} s; "
-                        "a plan's controls are never extrapolated")
-    t_stop = plan.t_end_s if until_s is None else until_s
+    x_start = _check_replay_inputs(plan, integrator, until_s, initial_state)
+    t_stop = plan.t_end_s if until_s is None else float(until_s)
     t_wall = time.perf_counter()
-    x = _to_canonical(np.asarray(plan.departure_state if initial_state is None else initial_state, dtype=float))
+    x = _to_canonical(x_start)
     times, states = [0.0], [x]
     dense_t, dense_x = [0.0], [x]
     tu = CANONICAL.time_s
     thrust = plan_thrust(plan)
-    if integrator not in ("cvodes", "dop853"):
-        raise ValueError(f"integrator = {integrator!r}; allowed: cvodes, dop853")
     integ = _build_integrators(plan) if integrator == "cvodes" else None
-    for seg in plan.segments:
+    for i_seg, seg in enumerate(plan.segments):
         if seg.t_start_s >= t_stop:
             break
         if seg.kind == "thrust":
@@ -153,7 +149,14 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
                 break
             frac = (b - a) / (nodes[k + 1] - nodes[k])
             h = (nodes[k + 1] - nodes[k]) / tu
-            grid = _step(thrust, integ, integrator, seg, k, x, h, frac)
+            try:
+                grid = _step(thrust, integ, integrator, seg, k, x, h, frac)
+            except RuntimeError as exc:  # CVODES: too much work, error test failures, a bad right-hand side
+                raise PlanError(f"plan: the {integrator} replay failed in segments[{i_seg}] (mesh segment {k}, "
+                                f"t = {a:g} s to {b:g} s): {_first_line(exc)}") from exc
+            if not np.all(np.isfinite(grid)):
+                raise PlanError(f"plan: the {integrator} replay of segments[{i_seg}] (mesh segment {k}, t = {a:g} s "
+                                f"to {b:g} s) gave a state that is not finite; the plan cannot be flown")
             x = grid[:, -1]
             dense_t.extend(a + (b - a) * np.asarray(DENSE_GRID if grid.shape[1] > 1 else [1.0]))
             dense_x.extend(grid.T)
@@ -191,7 +194,40 @@ def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
             r_m = np.linalg.norm(y[:3]) * CANONICAL.length_m
             return h * cartesian_rhs(y, thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2)
 
-    return solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL).y[:, -1:]
+    sol = solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL)
+    if not sol.success:
+        raise RuntimeError(f"DOP853: {sol.message}")
+    return sol.y[:, -1:]
+
+
+def _first_line(exc: Exception) -> str:
+    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+    return (lines[-1] if lines else type(exc).__name__)[:300]
+
+
+def _check_replay_inputs(plan, integrator, until_s, initial_state) -> np.ndarray:
+    """Validate the replay's arguments (the plan validated itself); return the start state (SI)."""
+    if not isinstance(plan, NavigationPlan):
+        raise PlanError(f"plan: replay needs a NavigationPlan, got {type(plan).__name__}")
+    if integrator not in ("cvodes", "dop853"):
+        raise PlanError(f"plan: integrator = {integrator!r} is invalid; allowed: cvodes, dop853")
+    if until_s is not None:
+        if isinstance(until_s, bool) or not isinstance(until_s, (int, float, np.integer, np.floating)) \
+                or not np.isfinite(until_s) or until_s < 0:
+            raise PlanError(f"plan: until_s = {until_s!r} is invalid; a finite time >= 0 s within the plan")
+        if until_s > plan.t_end_s * (1 + 1e-12):
+            raise PlanError(f"plan: replay until t = {until_s:g} s is beyond the plan's end {plan.t_end_s:g} s; "
+                            "a plan's controls are never extrapolated")
+    if initial_state is None:
+        return np.asarray(plan.departure_state, dtype=float)
+    try:
+        x0 = np.asarray(initial_state, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise PlanError(f"plan: initial_state = {initial_state!r:.80} is invalid; six finite numbers (m, m/s)") from exc
+    if x0.shape != (6,) or not np.all(np.isfinite(x0)) or np.linalg.norm(x0[:3]) < MIN_RADIUS_M:
+        raise PlanError(f"plan: initial_state = {x0.tolist()!r:.120} is invalid; six finite numbers (m, m/s) "
+                        f"at least {MIN_RADIUS_M:g} m (0.01 au) from the Sun")
+    return x0
 
 
 def _deviation_km(plan: NavigationPlan, times_s: np.ndarray, states: np.ndarray) -> float:

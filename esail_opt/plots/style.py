@@ -7,6 +7,7 @@ in au (heliocentric) or km (deviations), speeds in m/s.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -15,6 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from esail_opt.io_atomic import write_bytes_atomic
 from esail_opt.units import AU_M, DAY_S
 
 THRUST_COLOR = "tab:red"
@@ -31,12 +33,20 @@ COAST_LABEL = "coast arc (sail off)"
 
 
 def save_figure(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` to ``path`` and close it."""
+    """Write ``fig`` to ``path`` atomically and close it.
+
+    The figure is rendered in memory (in the format of the file's suffix, PNG without one), written
+    to a uniquely named temporary file beside ``path`` and renamed over it
+    (:func:`esail_opt.io_atomic.write_bytes_atomic`: mode 0666 less the umask), so an interrupted or
+    concurrent save never leaves a half-written figure where a good one was.
+    """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    return path
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format=path.suffix[1:].lower() or "png", dpi=DPI)
+    finally:
+        plt.close(fig)
+    return write_bytes_atomic(path, buf.getvalue())
 
 
 def coast_patch() -> Patch:

@@ -45,6 +45,8 @@ def save_plan(plan: NavigationPlan, path: str | Path) -> Path:
 
 MAX_PLAN_BYTES = 512 * 1024 * 1024  # a plan file larger than this is refused unread
 _SEGMENT_REQUIRED = ("kind", "t_start_s", "t_end_s")
+_SEGMENT_ARRAYS = ("mesh", "control_tau", "controls")  # JSON lists held as tuples
+_PLAN_ARRAYS = ("control_layout", "departure_state", "nominal_times_s", "nominal_states")
 
 
 def load_plan(path: str | Path) -> NavigationPlan:
@@ -121,8 +123,8 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
         extra = set(s) - set(seg_fields)
         if extra:
             raise PlanError(f"{source}: unknown field(s) {sorted(extra)} in 'segments[{i}]'; allowed: {seg_fields}")
-        segments.append(PlanSegment(**{k: _tuple(v) for k, v in s.items()}))
-    kwargs = {k: _tuple(v) for k, v in data.items()}
+        segments.append(PlanSegment(**{k: _tuple(v) if k in _SEGMENT_ARRAYS else v for k, v in s.items()}))
+    kwargs = {k: _tuple(v) if k in _PLAN_ARRAYS else v for k, v in data.items()}
     kwargs["segments"] = tuple(segments)
     try:
         plan = NavigationPlan(**kwargs)  # validates

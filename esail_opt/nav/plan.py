@@ -28,9 +28,9 @@ or booleans; lists of the right shape; objects where objects belong), the plan i
   defaults and are written out), in the law's own ranges;
 * ``control_layout`` the layout of the law: ``w_R, w_T[, w_N]`` for the cone model,
   ``n_R, n_T[, n_N][, throttle]`` for the sails (3 attitude rows unless ``planar``);
-* ``segments``: 1 to ``MAX_SEGMENTS`` (10 000), contiguous from t = 0, each of positive duration,
-  the whole plan at most ``MAX_SPAN_S`` (200 years of 365.25 days); coasts carry no controls;
-  thrust segments carry a mesh of positive fractions (each at least ``MIN_MESH_FRACTION``, 1e-12)
+* ``segments``: 1 to ``MAX_SEGMENTS`` (10 000), contiguous from t = 0 (within 1e-9 relative), each
+  of positive duration, the whole plan at most ``MAX_SPAN_S`` (200 years of 365.25 days); coasts
+  carry no controls; thrust segments carry a mesh of positive fractions (each at least ``MIN_MESH_FRACTION``, 1e-12)
   summing to 1 within 1e-9, a Radau degree of 1 to 9 (Radau only), the control points of the
   transcription on that mesh (``control_tau`` within 1e-9), and controls of shape
   (rows of the layout, control points);
@@ -329,7 +329,7 @@ def _check_segment(i: int, s, sail: dict, layout: tuple, t_prev: float, check: _
         check.bad(f"{name}.kind", s.kind, "'thrust' or 'coast'")
     t0 = check.real(f"{name}.t_start_s", s.t_start_s, "a finite number of seconds")
     t1 = check.real(f"{name}.t_end_s", s.t_end_s, "a finite number of seconds")
-    if abs(t0 - t_prev) > 1e-6 * max(1.0, abs(t_prev)):
+    if abs(t0 - t_prev) > 1e-9 * max(1.0, abs(t_prev)):
         where = "the plan starts at t = 0" if i == 0 else f"segments must be contiguous (previous end {t_prev})"
         check.bad(f"{name}.t_start_s", s.t_start_s, where)
     if not t1 > t0:
@@ -382,7 +382,11 @@ def validate_plan(plan: NavigationPlan, source: str = "plan") -> dict:
     dict
         The plan's sail with every parameter of its law written out.
     """
-    check = _Checker(source)
+    with np.errstate(over="ignore", invalid="ignore"):  # a 1e300 overflows to inf, which is then refused
+        return _validate(plan, _Checker(source))
+
+
+def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     if not isinstance(plan.schema_version, int) or isinstance(plan.schema_version, bool) or plan.schema_version != PLAN_SCHEMA_VERSION:
         check.bad("schema_version", plan.schema_version, f"this esail_opt reads schema {PLAN_SCHEMA_VERSION}")
     if plan.frame != FRAME:

@@ -173,6 +173,11 @@ def _printed_count(text: str, decimals: int) -> int:
     return sign * int((whole or "0") + frac)
 
 
+def _printed(count: int, decimals: int) -> str:
+    """A count as the file prints it (Fortran F: "9999.", "999.9")."""
+    return f"{count / 10**decimals:.{decimals}f}" + ("." if decimals == 0 else "")
+
+
 def _si_from_counts(counts: np.ndarray, field: str) -> np.ndarray:
     """SI values (NaN where missing) from the printed integers of ``field``; the one conversion of the module."""
     x = counts.astype(float) / 10 ** _DECIMALS[field] * _SI_FACTOR[field]
@@ -201,10 +206,9 @@ def _value_count(path: Path, lineno: int, line: str, field: str) -> int:
     lo, hi = VALID_RANGE[field]
     if not lo * 10**d - 1e-9 <= k <= hi * 10**d + 1e-9:
         unit = _UNITS[field]
-        fill = _FILL_COUNTS[field] / 10**d
         raise DataError(f"{path}: line {lineno}: {field} {text.strip()} {unit} is neither data nor fill; allowed "
-                        f"{lo:g}-{hi:g} {unit}, or the fill {fill:.{d}f} (values >= "
-                        f"{_NEAR_FILL_COUNTS[field] / 10**d:.{d}f} {unit} count as missing); the file is corrupt "
+                        f"{lo:.10g}-{hi:.10g} {unit}, or the fill {_printed(_FILL_COUNTS[field], d)} (values >= "
+                        f"{_printed(_NEAR_FILL_COUNTS[field], d)} {unit} count as missing); the file is corrupt "
                         "or not an OMNI2 hourly file")
     return k
 

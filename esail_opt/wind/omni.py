@@ -12,7 +12,7 @@ naming the file, the line, the field, the value and what is allowed. The rules:
 
 - **Text.** An OMNI2 file is printable ASCII, one record a line (``\\n`` or ``\\r\\n``); a byte
   outside ``0x20-0x7e`` (binary data, non-UTF-8 or other non-ASCII text) is refused with its line
-  and column. Blank lines are skipped; a file with no record is refused.
+  and column. Blank lines are allowed only at the end; a file with no record is refused.
 - **Length.** Every record has exactly :data:`RECORD_LENGTH` (327) characters. A shorter or longer
   line (a column missing or added) is refused, since its fields would be read at shifted offsets.
 - **Formats.** The fields read must be numbers of their Fortran format: year ``I4``, day ``I4``,
@@ -248,6 +248,7 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
                         "omni2_YYYY.dat") from None
     names = ("year", "doy", "hour", "temperature", "density", "speed", "line")
     cols: dict[str, list[int]] = {name: [] for name in names}
+    blank = 0  # the first blank line so far
     for lineno, raw in enumerate(data.split(b"\n"), 1):
         if raw.endswith(b"\r"):
             raw = raw[:-1]
@@ -257,7 +258,11 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
                             "printable ASCII; an OMNI2 file is ASCII text (is this a binary or non-UTF-8 file?)")
         line = raw.decode("ascii")
         if not line.strip():
+            blank = blank or lineno
             continue
+        if blank:
+            raise DataError(f"{path}: line {blank} is blank; an OMNI2 file has one record a line, blank lines only "
+                            "at its end (a lost record?)")
         if len(line) != RECORD_LENGTH:
             raise DataError(f"{path}: line {lineno} has {len(line)} characters; an OMNI2 record has {RECORD_LENGTH} "
                             f"({'a column missing' if len(line) < RECORD_LENGTH else 'a column added'}: the fields "

@@ -160,3 +160,97 @@ def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
             assert after < before
             return
     pytest.fail("no re-plan succeeded for the three most drifting flights")
+
+
+# --- checkpoints keyed by their inputs; an unreachable scheduler ------------------------------------
+
+
+def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record, tmp_path):
+    from esail_opt.errors import DataError
+    from esail_opt.nav.checkpoint import MANIFEST
+
+    a = run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    manifest = json.loads((tmp_path / MANIFEST).read_text())
+    assert manifest["inputs"]["runs"] == 4 and len(manifest["sha256"]) == 64
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    advice = "use another checkpoint folder, or delete"
+    for kwargs, differs in [({"runs": 2}, "runs 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v 40000.0 != 30000.0"),
+                            ({"margin": 0.3}, "margin 0.4 != 0.3"), ({"seed": 4}, "seed 3 != 4"),
+                            ({"mode": "passive"}, "mode 'active' != 'passive'"), ({"chunks": 1}, "chunks 2 != 1"),
+                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 100000.0 != 50000.0")]:
+        args = {"runs": 4, "mode": "active", "seed": 3, "chunks": 2, **kwargs}
+        with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble .*{differs}.*{advice}"):
+            run_ensemble(plan, wind_record, workers=1, checkpoint=tmp_path, **args)
+    other_wind = SyntheticWind().sample(len(wind_record), seed=5)
+    with pytest.raises(DataError, match=r"wind_source 'OMNI2 .*' != .*wind_sha256 '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
+        run_ensemble(plan, other_wind, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    import dataclasses
+
+    a_c = plan.sail["characteristic_acceleration_m_s2"]  # a plan with another sail
+    other_plan = dataclasses.replace(plan, sail={**plan.sail, "characteristic_acceleration_m_s2": 1.01 * a_c})
+    with pytest.raises(DataError, match=r"plan_sha256 '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
+        run_ensemble(plan=other_plan, record=wind_record, runs=4, mode="active", seed=3, chunks=2, workers=1,
+                     checkpoint=tmp_path)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # nothing in the folder was touched
+    b = run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    assert b.members == a.members  # the same inputs resume
+
+
+def test_old_checkpoint_folder_without_manifest_is_refused(plan, wind_record, tmp_path):
+    from esail_opt.errors import DataError
+
+    (tmp_path / "chunk_0000_of_0002_seed3_active.json").write_text("{}")
+    with pytest.raises(DataError, match=r"holds chunk files \(chunk_0000_of_0002_seed3_active\.json, \.\.\.\) but no "
+                                        r"manifest\.json.*use another checkpoint folder, or delete"):
+        run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    assert (tmp_path / "chunk_0000_of_0002_seed3_active.json").read_text() == "{}"
+
+
+@pytest.mark.parametrize("corrupt", ["not json", "wrong keys", "short lists", "other hash", "other chunk", "text"])
+def test_corrupt_chunk_files_are_flown_again(plan, wind_record, tmp_path, caplog, corrupt):
+    a = run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    f = sorted(tmp_path.glob("chunk_*.json"))[1]
+    good = json.loads(f.read_text())
+    if corrupt == "not json":
+        f.write_text('{"sha256": "ab')
+    elif corrupt == "text":
+        f.write_bytes(b"\xff\xfe\x00garbage")
+    else:
+        bad = json.loads(f.read_text())
+        if corrupt == "wrong keys":
+            del bad["result"]["distance_km"]
+        elif corrupt == "short lists":
+            bad["result"]["distance_km"] = bad["result"]["distance_km"][:1]
+        elif corrupt == "other hash":
+            bad["sha256"] = "0" * 64
+        else:
+            bad["chunk"] = 0
+        f.write_text(json.dumps(bad))
+    with caplog.at_level("WARNING", logger="esail_opt.nav.checkpoint"):
+        b = run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
+    assert b.members == a.members
+    assert json.loads(f.read_text()) == good  # rewritten
+    assert any(f.name in r.getMessage() and "flying chunk 1 again" in r.getMessage() for r in caplog.records)
+
+
+def test_runs_and_chunks_are_checked(plan, wind_record):
+    from esail_opt.errors import PhysicalRangeError
+
+    with pytest.raises(PhysicalRangeError, match=r"runs = 0; allowed: a whole number >= 1"):
+        run_ensemble(plan, wind_record, 0)
+    with pytest.raises(PhysicalRangeError, match=r"chunks = 5; allowed: a whole number from 1 to runs \(4\)"):
+        run_ensemble(plan, wind_record, 4, chunks=5)
+
+
+def test_unreachable_dask_scheduler_is_a_clear_error(plan, wind_record):
+    import socket
+    import time
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    t0 = time.monotonic()
+    with pytest.raises(EsailError, match=rf"scheduler = '{address}': no Dask scheduler answered within 5 s"):
+        run_ensemble(plan, wind_record, 2, "active", seed=1, chunks=1, scheduler=address)
+    assert time.monotonic() - t0 < 60

@@ -3,8 +3,11 @@
 Start hours are drawn at random (seeded) from the record; the spacecraft are flown in chunks, each
 chunk vectorized (:func:`esail_opt.nav.flight.fly_ensemble`). Chunks run on the local cores (a
 process pool) by default, or unchanged on a Dask distributed cluster (``scheduler`` = an address,
-or "dask-local" to start a local cluster). With a checkpoint directory every finished chunk is
-saved at once, and a rerun skips the chunks already there.
+or "dask-local" to start a local cluster; an address that does not answer within
+:data:`SCHEDULER_TIMEOUT_S` is an :class:`EsailError`). With a checkpoint directory every finished
+chunk is saved at once, and a rerun with the same inputs skips the chunks already there; the folder
+is keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`), so a folder written for another
+plan, wind, runs, voltage, margin ... is refused rather than reused, and a corrupt chunk is flown again.
 
 ``mode`` is "passive", "active" (:mod:`esail_opt.nav.flight`) or "replan" (:mod:`esail_opt.nav.replan`,
 one spacecraft at a time, since each re-plan is an optimization).
@@ -23,8 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from esail_opt.errors import EsailError
+from esail_opt.errors import EsailError, PhysicalRangeError
 from esail_opt.io_atomic import write_text_atomic
+from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.plan import NavigationPlan
@@ -32,6 +36,7 @@ from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.wind.omni import WindRecord
 
 REPLAN_SPARE_HOURS = 120 * 24
+SCHEDULER_TIMEOUT_S = 5.0  # seconds to reach a Dask scheduler before giving up
 
 
 def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e5) -> dict:
@@ -93,6 +98,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
                  body: TargetBody = TargetBody(), progress: bool = False,
                  replan_threshold_km: float = 1e5) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged)."""
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
+        raise PhysicalRangeError(f"runs = {runs!r}; allowed: a whole number >= 1")
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
         raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
     sail = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, margin)
@@ -106,18 +113,22 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     reference = reference_flight(plan, sail).states[:, 6, 0]
     workers = workers or os.cpu_count() or 1
     chunks = chunks or max(1, min(runs, workers))
+    if isinstance(chunks, bool) or not isinstance(chunks, (int, np.integer)) or not 1 <= chunks <= runs:
+        raise PhysicalRangeError(f"chunks = {chunks!r}; allowed: a whole number from 1 to runs ({runs})")
     parts = np.array_split(np.arange(runs), chunks)
-    ckpt = Path(checkpoint) if checkpoint else None
-    if ckpt:
-        ckpt.mkdir(parents=True, exist_ok=True)
+    ckpt = None
+    if checkpoint:
+        ckpt = Checkpoint(checkpoint, ensemble_inputs(plan, record, mode=mode, runs=runs, seed=seed,
+                                                      max_voltage_v=max_voltage_v, margin=margin, chunks=chunks,
+                                                      replan_threshold_km=replan_threshold_km, body=body))
     results: dict[int, dict] = {}
     todo = []
     for i, idx in enumerate(parts):
-        f = ckpt / f"chunk_{i:04d}_of_{chunks:04d}_seed{seed}_{mode}.json" if ckpt else None
-        if f and f.exists():
-            results[i] = json.loads(f.read_text())
+        saved = ckpt.load(i, starts[idx]) if ckpt else None
+        if saved is not None:
+            results[i] = saved
         else:
-            todo.append((i, idx, f))
+            todo.append((i, idx, None))
 
     def args_of(idx):
         s = starts[idx]
@@ -127,16 +138,20 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
 
     def done(i, f, res):
         results[i] = res
-        if f:
-            write_text_atomic(f, json.dumps(res))
+        if ckpt:
+            ckpt.save(i, res)
 
     bar = _progress(len(todo), progress)
     if scheduler:
-        from dask.distributed import Client, LocalCluster
-        from dask.distributed import as_completed as dask_completed
+        try:
+            from dask.distributed import Client, LocalCluster
+            from dask.distributed import as_completed as dask_completed
+        except ImportError as exc:
+            raise EsailError(f"scheduler = {scheduler!r}: Dask distributed is not installed ({exc}); install "
+                             "dask[distributed], or run without a scheduler (local processes)") from None
 
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if scheduler == "dask-local" else None
-        client = Client(cluster if cluster else scheduler)
+        client = cluster_client(Client, cluster if cluster else scheduler)
         try:
             futures = {}
             for i, idx, f in todo:
@@ -168,6 +183,18 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         for k, v in results[i].items():
             members.setdefault(k, []).extend(v)
     return EnsembleResult(mode, runs, seed, record.source, max_voltage_v / 1e3, margin, members)
+
+
+def cluster_client(client_class, address, timeout_s: float = SCHEDULER_TIMEOUT_S):
+    """A Dask client of ``address`` (or of a LocalCluster), or an EsailError when it does not answer in time."""
+    if not isinstance(address, str):
+        return client_class(address)
+    try:
+        return client_class(address, timeout=f"{timeout_s}s")
+    except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError (bad address) and Dask's own
+        raise EsailError(f"scheduler = {address!r}: no Dask scheduler answered within {timeout_s:g} s "
+                         f"({type(exc).__name__}: {exc}); start one there (dask scheduler), check the address "
+                         "(tcp://host:8786), or use 'dask-local' or no scheduler") from None
 
 
 class _NoBar:

@@ -313,8 +313,8 @@ def test_near_fill_values_are_missing(tmp_path):
     ({"speed": 3500.0}, r"speed 3500\. km/s is neither data nor fill; allowed 50-3000 km/s, or the fill 9999\."),
     ({"speed": 2.0}, r"speed 2\. km/s is neither data nor fill; allowed 50-3000"),
     ({"speed": -400.0}, r"speed -400\. km/s is neither data nor fill"),
-    ({"density": 989.9}, r"density 989\.9 cm\^-3 is neither data nor fill; allowed 0\.1-500 cm\^-3, or the fill 999\.9 "
-                         r"\(values >= 990\.0 cm\^-3 count as missing\)"),
+    ({"density": 989.9}, (r"density 989\.9 cm\^-3 is neither data nor fill; allowed 0\.1-500 cm\^-3, or the fill "
+                          r"999\.9 \(values >= 990\.0 cm\^-3 count as missing\)")),
     ({"density": 0.0}, r"density 0\.0 cm\^-3 is neither data nor fill"),
     ({"density": -5.0}, r"density -5\.0 cm\^-3"),
     ({"temperature": -100.0}, r"temperature -100\. K is neither data nor fill"),

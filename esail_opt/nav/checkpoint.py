@@ -176,4 +176,4 @@ class Checkpoint:
         return write_text_atomic(self.chunk_path(i), json.dumps({"sha256": self.hash, "chunk": i, "result": result}))
 
 
-__all__ = ["Checkpoint", "ensemble_inputs", "inputs_hash", "wind_hash", "MANIFEST"]
+__all__ = ["MANIFEST", "Checkpoint", "ensemble_inputs", "inputs_hash", "wind_hash"]

@@ -28,8 +28,8 @@ import numpy as np
 
 from esail_opt.errors import EsailError, PhysicalRangeError
 from esail_opt.io_atomic import write_text_atomic
-from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
+from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
@@ -97,7 +97,22 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
                  scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
                  body: TargetBody = TargetBody(), progress: bool = False,
                  replan_threshold_km: float = 1e5) -> EnsembleResult:
-    """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged)."""
+    """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged).
+
+    Parameters
+    ----------
+    checkpoint
+        A folder for the finished chunks, keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`):
+        a rerun with the same inputs resumes; a folder of another ensemble is refused.
+    scheduler
+        A Dask scheduler address (reached within :data:`SCHEDULER_TIMEOUT_S`), or "dask-local".
+
+    Raises
+    ------
+    EsailError
+        A gappy or too short record, bad ``runs`` or ``chunks`` (:class:`PhysicalRangeError`), a checkpoint
+        folder of another ensemble (:class:`DataError`), an unreachable scheduler.
+    """
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
         raise PhysicalRangeError(f"runs = {runs!r}; allowed: a whole number >= 1")
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):

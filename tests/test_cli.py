@@ -106,5 +106,5 @@ def test_export_refuses_to_overwrite_its_own_plan(tmp_path):
     plan = tmp_path / "plan.json"
     before = plan.read_bytes()
     res = _run("export", str(plan), "--format", "csv", "--out", str(plan))
-    assert res.returncode == 2 and "is the plan being exported" in res.stderr and "Traceback" not in res.stderr
+    assert res.returncode == 2 and "the export target is the plan file" in res.stderr and "Traceback" not in res.stderr
     assert plan.read_bytes() == before

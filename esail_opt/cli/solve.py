@@ -11,7 +11,6 @@ import argparse
 from pathlib import Path
 
 from esail_opt.cli.common import add_parser, plots, print_json
-from esail_opt.errors import PlanError
 
 
 def _cmd_problems(args: argparse.Namespace) -> int:
@@ -119,10 +118,9 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
     source = Path(args.plan)
     target = Path(args.out) if args.out else source.with_suffix(f".{args.format}")
-    if target.exists() and source.exists() and target.resolve() == source.resolve():
-        raise PlanError(f"--out {target}: is the plan being exported; choose another file")
     plan = load_plan(source)
-    path = export_csv(plan, target) if args.format == "csv" else export_oem(plan, target)
+    path = (export_csv(plan, target, source=source) if args.format == "csv"
+            else export_oem(plan, target, source=source))
     print(path)
     return 0
 

@@ -4,8 +4,10 @@ The transfer solver (:mod:`esail_opt.ocp.solve`) converges on its own collocatio
 answer flies is decided here, by the validating propagator (:mod:`esail_opt.nav.propagate`), an
 integrator independent of the collocation. :func:`solve_verified` solves, turns the solution into a
 plan, replays it, and while the replayed arrival misses the target by more than the tolerance
-re-solves on a finer mesh (segments x 1.5, warm-started from the previous round), within a bound on
-rounds and segments. The tolerance depends on the target:
+re-solves on a finer mesh, warm-started from the previous round, within a bound on rounds and
+segments. The next mesh is sized from the convergence order of the collocation: a miss m at N
+segments asks for N (m / tol)^(1/4) segments (times a margin of 1.15, and at least 1.2 N), so that
+one refinement round is usually enough. The tolerance depends on the target:
 
 * a body, a state or a circular orbit: position miss <= ``solver.replay_tol_km`` (default 100 km)
   and velocity miss <= ``solver.replay_tol_m_s`` (default 0.1 m/s);
@@ -32,7 +34,8 @@ from esail_opt.ocp.solve import solve
 
 MAX_ROUNDS = 6
 MAX_SEGMENTS = 400
-GROWTH = 1.5
+ORDER = 4.0  # the replay miss falls at least as N^-4 with the segments N (HS: 4, Radau-3: 5; tests/test_transcription.py)
+MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 
 
 @dataclass(frozen=True)
@@ -154,6 +157,16 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     return outcome
 
 
+def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResult) -> int:
+    """The mesh size that should meet the tolerance, from the miss at ``segments`` and the order ``ORDER``."""
+    if result.arrival_time_error_days is not None:
+        ratio = abs(result.arrival_time_error_days) / tolerance.arrival_days
+    else:
+        ratio = max(result.miss_position_km / tolerance.position_km, result.miss_velocity_m_s / tolerance.velocity_m_s)
+    growth = min(3.0, max(1.2, MARGIN * ratio ** (1.0 / ORDER)))
+    return int(round(segments * growth))
+
+
 def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -> VerifiedSolve:
     """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
     rounds = []
@@ -168,7 +181,7 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -
         ok = tolerance.met_by(result)
         if ok or len(rounds) >= MAX_ROUNDS or segments >= MAX_SEGMENTS:
             break
-        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, int(segments * GROWTH) + 1)}"])
+        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result))}"])
         try:
             solution = solve(problem, warm_start=solution)
         except SolveError as exc:

@@ -89,12 +89,17 @@ def inputs_hash(inputs: dict) -> str:
 
 
 class Checkpoint:
-    """A checkpoint folder for one ensemble: opened (or created) for its inputs, then read and written by chunk."""
+    """A checkpoint folder for one ensemble: opened (or created) for its inputs, then read and written by chunk.
 
-    def __init__(self, directory: str | Path, inputs: dict):
+    ``check`` (result, chunk number, expected) -> reason or None judges a chunk's result; the default
+    is the ensembles' (per-spacecraft lists, their start hours). Sweeps give their own.
+    """
+
+    def __init__(self, directory: str | Path, inputs: dict, check=None):
         self.directory = Path(directory)
         self.inputs = inputs
         self.hash = inputs_hash(inputs)
+        self.check = check
         self._open()
 
     def _open(self) -> None:
@@ -131,6 +136,8 @@ class Checkpoint:
                         f"this run's: " + "; ".join(diffs or ["its hash differs"]) + f"); {advice}")
 
     def chunk_path(self, i: int) -> Path:
+        if self.check is not None:
+            return self.directory / f"chunk_{i:04d}.json"
         n, mode, seed = self.inputs["chunks"], self.inputs["mode"], self.inputs["seed"]
         return self.directory / f"chunk_{i:04d}_of_{n:04d}_seed{seed}_{mode}.json"
 
@@ -158,6 +165,8 @@ class Checkpoint:
         if data["chunk"] != i:
             return f"is chunk {data['chunk']!r}, not {i}"
         result = data["result"]
+        if self.check is not None:
+            return self.check(result, i, start_hours)
         required = REQUIRED_KEYS + (("replans",) if self.inputs["mode"] == "replan" else ())
         if not isinstance(result, dict) or not set(required) <= set(result):
             return "lacks some of the keys " + ", ".join(required)

@@ -4,7 +4,7 @@ Start hours are drawn at random (seeded) from the record; the spacecraft are flo
 chunk vectorized (:func:`esail_opt.nav.flight.fly_ensemble`). Chunks run on the local cores (a
 process pool) by default, or unchanged on a Dask distributed cluster (``scheduler`` = an address,
 or "dask-local" to start a local cluster; an address that does not answer within
-:data:`SCHEDULER_TIMEOUT_S` is an :class:`EsailError`). With a checkpoint directory every finished
+:data:`esail_opt.nav.parallel.SCHEDULER_TIMEOUT_S` is an :class:`EsailError`). With a checkpoint directory every finished
 chunk is saved at once, and a rerun with the same inputs skips the chunks already there; the folder
 is keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`), so a folder written for another
 plan, wind, runs, voltage, margin ... is refused rather than reused, and a corrupt chunk is flown again.
@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,12 +30,13 @@ from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
 from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import fly_ensemble, reference_flight
+from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.wind.omni import WindRecord
 
 REPLAN_SPARE_HOURS = 120 * 24
-SCHEDULER_TIMEOUT_S = 5.0  # seconds to reach a Dask scheduler before giving up
+
 
 
 def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e5) -> dict:
@@ -105,7 +105,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         A folder for the finished chunks, keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`):
         a rerun with the same inputs resumes; a folder of another ensemble is refused.
     scheduler
-        A Dask scheduler address (reached within :data:`SCHEDULER_TIMEOUT_S`), or "dask-local".
+        A Dask scheduler address (reached within :data:`esail_opt.nav.parallel.SCHEDULER_TIMEOUT_S`), or "dask-local".
 
     Raises
     ------
@@ -143,7 +143,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         if saved is not None:
             results[i] = saved
         else:
-            todo.append((i, idx, None))
+            todo.append((i, idx))
 
     def args_of(idx):
         s = starts[idx]
@@ -151,86 +151,23 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
         return (plan, sail, mode, dens, spd, reference, s, body, replan_threshold_km)
 
-    def done(i, f, res):
+    def done(i, res):
         results[i] = res
         if ckpt:
             ckpt.save(i, res)
 
-    bar = _progress(len(todo), progress)
-    if scheduler:
-        try:
-            from dask.distributed import Client, LocalCluster
-            from dask.distributed import as_completed as dask_completed
-        except ImportError as exc:
-            raise EsailError(f"scheduler = {scheduler!r}: Dask distributed is not installed ({exc}); install "
-                             "dask[distributed], or run without a scheduler (local processes)") from None
+    def scatter(client, a):  # the wind arrays travel as data, not in the task graph
+        a = list(a)
+        a[3], a[4] = client.scatter(a[3]), client.scatter(a[4])
+        return a
 
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) if scheduler == "dask-local" else None
-        client = cluster_client(Client, cluster if cluster else scheduler)
-        try:
-            futures = {}
-            for i, idx, f in todo:
-                a = list(args_of(idx))
-                a[3], a[4] = client.scatter(a[3]), client.scatter(a[4])  # the wind arrays travel as data, not in the graph
-                futures[client.submit(_run_chunk, *a, pure=False)] = (i, f)
-            for fut in dask_completed(futures):
-                i, f = futures[fut]
-                done(i, f, fut.result())
-                bar.update(1)
-        finally:
-            client.close()
-            if cluster:
-                cluster.close()
-    elif len(todo) > 1 and workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_chunk, *args_of(idx)): (i, f) for i, idx, f in todo}
-            for fut in as_completed(futures):
-                i, f = futures[fut]
-                done(i, f, fut.result())
-                bar.update(1)
-    else:
-        for i, idx, f in todo:
-            done(i, f, _run_chunk(*args_of(idx)))
-            bar.update(1)
-    bar.close()
+    run_chunks(_run_chunk, [(i, args_of(idx)) for i, idx in todo], done,
+               workers=workers, scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
     members: dict[str, list] = {}
     for i in range(chunks):
         for k, v in results[i].items():
             members.setdefault(k, []).extend(v)
     return EnsembleResult(mode, runs, seed, record.source, max_voltage_v / 1e3, margin, members)
-
-
-def cluster_client(client_class, address, timeout_s: float = SCHEDULER_TIMEOUT_S):
-    """A Dask client of ``address`` (or of a LocalCluster), or an EsailError when it does not answer in time."""
-    if not isinstance(address, str):
-        return client_class(address)
-    try:
-        return client_class(address, timeout=f"{timeout_s}s")
-    except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError (bad address) and Dask's own
-        raise EsailError(f"scheduler = {address!r}: no Dask scheduler answered within {timeout_s:g} s "
-                         f"({type(exc).__name__}: {exc}); start one there (dask scheduler), check the address "
-                         "(tcp://host:8786), or use 'dask-local' or no scheduler") from None
-
-
-class _NoBar:
-    def update(self, n):
-        pass
-
-    def close(self):
-        pass
-
-
-def _progress(total: int, enabled: bool):
-    if not enabled:
-        return _NoBar()
-    try:
-        from tqdm import tqdm
-
-        import sys
-
-        return tqdm(total=total, desc="ensemble chunks", unit="chunk", file=sys.stderr)
-    except ImportError:
-        return _NoBar()
 
 
 __all__ = ["run_ensemble", "EnsembleResult"]

@@ -1,0 +1,103 @@
+"""Chunks of independent work on the local cores or a Dask cluster, with a progress bar on stderr.
+
+Used by the ensembles (:mod:`esail_opt.nav.montecarlo`) and the sweeps (:mod:`esail_opt.sweep`):
+:func:`run_chunks` calls ``fn(*args)`` for every argument tuple, in this process (one worker or one
+chunk), on a process pool (``workers`` > 1), or on a Dask cluster (``scheduler`` = an address, or
+"dask-local" for a local cluster of ``workers`` processes), and hands each result to ``done`` as it
+finishes. A scheduler that does not answer within :data:`SCHEDULER_TIMEOUT_S` is an EsailError.
+"""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Callable, Iterable
+
+from esail_opt.errors import EsailError
+
+SCHEDULER_TIMEOUT_S = 5.0  # seconds to reach a Dask scheduler before giving up
+
+
+def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object], None], *, workers: int = 1,
+               scheduler: str | None = None, progress: bool = False, desc: str = "chunks",
+               prepare: Callable | None = None) -> None:
+    """Run ``fn(*args)`` for each ``(i, args)`` of ``tasks``; ``done(i, result)`` as each finishes.
+
+    ``prepare(client, args) -> args`` may move large arguments to the cluster first (Dask only).
+    """
+    tasks = list(tasks)
+    bar = progress_bar(len(tasks), progress, desc)
+    try:
+        if scheduler:
+            with dask_client(scheduler, workers) as client:
+                from dask.distributed import as_completed as dask_completed
+
+                futures = {client.submit(fn, *(prepare(client, a) if prepare else a), pure=False): i for i, a in tasks}
+                for fut in dask_completed(futures):
+                    done(futures[fut], fut.result())
+                    bar.update(1)
+        elif len(tasks) > 1 and workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = {pool.submit(fn, *a): i for i, a in tasks}
+                for fut in as_completed(futures):
+                    done(futures[fut], fut.result())
+                    bar.update(1)
+        else:
+            for i, a in tasks:
+                done(i, fn(*a))
+                bar.update(1)
+    finally:
+        bar.close()
+
+
+class dask_client:
+    """A Dask client of ``scheduler`` (an address, or "dask-local": a local cluster), closed on exit."""
+
+    def __init__(self, scheduler: str, workers: int):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError as exc:
+            raise EsailError(f"scheduler = {scheduler!r}: Dask distributed is not installed ({exc}); install "
+                             "dask[distributed], or run without a scheduler (local processes)") from None
+        self.cluster = (LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+                        if scheduler == "dask-local" else None)
+        self.client = cluster_client(Client, self.cluster if self.cluster else scheduler)
+
+    def __enter__(self):
+        return self.client
+
+    def __exit__(self, *exc):
+        self.client.close()
+        if self.cluster:
+            self.cluster.close()
+
+
+def cluster_client(client_class, address, timeout_s: float = SCHEDULER_TIMEOUT_S):
+    """A Dask client of ``address`` (or of a LocalCluster), or an EsailError when it does not answer in time."""
+    if not isinstance(address, str):
+        return client_class(address)
+    try:
+        return client_class(address, timeout=f"{timeout_s}s")
+    except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError (bad address) and Dask's own
+        raise EsailError(f"scheduler = {address!r}: no Dask scheduler answered within {timeout_s:g} s "
+                         f"({type(exc).__name__}: {exc}); start one there (dask scheduler), check the address "
+                         "(tcp://host:8786), or use 'dask-local' or no scheduler") from None
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def progress_bar(total: int, enabled: bool, desc: str = "chunks"):
+    """A tqdm bar on stderr when enabled (and tqdm is installed), else one that shows nothing."""
+    if not enabled:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, desc=desc, unit="chunk", file=sys.stderr)

@@ -57,7 +57,8 @@ def _solve_by_continuation(problem: Problem) -> Solution:
     return previous
 
 
-def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None) -> Solution:
+def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None,
+          warm_duals: bool = False) -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -70,6 +71,10 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     guess
         An explicit initial guess (states in the model's coordinates), used instead of the
         automatic one; for example the rest of a plan that is being re-planned.
+    warm_duals
+        Also start IPOPT's multipliers from the warm start's (same structure only): fewer iterations
+        for a small change of the numbers (a_c by 1 %: 10 instead of 12), more for a large one (a_c
+        0.4 -> 0.5 mm/s^2: 71 instead of 11), so it is for re-solves close to the last solution.
     """
     t_all = time.perf_counter()
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
@@ -108,7 +113,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
                 mesh = phase_mesh(model, guess, 0.0, guess.tf, n_relaxed)
                 result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
                                       departure, arrival, guess, window, warm=warm_start is not None,
-                                      multipliers=getattr(warm_start, "multipliers", None))
+                                      multipliers=warm_start.multipliers if warm_duals else None)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds
@@ -119,7 +124,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         if relax:
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
-                duals = warm_start.multipliers if (warm_start is not None and result is None) else None
+                duals = warm_start.multipliers if (warm_duals and warm_start is not None and result is None) else None
                 result = solve_phases(model, transcription, phases_from_arcs(arcs, n, model, seed), departure, arrival,
                                       seed, window, warm=warm_start is not None, multipliers=duals)
                 total_iter += result.iterations

@@ -1,0 +1,224 @@
+"""Solve a problem over a grid of its keys, continued along chains of neighbouring points.
+
+The points are ordered along the grid (2-D: row by row, every other row reversed, so that
+neighbours follow each other; an acceleration axis from its largest value down, the easy end) and
+cut into chains of ``chain_length`` points. Within a chain every
+point is warm-started from the solution of the point before it (:func:`esail_opt.nav.verify.solve_verified`
+with ``warm_start``), which re-solves the NLP built for that structure with new parameters; a
+point whose warm start fails or does not verify is solved again from a cold start, and the better
+verified optimum is kept. The first point of a chain starts cold. Chains are independent: they run
+on the local cores or a Dask cluster (:func:`esail_opt.nav.parallel.run_chunks`) and give the same
+table either way, since the chains do not depend on how they are scheduled.
+
+Every point is a row (:data:`ROW_KEYS`), failed points included, with their error: a sweep never has
+holes and never stops at a bad point. A checkpoint folder keeps finished chains, keyed by a hash of
+everything that determines the sweep (the problem, the axes, the chain length, the esail_opt version).
+
+Sweeping ``departure.date`` of a problem whose departure date is free in a window fixes the date
+(``departure.window_days = 0``): the sweep is a launch-window scan.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import esail_opt
+from esail_opt.errors import EsailError
+from esail_opt.io_atomic import write_text_atomic
+from esail_opt.nav.checkpoint import Checkpoint
+from esail_opt.nav.io import save_plan
+from esail_opt.nav.parallel import run_chunks
+from esail_opt.nav.verify import solve_verified
+from esail_opt.ocp.problem import Problem
+from esail_opt.sweep.grid import GridAxis, check_axes
+
+CHAIN_LENGTH = 9  # points continued from one another; chains are the units of parallel work
+ROW_KEYS = ("index", "status", "verified", "tf_days", "departure_date", "arrival_date", "coast_arcs", "coast_arcs_days",
+            "coast_days", "replay_miss_position_km", "replay_miss_velocity_m_s", "iterations", "seconds", "start",
+            "error")
+
+
+@dataclass
+class SweepResult:
+    """One row per grid point (:data:`ROW_KEYS` and the swept keys), in grid order."""
+
+    problem: str
+    axes: list[GridAxis]
+    rows: list[dict]
+    seconds: float
+    scheduler: str | None = None
+    files: list = field(default_factory=list)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(a.values) for a in self.axes)
+
+    def summary(self) -> dict:
+        verified = [r for r in self.rows if r["verified"]]
+        best = min(verified, key=lambda r: r["tf_days"]) if verified else None
+        return {
+            "problem": self.problem, "axes": {a.key: list(a.values) for a in self.axes}, "points": len(self.rows),
+            "verified": len(verified), "failed": len(self.rows) - len(verified), "wall_seconds": self.seconds,
+            "best": best, "esail_opt_version": esail_opt.__version__,
+        }
+
+    def to_json(self) -> str:
+        return json.dumps({"summary": self.summary(), "rows": self.rows}, indent=1, allow_nan=False)
+
+    def to_csv(self) -> str:
+        keys = [a.key for a in self.axes] + [k for k in ROW_KEYS if k != "coast_arcs_days"]
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(keys)
+        for r in self.rows:
+            w.writerow(["" if r.get(k) is None else (";".join(f"{a:.3f}-{b:.3f}" for a, b in r[k])
+                                                     if k == "coast_arcs_days" else r.get(k)) for k in keys])
+        return buf.getvalue()
+
+    def save(self, directory: str | Path) -> list[Path]:
+        d = Path(directory)
+        return [write_text_atomic(d / "sweep.json", self.to_json()), write_text_atomic(d / "sweep.csv", self.to_csv())]
+
+
+EASY_END_FIRST = ("sail.characteristic_acceleration_mm_s2",)  # continued from the largest value down
+
+
+def _axis_order(axis: GridAxis) -> list[int]:
+    """The order in which an axis is walked: the easy end first where it is known (large accelerations
+    give short, simple transfers, as in ``solver.continuation_steps``), else as given."""
+    idx = list(range(len(axis.values)))
+    if axis.key in EASY_END_FIRST:
+        idx.sort(key=lambda i: -axis.values[i])
+    return idx
+
+
+def grid_points(axes: list[GridAxis]) -> list[tuple[int, tuple]]:
+    """(grid index, value tuple) of every point, in continuation order (2-D: serpentine rows)."""
+    if len(axes) == 1:
+        return [(i, (axes[0].values[i],)) for i in _axis_order(axes[0])]
+    a, b = axes
+    out = []
+    for k, i in enumerate(_axis_order(a)):
+        cols = _axis_order(b) if k % 2 == 0 else list(reversed(_axis_order(b)))
+        out += [(i * len(b.values) + j, (a.values[i], b.values[j])) for j in cols]
+    return out
+
+
+def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = None, workers: int | None = None,
+          checkpoint: str | Path | None = None, progress: bool = False, chain_length: int = CHAIN_LENGTH,
+          plans: str | Path | None = None) -> SweepResult:
+    """Solve ``problem`` at every point of the grid ``axes`` (one or two), with continuation along it.
+
+    Parameters
+    ----------
+    problem
+        The base problem; each point applies its ``key=value`` overrides to it.
+    axes
+        One or two :class:`GridAxis` (:func:`esail_opt.sweep.grid.parse_grid`).
+    scheduler, workers
+        Run the chains on a Dask cluster (an address, or "dask-local") or on ``workers`` local processes.
+    checkpoint
+        A folder that keeps finished chains; a rerun with the same inputs resumes.
+    plans
+        A folder for one plan file per verified point (``plan_0007.json``).
+    """
+    check_axes(axes)
+    t0 = time.perf_counter()
+    order = grid_points(axes)
+    chains = [order[k:k + chain_length] for k in range(0, len(order), chain_length)]
+    inputs = {"kind": "sweep", "problem": problem.to_dict(), "axes": [[a.key, list(a.values)] for a in axes],
+              "chain_length": chain_length, "esail_opt_version": esail_opt.__version__}
+    ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
+    done_rows: dict[int, list] = {}
+    todo = []
+    for c, chain in enumerate(chains):
+        saved = ckpt.load(c, [i for i, _ in chain]) if ckpt else None
+        if saved is not None:
+            done_rows[c] = saved["rows"]
+        else:
+            todo.append((c, (problem, axes, chain, None if plans is None else str(plans))))
+
+    def done(c, rows):
+        done_rows[c] = rows
+        if ckpt:
+            ckpt.save(c, {"rows": rows})
+
+    workers = workers or min(len(todo), os.cpu_count() or 1) or 1
+    run_chunks(_solve_chain, todo, done, workers=workers, scheduler=scheduler, progress=progress,
+               desc="sweep chains")
+    rows = sorted((r for c in range(len(chains)) for r in done_rows[c]), key=lambda r: r["index"])
+    return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler)
+
+
+def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> list[dict]:
+    """Rows of one chain: each point warm-started from the one before it, a cold start when that fails."""
+    rows, previous = [], None
+    for index, values in chain:
+        overrides = [a.override(v) for a, v in zip(axes, values)]
+        if any(a.key == "departure.date" for a in axes) and problem.departure.window_days > 0:
+            overrides.append("departure.window_days=0.0")
+        row = {a.key: v for a, v in zip(axes, values)}
+        row.update(index=index, status="error", verified=False, start="")
+        t = time.perf_counter()
+        try:
+            point = problem.with_overrides(overrides)
+            outcome, start = _best_verified(point, previous)
+            previous = outcome if outcome.verified else previous
+            row.update(_row_of(outcome), start=start)
+            if plans and outcome.verified:
+                save_plan(outcome.plan, Path(plans) / f"plan_{index:04d}.json")
+        except EsailError as exc:
+            row["error"] = str(exc)
+        row["seconds"] = time.perf_counter() - t
+        rows.append({k: row.get(k) for k in [a.key for a in axes] + list(ROW_KEYS)})
+    return rows
+
+
+def _best_verified(point: Problem, previous):
+    """The warm start from ``previous`` when it verifies, else the cold start (the better when both verify)."""
+    warm = None
+    if previous is not None:
+        try:
+            warm = solve_verified(point, warm_start=previous.solution, require=False)
+        except EsailError:
+            warm = None
+        if warm is not None and warm.verified:
+            return warm, "warm"
+    cold = solve_verified(point, require=False)
+    if warm is not None and warm.verified and warm.solution.tf_days < cold.solution.tf_days:
+        return warm, "warm"
+    return cold, "cold"
+
+
+def _row_of(outcome) -> dict:
+    s = outcome.solution
+    arcs = s.coast_arcs_days
+    dates = {}
+    if s.problem.departure.date or s.problem.departure.kind == "body":
+        from esail_opt.astro.ephemeris import iso_from_jd
+
+        dep = s.epoch_jd + s.departure_offset_days
+        dates = {"departure_date": iso_from_jd(dep)[:10], "arrival_date": iso_from_jd(dep + s.tf_days)[:10]}
+    r = outcome.replay
+    return {
+        "status": "verified" if outcome.verified else "unverified", "verified": outcome.verified, "tf_days": s.tf_days,
+        **dates, "coast_arcs": len(arcs), "coast_arcs_days": arcs, "coast_days": sum(b - a for a, b in arcs),
+        "replay_miss_position_km": r.miss_position_km if math.isfinite(r.miss_position_km) else None,
+        "replay_miss_velocity_m_s": r.miss_velocity_m_s if math.isfinite(r.miss_velocity_m_s) else None,
+        "iterations": s.iterations, "error": None if outcome.verified else outcome.message(),
+    }
+
+
+def _check_chain(result, chain_number: int, indices) -> str | None:
+    """Why a checkpointed chain is not trusted (None when it is)."""
+    rows = result.get("rows") if isinstance(result, dict) else None
+    if not isinstance(rows, list) or [r.get("index") if isinstance(r, dict) else None for r in rows] != list(indices):
+        return f"does not hold the rows of points {list(indices)}"
+    return None

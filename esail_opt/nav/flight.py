@@ -14,9 +14,12 @@ duration. The wind sets the achieved thrust through :class:`~esail_opt.nav.sail_
   destabilizing on an outward spiral: more thrust raises the orbit and lowers the speed.)
 
 The integration is a classical Runge-Kutta step of one hour (the wind's sampling and the control
-period), compiled by CasADi and mapped over the spacecraft, with the plan's own thrust-vector law
-from the physics layer; the plan's reference speed comes from the same integrator flown in the
-nominal wind, so a flight in nominal wind reproduces it exactly.
+period), with the plan's own thrust-vector law from the physics layer; the plan's reference speed
+comes from the same integrator flown in the nominal wind, so a flight in nominal wind reproduces it
+exactly. The step (a CasADi function) is compiled to C together with the loops over the steps and
+the spacecraft, and the whole ensemble is flown in one call (:mod:`esail_opt.nav.flight_kernel`,
+cached on disk); without a C compiler, or with ``ESAIL_OPT_NO_COMPILE=1``, the step is evaluated
+by CasADi step by step (:func:`_integrate_per_step`), to the same numbers.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PlanError
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.controls import controls_at, plan_thrust
+from esail_opt.nav.flight_kernel import compiler, fly_compiled, load_kernel
 from esail_opt.nav.sail_in_wind import SailInWind
 
 HOUR_S = 3600.0
@@ -81,8 +85,11 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.F
     return ca.Function("step", [z, u0, um, u1, density, speed, on, h, hourly, reference], [ca.vertcat(y_next, volts_next)])
 
 
-def _integrate(step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.ndarray, speed: np.ndarray) -> np.ndarray:
+def _integrate_per_step(step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.ndarray, speed: np.ndarray) -> np.ndarray:
     """Apply ``step`` over all steps for all spacecraft; returns (n_steps + 1, 8, n_craft).
+
+    The path without the compiled flight (and its reference in the tests); ``density`` and
+    ``speed`` are per step (n_steps, n_craft).
 
     A few spacecraft: the whole flight is one CasADi call (mapaccum over time), which costs little
     per step. Many: a loop over time calls the step compiled to machine code and mapped over the
@@ -109,15 +116,26 @@ def _integrate(step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.n
 
 def _compiled(f: ca.Function) -> ca.Function:
     """``f`` compiled to machine code when a C compiler is available (else interpreted as is)."""
-    import shutil
-
-    if shutil.which("gcc") or shutil.which("cc"):
+    if compiler() is not None:
         try:
             return ca.Function(f"{f.name()}_jit", f.sx_in(), f.call(f.sx_in()),
                                {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}})
         except RuntimeError:
             pass
     return f
+
+
+def _kernel(step: ca.Function):
+    """The compiled whole-flight kernel of ``step``, or None (no compiler, disabled, or it failed to build)."""
+    import subprocess
+    import warnings
+
+    try:
+        return load_kernel(step)
+    except (subprocess.CalledProcessError, OSError) as exc:
+        detail = getattr(exc, "stderr", "") or str(exc)
+        warnings.warn(f"flight kernel not compiled ({detail.strip()[:300]}); flying the interpreted step", RuntimeWarning)
+        return None
 
 
 @dataclass
@@ -168,11 +186,17 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     h = np.diff(t) / CANONICAL.time_s
     per_step = (u0, um, u1, thrusting.astype(float)[None, :], h[None, :], ends_on_hour.astype(float)[None, :], ref[1:][None, :])
     step = _step_function(plan, sail, mode == "active")
-    traj = _integrate(step, z0, per_step, density_m3[hour_of_step], speed_m_s[hour_of_step])
-    out_x = traj[:, :7].copy()
-    out_v = traj[:, 7].copy()
-    out_x[:, :3] *= CANONICAL.length_m
-    out_x[:, 3:] *= CANONICAL.speed_m_s  # velocity and the integrated speed gain
+    kernel = _kernel(step)
+    if kernel is not None:
+        scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 4)  # velocity and the integrated speed gain
+        out_x, out_v = fly_compiled(kernel, z0, u0, um, u1, np.vstack(per_step[3:]), hour_of_step,
+                                    density_m3, speed_m_s, scale)
+    else:
+        traj = _integrate_per_step(step, z0, per_step, density_m3[hour_of_step], speed_m_s[hour_of_step])
+        out_x = traj[:, :7].copy()
+        out_v = traj[:, 7].copy()
+        out_x[:, :3] *= CANONICAL.length_m
+        out_x[:, 3:] *= CANONICAL.speed_m_s  # velocity and the integrated speed gain
     return EnsembleFlight(t, out_x, out_v, np.zeros(n_craft) if start_hours is None else np.asarray(start_hours), mode)
 
 

@@ -190,11 +190,10 @@ def main(argv=None) -> int:
         rows.append((f"{n} active, old per-step path (CasADi jit step, Python loop)", t_old))
         rows.append((f"{n} active, numpy peer baseline (vectorized, Python loop)", t_np))
         for m in [int(x) for x in args.big.split(",") if x.strip()]:
-            parts = [min(1000, m - i) for i in range(0, m, 1000)]
+            parts = [wind(min(1000, m - i)) for i in range(0, m, 1000)]  # the wind arrays are built before the clock starts
 
             def big():
-                for q in parts:
-                    d, s = wind(q)
+                for d, s in parts:
                     fly_ensemble(plan, sail, d, s, "active", reference)
 
             tb, _ = best(big, args.repeat if m <= 1000 else 1)

@@ -1,7 +1,7 @@
 """The house rules, checked on the import graph of esail_opt (every import, module level or deferred).
 
 Layers from the ground up (docs/architecture.md): base (units, errors, backend, io_atomic, data),
-physics, astro, wind, ocp, nav, control, plots, cli. A module imports only its own layer and the
+physics, astro, wind, ocp, nav, control and sweep (side by side), plots, cli. A module imports only its own layer and the
 layers below (wind beside astro: neither imports the other); no two modules import each other,
 directly or around a longer circle; nothing imports the command line.
 """
@@ -19,8 +19,9 @@ ALLOWED = {  # layer -> the layers it may import
     "ocp": {"base", "physics", "astro", "ocp"},
     "nav": {"base", "physics", "astro", "wind", "ocp", "nav"},
     "control": {"base", "physics", "astro", "wind", "ocp", "nav", "control"},
-    "plots": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "plots"},
-    "cli": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "plots", "cli"},
+    "sweep": {"base", "physics", "astro", "wind", "ocp", "nav", "sweep"},
+    "plots": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots"},
+    "cli": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots", "cli"},
 }
 
 

@@ -1,6 +1,7 @@
 """The ``esail-opt`` command: one module per area, each thin over the library.
 
 * :mod:`esail_opt.cli.solve`: ``problems``, ``solve``, ``replay``, ``export``, ``run`` (transfers, plans);
+* :mod:`esail_opt.cli.sweep`: ``sweep`` (trade studies, launch windows);
 * :mod:`esail_opt.cli.navigation`: ``wind``, ``navigate`` (solar wind, ensembles);
 * :mod:`esail_opt.cli.attitude`: ``attitude``, ``heliostationary``; :mod:`esail_opt.cli.physics`: ``summary``.
 
@@ -17,7 +18,7 @@ import os
 import sys
 
 from esail_opt import __version__
-from esail_opt.cli import attitude, navigation, physics, solve
+from esail_opt.cli import attitude, navigation, physics, solve, sweep
 from esail_opt.cli.common import HelpFormatter
 from esail_opt.errors import EsailError, SolveError
 
@@ -38,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"esail-opt {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for area in (solve, navigation, attitude, physics):
+    for area in (solve, sweep, navigation, attitude, physics):
         area.register(sub)
     return parser
 

@@ -111,7 +111,7 @@ class Checkpoint:
         except OSError as exc:
             raise DataError(f"checkpoint {d}: cannot create the folder ({exc.strerror or exc})") from None
         manifest = d / MANIFEST
-        advice = f"use another checkpoint folder, or delete {d} to start this ensemble afresh"
+        advice = f"use another checkpoint folder, or delete {d} to start afresh"
         if not manifest.exists():
             old = sorted(p.name for p in d.glob("chunk_*.json"))
             if old:
@@ -132,7 +132,8 @@ class Checkpoint:
         diffs = [f"{k} {saved_inputs.get(k, '(absent)')!r} != {v!r}" for k, v in self.inputs.items()
                  if saved_inputs.get(k, "(absent)") != v]
         diffs += [f"{k} {saved_inputs[k]!r} != (absent)" for k in saved_inputs if k not in self.inputs]
-        raise DataError(f"checkpoint {d}: written for another ensemble (the folder's {MANIFEST} says, against "
+        what = "sweep" if self.inputs.get("kind") == "sweep" else "ensemble"
+        raise DataError(f"checkpoint {d}: written for another {what} (the folder's {MANIFEST} says, against "
                         f"this run's: " + "; ".join(diffs or ["its hash differs"]) + f"); {advice}")
 
     def chunk_path(self, i: int) -> Path:

@@ -99,6 +99,8 @@ def ipopt_options(model: TransferModel, mode: str = "cold") -> dict:
         "mu_strategy": "adaptive",
         **WARM_OPTIONS.get(mode, {}),
     }
+    if mode != "cold":  # a warm start that does not converge quickly is no use: the caller starts cold
+        opts["max_iter"] = min(s.max_iter, WARM_MAX_ITER)
     opts.update(s.ipopt)  # validated by the problem (esail_opt.ocp.ipopt_options)
     return opts
 
@@ -252,6 +254,9 @@ WARM_OPTIONS = {
     "dual": {"mu_strategy": "monotone", "mu_init": 1e-8, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
              "warm_start_mult_bound_push": 1e-9},
 }
+
+
+WARM_MAX_ITER = 500
 
 
 def reference_of(model: TransferModel) -> Reference:

@@ -65,7 +65,7 @@ def parse_grid(spec: str) -> GridAxis:
         a, b = _literal(start, spec), _literal(stop, spec)
         if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in (a, b)):
             raise ProblemError(f"--grid {spec!r}: START and STOP must be finite numbers or ISO dates")
-        return GridAxis(key, tuple(float(v) for v in np.linspace(a, b, n)))
+        return GridAxis(key, tuple(float(f"{v:.12g}") for v in np.linspace(a, b, n)))  # 0.8, not 0.7999999999999999
     values = _literal(rest, spec) if rest.lstrip().startswith("[") else [_literal(v, spec) for v in rest.split(",")]
     if not isinstance(values, list) or not values or len(values) > MAX_POINTS:
         raise ProblemError(f"--grid {spec!r}: give 1 to {MAX_POINTS} values")

@@ -36,6 +36,7 @@ from esail_opt.nav.checkpoint import Checkpoint
 from esail_opt.nav.io import save_plan
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.verify import solve_verified
+from esail_opt.ocp.nlp import clear_solver_cache
 from esail_opt.ocp.problem import Problem
 from esail_opt.sweep.grid import GridAxis, check_axes
 
@@ -135,6 +136,7 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     chains = [order[k:k + chain_length] for k in range(0, len(order), chain_length)]
     inputs = {"kind": "sweep", "problem": problem.to_dict(), "axes": [[a.key, list(a.values)] for a in axes],
               "chain_length": chain_length, "esail_opt_version": esail_opt.__version__}
+    inputs = json.loads(json.dumps(inputs))  # as the manifest keeps them (lists, not tuples)
     ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
     done_rows: dict[int, list] = {}
     todo = []
@@ -158,7 +160,12 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
 
 
 def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> list[dict]:
-    """Rows of one chain: each point warm-started from the one before it, a cold start when that fails."""
+    """Rows of one chain: each point warm-started from the one before it, a cold start when that fails.
+
+    The process's built solvers are forgotten first, so that a chain gives the same numbers whichever
+    process runs it and whatever it ran before (the sweep's table does not depend on its scheduling).
+    """
+    clear_solver_cache()
     rows, previous = [], None
     for index, values in chain:
         overrides = [a.override(v) for a, v in zip(axes, values)]

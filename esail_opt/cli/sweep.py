@@ -1,0 +1,67 @@
+"""Subcommand ``sweep``: a problem solved over a grid of its keys (trade curves, maps, launch windows).
+
+Thin over :mod:`esail_opt.sweep` (the solves) and :mod:`esail_opt.plots.sweep` (the figures).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from esail_opt.cli.common import add_parser, plots, print_json, progress_enabled
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from esail_opt.ocp.catalog import resolve_problem_path
+    from esail_opt.ocp.problem import Problem
+    from esail_opt.sweep import parse_grid, sweep
+
+    problem = Problem.from_file(resolve_problem_path(args.file), args.set)
+    axes = [parse_grid(g) for g in args.grid]
+    out = Path(args.out) if args.out else None
+    result = sweep(problem, axes, scheduler=args.scheduler, workers=args.workers, checkpoint=args.checkpoint,
+                   progress=progress_enabled(args), plans=(out / "plans") if (out and args.plans) else None)
+    summary = result.summary()
+    if out:
+        summary["files"] = [str(p) for p in result.save(out)] + [str(p) for p in plots().sweep_figures(result, out)]
+    if args.json:
+        print_json({"summary": summary, "rows": result.rows})
+        return 0
+    keys = [a.key for a in axes]
+    print(f"{result.problem}: {summary['points']} points, {summary['verified']} verified, {summary['failed']} failed, "
+          f"{summary['wall_seconds']:.1f} s")
+    print("  ".join(f"{k:>24s}" for k in keys) + "   status       tf_days  coasts  coast_days  miss_km  start")
+    for r in result.rows:
+        cells = "  ".join(f"{str(r[k]):>24s}" for k in keys)
+        tf = f"{r['tf_days']:9.2f}" if r["tf_days"] is not None else "        -"
+        coast = f"{r['coast_days']:10.2f}" if r["coast_days"] is not None else "         -"
+        miss = f"{r['replay_miss_position_km']:8.1f}" if r["replay_miss_position_km"] is not None else "       -"
+        print(f"{cells}   {r['status']:10s} {tf}  {r['coast_arcs'] if r['coast_arcs'] is not None else '-':>6}  {coast}  "
+              f"{miss}  {r['start']}" + (f"  ({r['error'][:60]})" if r["error"] else ""))
+    if summary["best"]:
+        b = summary["best"]
+        print("best: " + ", ".join(f"{k} = {b[k]}" for k in keys) + f": t_f = {b['tf_days']:.2f} days")
+    for f in summary.get("files", []):
+        print(f"file: {f}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the ``sweep`` subcommand to an argparse subparsers object."""
+    p = add_parser(sub, "sweep", "solve a problem over a grid of its keys: trade curves, maps, launch windows", """
+  esail-opt sweep earth_mars --grid sail.characteristic_acceleration_mm_s2=0.3:2.0:18
+  esail-opt sweep earth_mars --grid sail.characteristic_acceleration_mm_s2=0.4:1.4:6 --grid sail.max_cone_angle_deg=10:35:6 --out out/map
+  esail-opt sweep earth_mars_3d --grid departure.date=2030-01-01:2032-03-01:27 --out out/window --scheduler dask-local""")
+    p.add_argument("file", metavar="PROBLEM", help="problem file, or the name of a shipped problem")
+    p.add_argument("--grid", action="append", required=True, metavar="KEY=START:STOP:COUNT",
+                   help="a swept key: START:STOP:COUNT numbers, DATE:DATE:COUNT ISO dates, or a,b,c values "
+                        "(one or two --grid)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a problem key for every point (repeatable)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
+    p.add_argument("--workers", type=int, metavar="N", help="local processes (default: the cores, at most the chains)")
+    p.add_argument("--checkpoint", metavar="DIR", help="keep finished chains here; a rerun with the same inputs resumes")
+    p.add_argument("--out", metavar="DIR", help="write sweep.csv, sweep.json and the figures here")
+    p.add_argument("--plans", action="store_true", help="with --out: also write a plan per verified point (plans/)")
+    p.add_argument("--json", action="store_true", help="print the summary and the rows as JSON")
+    p.set_defaults(func=_cmd_sweep)

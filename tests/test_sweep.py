@@ -1,0 +1,119 @@
+"""Sweeps: grid axes, continuation along the grid, failed points as rows, checkpoints, Dask, launch windows."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from esail_opt.errors import DataError, ProblemError
+from esail_opt.nav.verify import solve_verified
+from esail_opt.ocp.problem import Problem
+from esail_opt.sweep import parse_grid, sweep
+from esail_opt.sweep.grid import GridAxis
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+AC = "sail.characteristic_acceleration_mm_s2"
+
+
+@pytest.fixture(scope="module")
+def earth_mars():
+    return Problem.from_file(PROBLEMS / "earth_mars.toml")
+
+
+def test_grid_axes_read_ranges_dates_and_lists():
+    assert parse_grid(f"{AC}=0.3:2.0:18").values[:3] == (0.3, 0.4, 0.5)
+    dates = parse_grid("departure.date=2030-01-01:2030-01-31:4").values
+    assert dates == ("2030-01-01", "2030-01-11", "2030-01-21", "2030-01-31")
+    assert parse_grid("sail.max_cone_angle_deg=10,20,35").values == (10, 20, 35)
+    assert parse_grid("arrival.radius_au=[0.723, 1.524]").values == (0.723, 1.524)
+    for bad, message in (("nokey", "must read KEY="), (f"{AC}=1:2:x", "COUNT"), (f"{AC}=1:2:0", "out of range"),
+                         ("solver=1:2:3", "section.key"), (f"{AC}=a:b:3", "not a number")):
+        with pytest.raises(ProblemError, match=message):
+            parse_grid(bad)
+
+
+def test_an_acceleration_sweep_is_continued_verified_and_decreasing(earth_mars):
+    result = sweep(earth_mars, [parse_grid(f"{AC}=0.5:1.0:4")], workers=1)
+    rows = result.rows
+    assert [r[AC] for r in rows] == [0.5, 0.666666666667, 0.833333333333, 1.0]  # grid order, 12 digits
+    assert all(r["verified"] and r["replay_miss_position_km"] <= 100.0 for r in rows)
+    tf = [r["tf_days"] for r in rows]
+    assert all(a > b for a, b in zip(tf, tf[1:]))  # more acceleration, a shorter transfer
+    assert tf[0] == pytest.approx(587.24, abs=0.05)  # Mengali et al. (2008): 587 days at 0.5 mm/s^2
+    assert [r["start"] for r in rows] == ["warm", "warm", "warm", "cold"]  # continued from the largest a_c down
+    cold = solve_verified(earth_mars.with_overrides([f"{AC}={rows[1][AC]!r}"]))
+    assert rows[1]["tf_days"] == pytest.approx(cold.solution.tf_days, abs=0.01)  # the same optimum as a cold start
+
+
+def test_failed_points_are_rows_with_their_error(earth_mars):
+    result = sweep(earth_mars, [GridAxis("sail.max_cone_angle_deg", (20.0, 95.0)),
+                                GridAxis("solver.max_tf_days", (400.0,))][:1], workers=1)
+    good, bad = result.rows
+    assert good["verified"] and bad["status"] == "error" and "out of range" in bad["error"]
+    infeasible = sweep(earth_mars.with_overrides(["solver.max_tf_days=400.0"]), [GridAxis(AC, (0.02,))], workers=1)
+    assert infeasible.rows[0]["status"] == "error" and "IPOPT" in infeasible.rows[0]["error"]
+    assert len(result.to_csv().splitlines()) == 3
+
+
+def test_a_checkpointed_sweep_resumes_and_refuses_other_inputs(earth_mars, tmp_path):
+    axes = [GridAxis(AC, (0.8, 1.0))]
+    first = sweep(earth_mars, axes, workers=1, checkpoint=tmp_path, chain_length=1)
+    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.glob("chunk_*.json")}
+    assert len(stamps) == 2
+    again = sweep(earth_mars, axes, workers=1, checkpoint=tmp_path, chain_length=1)
+    assert [r["tf_days"] for r in again.rows] == [r["tf_days"] for r in first.rows]
+    assert all(p.stat().st_mtime_ns == t for p, t in stamps.items())  # nothing was solved again
+    with pytest.raises(DataError, match="written for another"):
+        sweep(earth_mars, [GridAxis(AC, (0.8, 1.2))], workers=1, checkpoint=tmp_path, chain_length=1)
+
+
+def test_a_sweep_on_a_real_local_dask_cluster_gives_the_same_table(earth_mars):
+    axes = [GridAxis(AC, (0.6, 0.8, 1.0, 1.2))]
+    local = sweep(earth_mars, axes, workers=1, chain_length=2)
+    dask = sweep(earth_mars, axes, workers=2, chain_length=2, scheduler="dask-local")
+    assert [r["tf_days"] for r in dask.rows] == [r["tf_days"] for r in local.rows]
+    assert [r["start"] for r in dask.rows] == [r["start"] for r in local.rows]
+
+
+def test_cli_sweep_json_and_files(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "sweep", "earth_mars", "--grid", f"{AC}=0.9,1.1",
+                          "--json", "--out", str(tmp_path), "--plans"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    data = json.loads(res.stdout)
+    assert data["summary"]["verified"] == 2 and len(data["rows"]) == 2
+    assert (tmp_path / "sweep.csv").exists() and (tmp_path / "sweep.png").stat().st_size > 10_000
+    assert sorted(p.name for p in (tmp_path / "plans").iterdir()) == ["plan_0000.json", "plan_0001.json"]
+
+
+@pytest.mark.slow
+def test_a_two_dimensional_map_of_acceleration_and_cone(earth_mars, tmp_path):
+    from esail_opt.plots import sweep_figures
+
+    result = sweep(earth_mars, [parse_grid(f"{AC}=0.5:1.5:6"), parse_grid("sail.max_cone_angle_deg=10:35:6")])
+    tf = np.array([r["tf_days"] if r["verified"] else np.nan for r in result.rows]).reshape(6, 6)
+    assert np.isfinite(tf).sum() >= 34, result.summary()
+    # a wider cone lets the sail steer more thrust along the velocity: never slower at a given a_c
+    assert np.all(np.diff(tf, axis=1)[np.isfinite(np.diff(tf, axis=1))] < 1.0)
+    assert all(p.exists() for p in sweep_figures(result, tmp_path))
+
+
+@pytest.mark.slow
+def test_a_launch_window_scan_finds_the_free_window_optimum(tmp_path):
+    from esail_opt.plots import sweep_figures
+
+    problem = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
+    scan = sweep(problem, [parse_grid("departure.date=2030-01-01:2032-03-01:27")])  # 26 months, 27 dates
+    verified = [r for r in scan.rows if r["verified"]]
+    assert len(verified) >= 25, scan.summary()
+    free = solve_verified(problem)  # departure free in its 365-day window from 2030-09-01
+    in_window = [r for r in verified if "2030-09-01" <= r["departure_date"] <= "2031-09-01"]
+    best = min(in_window, key=lambda r: r["tf_days"])
+    print(f"\nscan best in the window: {best['departure_date']} t_f {best['tf_days']:.2f} d; free-window optimum: "
+          f"t_f {free.solution.tf_days:.2f} d")
+    assert free.solution.tf_days <= best["tf_days"] + 1e-6  # the free date is at least as good as any scanned one
+    assert best["tf_days"] - free.solution.tf_days < 1.0  # and the scan finds it within a day
+    paths = sweep_figures(scan, tmp_path)
+    assert [p.name for p in paths] == ["sweep.png", "launch_window.png"]

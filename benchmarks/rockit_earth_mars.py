@@ -56,3 +56,22 @@ def solve_with_rockit(a_c: float, exponent: float, cone_rad: float, r0: float, r
         "solve_seconds": t_solve - t_build,
         "iterations": int(stats.get("iter_count", -1)),
     }
+
+
+def main() -> None:
+    """A whole process, as a user of rockit would run it: solve earth_mars on N Radau-3 intervals, print t_f."""
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--segments", type=int, default=80)
+    args = parser.parse_args()
+    # earth_mars in canonical units (au, TU, mu = 1): a_c = 0.5 mm/s^2 at 1 au, a ~ r^-7/6, 20 deg cone
+    a_c_canonical = 0.5e-3 / (1.32712440018e20 / 1.495978707e11**2)
+    r = solve_with_rockit(a_c_canonical, 7.0 / 6.0, math.radians(20.0), 1.0, 1.524, args.segments, 10.0)
+    tu_days = math.sqrt(1.495978707e11**3 / 1.32712440018e20) / 86400.0
+    print(json.dumps({"tf_days": r["tf"] * tu_days, "iterations": r["iterations"]}))
+
+
+if __name__ == "__main__":
+    main()

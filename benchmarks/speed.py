@@ -1,0 +1,163 @@
+"""Speed of esail_opt against its peers, in one run, with the machine's core count (issue "Speed").
+
+    python benchmarks/speed.py [--repeat 3]
+
+Tables:
+1. whole processes, the `import casadi, numpy` floor subtracted: the verified 1 km earth_mars solve of
+   the command line against a rockit script (Radau-3, 80 intervals: t_f within 0.01 day of the
+   converged value), and `--help`;
+2. the default verified solve of every shipped planar problem against its unverified solve;
+3. a warm re-solve of earth_mars with new numbers (a_c + 1 %, departure radius moved) against a
+   fresh build and solve in the same process (primal, and primal + dual warm starts);
+4. time per IPOPT iteration against the mesh, and the share of it spent in function evaluations
+   (CasADi) against IPOPT itself (its linear algebra, MUMPS);
+5. an 18-point acceleration sweep against one verified solve (whole processes).
+The ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+PY = sys.executable
+CLI = str(Path(PY).with_name("esail-opt"))
+
+
+def _process_seconds(cmd: list[str], repeat: int) -> tuple[float, str]:
+    best, out = None, ""
+    for _ in range(repeat):
+        t = time.perf_counter()
+        res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=1200)
+        wall = time.perf_counter() - t
+        if res.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed: {res.stderr[-500:]}")
+        if best is None or wall < best:
+            best, out = wall, res.stdout
+    return best, out
+
+
+def processes(repeat: int) -> None:
+    floor, _ = _process_seconds([PY, "-c", "import casadi, numpy"], repeat)
+    ours, out = _process_seconds([CLI, "solve", "problems/earth_mars.toml", "--replay-tol-km", "1", "--json"], repeat)
+    s = json.loads(out)
+    print(f"import floor (python -c 'import casadi, numpy'): {floor:.3f} s")
+    print(f"{'command':62s} {'wall_s':>7s} {'-floor':>7s} {'tf_days':>10s} {'miss_km':>8s}")
+    print(f"{'esail-opt solve earth_mars --replay-tol-km 1 --json':62s} {ours:7.3f} {ours - floor:7.3f} "
+          f"{s['tf_days']:10.4f} {s['replay_miss_position_km']:8.3f}")
+    try:
+        import rockit  # noqa: F401
+        peer, out = _process_seconds([PY, str(HERE / "rockit_earth_mars.py"), "--segments", "80"], repeat)
+        r = json.loads(out)
+        print(f"{'rockit script (Radau-3, 80 intervals)':62s} {peer:7.3f} {peer - floor:7.3f} {r['tf_days']:10.4f} "
+              f"{'n/a':>8s}")
+        print(f"ratio rockit / esail_opt (floor subtracted): {(peer - floor) / (ours - floor):.1f}; t_f differ by "
+              f"{abs(r['tf_days'] - s['tf_days']):.4f} days")
+    except ImportError:
+        print("rockit is not installed (pip install -e '.[bench]'): peer skipped")
+    helps, _ = _process_seconds([CLI, "--help"], repeat)
+    print(f"{'esail-opt --help':62s} {helps:7.3f} {helps - floor:7.3f}")
+
+
+def verified_vs_unverified(repeat: int) -> None:
+    from esail_opt.nav.verify import solve_verified
+    from esail_opt.ocp.catalog import shipped_problems
+    from esail_opt.ocp.nlp import clear_solver_cache
+    from esail_opt.ocp.problem import Problem
+    from esail_opt.ocp.solve import solve
+
+    print(f"\n{'problem':18s} {'unverified_s':>12s} {'verified_s':>10s} {'ratio':>6s} {'rounds':>6s} {'miss_km':>8s}")
+    for f in shipped_problems():
+        p = Problem.from_file(f)
+        if p.frame != "planar" or p.arrival.kind == "distance":
+            continue
+        t_u = t_v = None
+        for _ in range(repeat):
+            clear_solver_cache()
+            t = time.perf_counter()
+            solve(p)
+            t_u = min(t_u or 1e9, time.perf_counter() - t)
+            clear_solver_cache()
+            t = time.perf_counter()
+            o = solve_verified(p)
+            t_v = min(t_v or 1e9, time.perf_counter() - t)
+        print(f"{f.stem:18s} {t_u:12.3f} {t_v:10.3f} {t_v / t_u:6.2f} {len(o.rounds):6d} {o.replay.miss_position_km:8.2f}")
+
+
+def warm_resolve(repeat: int) -> None:
+    from esail_opt.ocp.nlp import clear_solver_cache
+    from esail_opt.ocp.problem import Problem
+    from esail_opt.ocp.solve import solve
+
+    p = Problem.from_file(ROOT / "problems" / "earth_mars.toml")
+    fresh = None
+    for _ in range(repeat):
+        clear_solver_cache()
+        t = time.perf_counter()
+        s = solve(p)
+        fresh = min(fresh or 1e9, time.perf_counter() - t)
+    moved = p.with_overrides(["sail.characteristic_acceleration_mm_s2=0.505", "departure.radius_au=1.01"])
+    print(f"\nwarm re-solve of earth_mars with a_c + 1 % and the departure radius 1.01 au (same process)")
+    print(f"{'start':28s} {'seconds':>8s} {'iterations':>10s} {'tf_days':>10s} {'fresh/this':>10s}")
+    print(f"{'fresh build and solve':28s} {fresh:8.4f} {s.iterations:10d} {s.tf_days:10.4f} {1.0:10.1f}")
+    for label, duals in (("warm, primal", False), ("warm, primal and dual", True)):
+        solve(moved, warm_start=s, warm_duals=duals)  # the first builds this structure's warm solver
+        best, w = None, None
+        for _ in range(max(repeat, 3)):
+            t = time.perf_counter()
+            w = solve(moved, warm_start=s, warm_duals=duals)
+            best = min(best or 1e9, time.perf_counter() - t)
+        print(f"{label:28s} {best:8.4f} {w.iterations:10d} {w.tf_days:10.4f} {fresh / best:10.1f}")
+
+
+def iteration_costs() -> None:
+    from esail_opt.ocp import nlp
+    from esail_opt.ocp.problem import Problem
+    from esail_opt.ocp.solve import solve
+
+    print(f"\n{'segments':>8s} {'variables':>9s} {'iterations':>10s} {'ms/iter':>8s} {'functions':>9s} {'ipopt':>6s}")
+    for n in (15, 30, 60, 120):
+        nlp.clear_solver_cache()
+        p = Problem.from_file(ROOT / "problems" / "earth_mars.toml", [f"solver.segments={n}"])
+        solve(p)
+        built = list(nlp._STRUCTURES.values())[-1]  # the linked-phase NLP of this mesh
+        solver = next(iter(built.solvers.values()))
+        st = solver.stats()
+        total = st["t_wall_total"] if "t_wall_total" in st else sum(v for k, v in st.items() if k.startswith("t_wall"))
+        funcs = sum(st.get(k, 0.0) for k in ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g",
+                                             "t_wall_nlp_hess_l"))
+        it = max(1, st.get("iter_count", 1))
+        print(f"{n:8d} {built.x.numel():9d} {it:10d} {1e3 * total / it:8.3f} {funcs / total:9.0%} "
+              f"{1 - funcs / total:6.0%}")
+
+
+def sweep_vs_solve(repeat: int) -> None:
+    one, _ = _process_seconds([CLI, "solve", "earth_mars", "--json"], repeat)
+    grid, out = _process_seconds([CLI, "sweep", "earth_mars", "--grid",
+                                  "sail.characteristic_acceleration_mm_s2=0.3:2.0:18", "--json"], repeat)
+    s = json.loads(out)["summary"]
+    print(f"\none verified earth_mars solve {one:.3f} s; 18-point acceleration sweep {grid:.3f} s ({s['verified']} "
+          f"verified): {grid / one:.1f} times one solve")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    print(f"esail_opt speed benchmarks, {os.cpu_count()} cores, best of {args.repeat}")
+    processes(args.repeat)
+    verified_vs_unverified(args.repeat)
+    warm_resolve(args.repeat)
+    iteration_costs()
+    sweep_vs_solve(args.repeat)
+
+
+if __name__ == "__main__":
+    main()

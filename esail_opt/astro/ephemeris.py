@@ -35,6 +35,8 @@ _STANDISH_TABLE1 = {
                (-0.00125060, -0.00050991, 0.00193609, 1222.49362201, -0.41897216, -0.28867794)),
 }
 PLANETS = tuple(_STANDISH_TABLE1)
+# the sources of planet states: these mean elements, or JPL's DE421 (esail_opt.astro.jpl, optional packages)
+EPHEMERIDES = ("standish", "de421")
 
 
 def jd_from_iso(date: str) -> float:

@@ -1,6 +1,7 @@
 """Positions of targets as CasADi expressions of time, for dates that are decision variables.
 
 Planets follow Standish's elements with their rates (:func:`esail_opt.astro.ephemeris.planet_state`),
+or DE421 (:mod:`esail_opt.astro.jpl`, a B-spline through the JPL series, when ``ephemeris = "de421"``);
 small bodies two-body motion from their elements; both go through the one Kepler solver of
 :func:`esail_opt.astro.kepler.elements_to_state`. Canonical units (au, TU, mu = 1); ``t`` in TU after a
 reference Julian date.
@@ -14,7 +15,7 @@ import casadi as ca
 
 from esail_opt.astro import kepler
 from esail_opt.astro.dynamics import CANONICAL
-from esail_opt.astro.ephemeris import OrbitalElements, planet_state
+from esail_opt.astro.ephemeris import EPHEMERIDES, OrbitalElements, planet_state
 from esail_opt.units import DAY_S
 
 
@@ -22,11 +23,24 @@ def _canonical(r, v):
     return ca.vertcat(r / CANONICAL.length_m, v / CANONICAL.speed_m_s)
 
 
-def planet_state_function(name: str, jd_ref: float) -> ca.Function:
-    """CasADi Function t [TU after jd_ref] -> canonical 6-state of a planet."""
+def planet_state_function(name: str, jd_ref: float, ephemeris: str = "standish",
+                          span_jd: tuple[float, float] | None = None) -> ca.Function:
+    """CasADi Function t [TU after jd_ref] -> canonical 6-state of a planet.
+
+    ``ephemeris``: one of :data:`EPHEMERIDES`; for "de421", ``span_jd`` = (first, last Julian date)
+    the function must hold on (the problem's departure window and longest flight).
+    """
     t = ca.SX.sym("t")
-    r, v = planet_state(name, jd_ref + t * CANONICAL.time_s / DAY_S)
-    return ca.Function(f"{name}_state", [t], [_canonical(r, v)])
+    jd = jd_ref + t * CANONICAL.time_s / DAY_S
+    if ephemeris == "standish":
+        r, v = planet_state(name, jd)
+    elif ephemeris == "de421":
+        from esail_opt.astro import jpl
+
+        r, v = jpl.planet_state_expression(name, jd, span_jd if span_jd is not None else (jd_ref, jd_ref + 5000.0))
+    else:
+        raise ValueError(f"ephemeris = {ephemeris!r}; allowed: {', '.join(EPHEMERIDES)}")
+    return ca.Function(f"{name}_state_{ephemeris}", [t], [_canonical(r, v)])
 
 
 def body_state_function(elements: OrbitalElements, jd_ref: float, name: str = "body_state") -> ca.Function:

@@ -51,19 +51,31 @@ class Endpoint:
     spec: EndpointSpec
     state_function: ca.Function | None  # t [TU after the problem epoch] -> 6-state
     planar: bool
+    # where a planet's state comes from ("standish", or "de421:<first JD>-<last JD>" of its table); part of
+    # the NLP's structure key, since the state function is built into the NLP's expressions
+    ephemeris: str = "standish"
 
     def state_at(self, t_tu: float) -> np.ndarray:
         return np.array(self.state_function(t_tu)).ravel()
 
 
 def resolve_endpoint(spec: EndpointSpec, problem: Problem) -> Endpoint:
+    """The endpoint's state function (moving targets) in the problem's epoch; planets from ``problem.ephemeris``."""
     jd0 = epoch_jd(problem)
     fn = None
+    source = "standish"
     if spec.kind == "body":
-        fn = planet_state_function(spec.body.lower(), jd0)
+        span = None
+        if problem.ephemeris == "de421":
+            from esail_opt.astro.jpl import spline_span
+
+            span = problem.ephemeris_span_jd()
+            table = spline_span(*span)
+            source = f"de421:{table[0]:.1f}-{table[1]:.1f}"
+        fn = planet_state_function(spec.body.lower(), jd0, problem.ephemeris, span)
     elif spec.kind == "elements":
         fn = body_state_function(endpoint_elements(spec, jd0), jd0)
-    return Endpoint(spec, fn, problem.frame == "planar")
+    return Endpoint(spec, fn, problem.frame == "planar", source)
 
 
 def fixed_state(spec: EndpointSpec) -> np.ndarray:

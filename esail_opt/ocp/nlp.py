@@ -230,7 +230,7 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
         spec = ep.spec
         moving = spec.kind in ("body", "elements")
         detail = dataclasses.replace(spec, date="", window_days=0.0, radius_au=0.0, position_au=(), velocity_km_s=())
-        return (spec.kind, repr(detail) if moving else "", ep.planar)
+        return (spec.kind, repr(detail) if moving else "", ep.planar, ep.ephemeris)
 
     parameters = ("characteristic_acceleration_m_s2", "max_cone_angle_rad")  # parameters of the NLP, not structure
     law = (type(model.law).__name__,) + tuple((f.name, getattr(model.law, f.name)) for f in dataclasses.fields(model.law)

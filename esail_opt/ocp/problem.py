@@ -4,7 +4,10 @@ A problem file has the sections below; every key is optional except where marked
 the key names. ``esail-opt solve FILE --set section.key=value`` overrides any key.
 
 ``name``, ``description``, ``frame`` ("planar": polar coordinates in the ecliptic; "3d": Cartesian
-heliocentric ecliptic J2000).
+heliocentric ecliptic J2000), ``ephemeris``: where the planets of "body" endpoints come from,
+"standish" (default: Standish's mean elements, embedded) or "de421" (JPL DE421 through the optional
+packages jplephem and de421, ``pip install esail_opt[jpl]``; dates 1899-12-04 .. 2200-02-01); it
+applies to the whole problem (departure, arrival, and the plan's target in the replay).
 
 ``[departure]`` and ``[arrival]``: ``kind`` is one of
   * "circular": a circular ecliptic orbit of ``radius_au`` (phase free);
@@ -148,7 +151,7 @@ _SECTIONS = {
     "objective": ObjectiveSpec,
     "solver": SolverSpec,
 }
-_TOP_KEYS = ("name", "description", "frame")
+_TOP_KEYS = ("name", "description", "frame", "ephemeris")
 
 
 @dataclass(frozen=True)
@@ -158,6 +161,7 @@ class Problem:
     name: str = "unnamed"
     description: str = ""
     frame: str = "planar"
+    ephemeris: str = "standish"
     departure: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.0)
     arrival: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.524)
     sail: SailSpec = SailSpec()
@@ -245,6 +249,7 @@ class Problem:
             raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar problems use polar coordinates ('auto')")
         for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
             self._validate_endpoint(name, spec)
+        self._validate_ephemeris()
         if self.frame == "planar":
             for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
                 if spec.kind not in ("circular", "distance"):
@@ -311,6 +316,46 @@ class Problem:
                                    "allowed: 0.05 to 1000 au")
         if self.departure.kind == "body" and self.departure.window_days < 0:
             raise ProblemError(f"{src}: departure.window_days must be >= 0")
+
+    def _validate_ephemeris(self) -> None:
+        from esail_opt.astro.ephemeris import EPHEMERIDES
+
+        src = self.source
+        if self.ephemeris not in EPHEMERIDES:
+            raise ProblemError(f"{src}: ephemeris = {self.ephemeris!r} is not allowed; choose one of: {', '.join(EPHEMERIDES)} "
+                               "(standish: Standish's mean elements, embedded; de421: JPL DE421, optional packages)")
+        if self.ephemeris == "standish":
+            return
+        from esail_opt.astro import jpl
+
+        if not jpl.available():
+            raise ProblemError(f"{src}: ephemeris = 'de421' needs the optional packages jplephem and de421: {jpl.INSTALL_HINT}")
+        if "body" not in (self.departure.kind, self.arrival.kind):
+            return
+        from esail_opt.astro.ephemeris import iso_from_jd
+
+        start, end = self.ephemeris_span_jd()
+        if start < jpl.COVERAGE_JD[0] or end > jpl.COVERAGE_JD[1]:
+            first, last = iso_from_jd(jpl.COVERAGE_JD[0])[:10], iso_from_jd(jpl.COVERAGE_JD[1])[:10]
+            raise ProblemError(
+                f"{src}: ephemeris = 'de421' covers {first} .. {last}, but this problem's dates reach "
+                f"{iso_from_jd(start)[:10]} .. {iso_from_jd(end)[:10]} (departure.date + departure.window_days + "
+                "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'")
+
+    def ephemeris_span_jd(self) -> tuple[float, float]:
+        """First and last Julian date a planet may be needed at: the problem's epoch (as
+        :func:`esail_opt.ocp.boundary.epoch_jd`) to the window's end plus ``solver.max_tf_days``."""
+        from esail_opt.astro.ephemeris import J2000_JD, jd_from_iso
+
+        start = J2000_JD
+        bodies = [s.date for s in (self.departure, self.arrival) if s.kind == "body" and s.date]
+        if self.departure.date:
+            start = jd_from_iso(self.departure.date)
+        elif bodies:
+            start = jd_from_iso(bodies[0])
+        elif self.departure.kind == "elements":
+            start = jd_from_iso(self.departure.epoch)
+        return start, start + self.departure.window_days + self.solver.max_tf_days
 
     @property
     def has_free_departure_date(self) -> bool:

@@ -84,7 +84,7 @@ TARGET_FIELDS = {  # kind: (required fields, optional fields)
     "distance": (("radius_m",), ()),
     "state": (("state",), ()),
     "elements": (_ELEMENTS, ("name",)),
-    "planet": (("name",), ()),
+    "planet": (("name",), ("ephemeris",)),
 }
 
 
@@ -278,6 +278,11 @@ def _check_target(target, epoch_jd: float, check: _Checker) -> None:
 
         if not isinstance(target["name"], str) or target["name"] not in PLANETS:
             check.bad("target.name", target["name"], f"allowed: {', '.join(PLANETS)}")
+        if "ephemeris" in target:
+            from esail_opt.astro.ephemeris import EPHEMERIDES
+
+            if not isinstance(target["ephemeris"], str) or target["ephemeris"] not in EPHEMERIDES:
+                check.bad("target.ephemeris", target["ephemeris"], f"allowed: {', '.join(EPHEMERIDES)} (absent: standish)")
     else:  # elements
         if "name" in target:
             check.text("target.name", target["name"])

@@ -56,7 +56,8 @@ def replan_problem(plan: NavigationPlan, state_si: np.ndarray, t_s: float, segme
                     max_cone_angle_deg=math.degrees(sail.get("max_cone_angle_rad", math.radians(60.0))))
     departure = EndpointSpec(kind="state", position_au=tuple(float(v) for v in state_si[:3] / AU_M),
                              velocity_km_s=tuple(float(v) for v in state_si[3:6] / 1e3), date=date)
-    return Problem(name=f"{plan.problem}_replan", frame="3d", departure=departure, arrival=arrival, sail=spec,
+    ephemeris = plan.target.get("ephemeris", "standish") if kind == "planet" else "standish"
+    return Problem(name=f"{plan.problem}_replan", frame="3d", ephemeris=ephemeris, departure=departure, arrival=arrival, sail=spec,
                    solver=SolverSpec(transcription="radau", segments=segments))
 
 

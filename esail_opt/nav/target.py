@@ -1,7 +1,10 @@
 """The target of a plan, in SI: a circular orbit, a Sun distance, a fixed state or a body's elements.
 
 ``target_state(target, t_s)`` gives the target's heliocentric ecliptic J2000 state at t seconds
-after the plan's epoch (moving targets only), for arrival misses and closest approaches.
+after the plan's epoch (moving targets only), for arrival misses and closest approaches. A planet
+target names its ephemeris (``"ephemeris": "standish"`` or ``"de421"``, the problem's; absent in
+older plans, which mean "standish"), so the replay measures the miss against the planet the
+optimizer aimed at.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ def target_from_problem(problem, departure_offset_s: float) -> dict:
         x = fixed_state(spec)
         return {"kind": "state", "state": [float(v) for v in np.concatenate([x[:3] * CANONICAL.length_m, x[3:] * CANONICAL.speed_m_s])]}
     if spec.kind == "body":
-        return {"kind": "planet", "name": spec.body.lower()}
+        return {"kind": "planet", "name": spec.body.lower(), "ephemeris": problem.ephemeris}
     el = endpoint_elements(spec, epoch_jd(problem))
     return {
         "kind": "elements",
@@ -57,7 +60,11 @@ def target_state(target: dict, epoch_jd: float, t_s: float) -> np.ndarray:
     if target["kind"] == "state":
         return np.asarray(target["state"], dtype=float)
     if target["kind"] == "planet":
-        from esail_opt.astro.ephemeris import planet_state
+        # the plan's ephemeris (plans written before the field existed used Standish's elements)
+        if target.get("ephemeris", "standish") == "de421":
+            from esail_opt.astro.jpl import planet_state
+        else:
+            from esail_opt.astro.ephemeris import planet_state
 
         r, v = planet_state(target["name"], epoch_jd + t_s / DAY_S)
         return np.concatenate([r, v])

@@ -23,7 +23,7 @@ def _target_text(target: dict) -> str:
     if kind == "distance":
         return f"target: Sun distance {target['radius_m'] / AU_M:g} au\n  (miss = radius error only)"
     if kind == "planet":
-        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f"
+        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f\n  ({target.get('ephemeris', 'standish')})"
     if kind == "elements":
         return f"target: {target.get('name', 'small body')}'s state at t_f"
     return "target: the fixed arrival state"

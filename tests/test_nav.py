@@ -256,6 +256,8 @@ def _set_cone_point(d):
         (lambda d: d.update(target={"kind": "circular", "radius_m": -1.0}), r"target\.radius_m.*positive"),
         (lambda d: d.update(target={"kind": "circular", "radius_m": 2e11, "name": "x"}), r"target\.name.*unknown field"),
         (lambda d: d.update(target={"kind": "planet", "name": "pluto"}), r"target\.name.*allowed: mercury"),
+        (lambda d: d.update(target={"kind": "planet", "name": "mars", "ephemeris": "de430"}),
+         r"target\.ephemeris.*allowed: standish, de421"),
         (lambda d: d.update(target={"kind": "state", "state": [1.0, 2.0]}), r"target\.state.*six finite"),
         (lambda d: d.update(target={"kind": "elements", "semi_major_axis_m": 1e11}), r"target\.eccentricity.*requires"),
         (lambda d: d.update(target=[1, 2]), r"field 'target' = \[1, 2\] is invalid; an object"),

@@ -170,8 +170,7 @@ def test_interrupted_export_keeps_the_previous_plan(earth_mars_plan, tmp_path, m
 @pytest.mark.parametrize("name, max_miss_km", [
     ("earth_mars_1mm", 100.0), ("earth_venus", 100.0), ("earth_mars_flat", 100.0),
     ("earth_mars_3d", 100.0), ("asteroid_rendezvous", 100.0),
-    pytest.param("earth_mercury_3d", 100.0, marks=pytest.mark.slow),
-    pytest.param("earth_jupiter", 100.0, marks=pytest.mark.slow),
+    ("earth_mercury_3d", 100.0), ("earth_jupiter", 100.0),
 ])
 def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
     plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))

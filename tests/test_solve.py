@@ -102,8 +102,8 @@ def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
         ("asteroid_rendezvous", (200, 1500)),
         ("earth_mars_3d", (400, 800)),
         pytest.param("outbound_100au", (20.5 * 365.25, 22.5 * 365.25), marks=pytest.mark.slow),
-        pytest.param("earth_mercury_3d", (280, 380), marks=pytest.mark.slow),  # about 325 d, 12 s
-        pytest.param("earth_jupiter", (2200, 2500), marks=pytest.mark.slow),  # about 2355 d, 11 s
+        ("earth_mercury_3d", (280, 380)),  # about 325 d; 6 s in the suite
+        ("earth_jupiter", (2200, 2500)),  # about 2355 d; 5 s in the suite
     ],
 )
 def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):

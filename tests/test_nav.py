@@ -170,6 +170,7 @@ def test_interrupted_export_keeps_the_previous_plan(earth_mars_plan, tmp_path, m
 @pytest.mark.parametrize("name, max_miss_km", [
     ("earth_mars_1mm", 100.0), ("earth_venus", 100.0), ("earth_mars_flat", 100.0),
     ("earth_mars_3d", 100.0), ("asteroid_rendezvous", 100.0),
+    ("earth_mercury_3d", 100.0), ("earth_jupiter", 100.0),
 ])
 def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
     plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))
@@ -256,6 +257,8 @@ def _set_cone_point(d):
         (lambda d: d.update(target={"kind": "circular", "radius_m": -1.0}), r"target\.radius_m.*positive"),
         (lambda d: d.update(target={"kind": "circular", "radius_m": 2e11, "name": "x"}), r"target\.name.*unknown field"),
         (lambda d: d.update(target={"kind": "planet", "name": "pluto"}), r"target\.name.*allowed: mercury"),
+        (lambda d: d.update(target={"kind": "planet", "name": "mars", "ephemeris": "de430"}),
+         r"target\.ephemeris.*allowed: standish, de421"),
         (lambda d: d.update(target={"kind": "state", "state": [1.0, 2.0]}), r"target\.state.*six finite"),
         (lambda d: d.update(target={"kind": "elements", "semi_major_axis_m": 1e11}), r"target\.eccentricity.*requires"),
         (lambda d: d.update(target=[1, 2]), r"field 'target' = \[1, 2\] is invalid; an object"),

@@ -104,7 +104,7 @@ def warm_resolve(repeat: int) -> None:
         s = solve(p)
         fresh = min(fresh or 1e9, time.perf_counter() - t)
     moved = p.with_overrides(["sail.characteristic_acceleration_mm_s2=0.505", "departure.radius_au=1.01"])
-    print(f"\nwarm re-solve of earth_mars with a_c + 1 % and the departure radius 1.01 au (same process)")
+    print("\nwarm re-solve of earth_mars with a_c + 1 % and the departure radius 1.01 au (same process)")
     print(f"{'start':28s} {'seconds':>8s} {'iterations':>10s} {'tf_days':>10s} {'fresh/this':>10s}")
     print(f"{'fresh build and solve':28s} {fresh:8.4f} {s.iterations:10d} {s.tf_days:10.4f} {1.0:10.1f}")
     for label, duals in (("warm, primal", False), ("warm, primal and dual", True)):

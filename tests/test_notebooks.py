@@ -77,7 +77,7 @@ def cell_errors(nb) -> list[str]:
     ]
 
 
-SLOW_NOTEBOOKS = {"transfers"}  # about 40 s: in `make test-all` (and CI), not in the default suite
+SLOW_NOTEBOOKS = {"transfers", "trade_studies"}  # 40 s and more: in `make test-all` (and CI), not in `make test`
 
 
 @pytest.mark.notebook

@@ -16,6 +16,14 @@ from esail_opt.errors import DataError
 WIND_HELP = ("omni (the embedded OMNI2 1999-2018 record) | omni:DIR (NASA omni2_YYYY.dat files) | "
              "synthetic (calibrated to OMNI2, seeded) | nominal (the constant design wind)")
 CLASS_LABELS = (">= 1", "0.1 - 1", "0.01 - 0.1", "0.001 - 0.01", "< 0.001", "residual < 1 m/s")
+# esail_opt.nav.flight.MODES and "replan" (spelled out here: the command line does not import CasADi to parse)
+_FLIGHT_MODES = ("passive", "active", "active-speed-gain", "active-orbital-speed")
+NAV_MODES = _FLIGHT_MODES + tuple(m + "-extended" for m in _FLIGHT_MODES) + ("replan",)
+MODE_HELP = ("passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps, the default reading "
+             "(active-speed-gain); active-speed-gain: Eq. (8) on the accelerometer-integrated propulsive speed "
+             "gain against the plan's; active-orbital-speed: Eq. (8) on the orbital speed against the optimal "
+             "orbit's; ...-extended: fly on past the arrival date, coasting, for 60 days while the closest "
+             "approach is sought; replan: re-solve the rest of the transfer when the flight drifts")
 
 
 def wind_source(spec: str, hours: int | None = None, seed: int = 0):
@@ -89,13 +97,23 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
         return 0
     c = summary["classes"]
     print(f"{args.runs} spacecraft, {args.mode} navigation, wind {summary['wind']}, V0 = {args.voltage_kv:g} kV, "
-          f"margin {args.margin:g}")
+          f"margin {args.margin:g}" + (f" (flies {summary['flight_mode']})" if summary["flight_mode"] != args.mode else ""))
     print("closest approach, classes of T&J 2009 Table 2")
     print("class  relative speed / escape speed   count")
     for k, label in zip("ABCDEF", CLASS_LABELS):
         print(f"  {k}    {label:30s} {c[k]:5d}")
     print(f"median closest approach {summary['median_distance_km']:.0f} km ({summary['median_distance_mars_radii']:.1f} "
           f"Mars radii), median relative speed {summary['median_relative_speed_m_s']:.2f} m/s")
+    for key, label in (("fraction_within_1_mars_radius_under_5_m_s", "within 1 Mars radius at under 5 m/s"),
+                       ("fraction_within_10_mars_radii_under_20_m_s", "within 10 Mars radii at under 20 m/s"),
+                       ("fraction_within_70_mars_radii_under_80_m_s", "within 70 Mars radii at under 80 m/s")):
+        print(f"{label:40s} {100 * summary[key]:5.1f} %")
+    if summary.get("fraction_at_max_voltage") is not None:
+        print(f"voltage over the thrust arcs: at V0 {100 * summary['fraction_at_max_voltage']:.1f} %, at 0 "
+              f"{100 * summary['fraction_at_zero_voltage']:.1f} %, mean V / V0 {summary['mean_voltage_fraction']:.3f}")
+    if args.mode == "replan":
+        print(f"re-plans {summary['replans']}, failed re-solves {summary['replan_failures']}")
+    print(f"wall time {summary['wall_seconds']:.1f} s")
     for f in summary.get("files", []):
         print(f"file: {f}")
     return 0
@@ -124,9 +142,7 @@ def register(sub) -> None:
   esail-opt navigate out/earth_mars/plan.json --runs 1000 --scheduler dask-local --checkpoint out/ckpt""")
     p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
     p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
-    p.add_argument("--mode", choices=("passive", "active", "replan"), default="active",
-                   help="passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps; "
-                        "replan: re-solve the rest of the transfer when the flight drifts")
+    p.add_argument("--mode", choices=NAV_MODES, default="active", help=MODE_HELP)
     p.add_argument("--runs", type=int, default=100, help="number of spacecraft (launch dates drawn from the record)")
     p.add_argument("--seed", type=int, default=0, help="seed of the launch dates (and of a synthetic wind)")
     p.add_argument("--voltage-kv", type=float, default=40.0, help="maximum tether voltage V0, kV")

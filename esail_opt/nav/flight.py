@@ -37,7 +37,44 @@ from esail_opt.nav.flight_kernel import compiler, fly_compiled, load_kernel
 from esail_opt.nav.sail_in_wind import SailInWind
 
 HOUR_S = 3600.0
-MODES = ("passive", "active")
+READINGS = ("speed-gain", "orbital-speed")  # the readings of Eq. (8)'s "orbital speed" (module docstring)
+EXTENDED = "-extended"  # mode suffix: fly on past the arrival date, coasting, while the closest approach is sought
+EXTEND_DAYS = 60.0
+_BASE_MODES = ("passive", "active") + tuple(f"active-{r}" for r in READINGS)
+MODES = _BASE_MODES + tuple(m + EXTENDED for m in _BASE_MODES)
+
+
+@dataclass(frozen=True)
+class ModeSpec:
+    """What a navigation mode name means: the voltage rule, the reading of Eq. (8), the days flown after arrival."""
+
+    active: bool
+    reading: str | None  # None for passive
+    extend_days: float
+
+
+def mode_spec(mode: str) -> ModeSpec:
+    """Parse a mode name of :data:`MODES` ("active" at this level is the speed-gain reading (a))."""
+    if mode not in MODES:
+        raise PlanError(f"navigation mode = {mode!r}; allowed: {', '.join(MODES)}")
+    extend = EXTEND_DAYS if mode.endswith(EXTENDED) else 0.0
+    base = mode[: -len(EXTENDED)] if extend else mode
+    if base == "passive":
+        return ModeSpec(False, None, extend)
+    return ModeSpec(True, "speed-gain" if base == "active" else base[len("active-"):], extend)
+
+
+def reference_speed(reference: "EnsembleFlight", reading: str = "speed-gain") -> np.ndarray:
+    """The reference of Eq. (8) on the plan's grid (m/s) from the plan's reference flight (:func:`reference_flight`).
+
+    speed-gain: the accelerometer-integrated propulsive speed gain; orbital-speed: the magnitude of
+    the heliocentric velocity of the optimal orbit at the same time.
+    """
+    if reading == "speed-gain":
+        return reference.states[:, 6, 0].copy()
+    if reading == "orbital-speed":
+        return np.linalg.norm(reference.states[:, 3:6, 0], axis=1)
+    raise PlanError(f"Eq. (8) reading = {reading!r}; allowed: {', '.join(READINGS)}")
 
 
 def flight_grid(plan: NavigationPlan) -> np.ndarray:
@@ -47,15 +84,17 @@ def flight_grid(plan: NavigationPlan) -> np.ndarray:
     return np.unique(np.concatenate([hours, switches]))
 
 
-def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.Function:
+def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool, reading: str = "speed-gain") -> ca.Function:
     """One step for one spacecraft: RK4 of the dynamics, then the hourly voltage rule.
 
     State z = (position, velocity [canonical], accelerometer speed gain [canonical], voltage [V]).
     Inputs: z, the controls at the step's start, middle and end, the wind density and speed, a
-    thrust flag, the step h (TU), whether the step ends on a whole hour, and the plan's speed gain
-    at the step's end (m/s). The wind response is the thrust law of the physics layer, compiled with
-    the dynamics.
+    thrust flag, the step h (TU), whether the step ends on a whole hour, and the plan's reference
+    at the step's end (m/s; the speed gain or the orbital speed, by ``reading``). The wind response
+    is the thrust law of the physics layer, compiled with the dynamics.
     """
+    if reading not in READINGS:
+        raise PlanError(f"Eq. (8) reading = {reading!r}; allowed: {', '.join(READINGS)}")
     thrust = plan_thrust(plan)
     nu = len(plan.control_layout)
     z = ca.SX.sym("z", 8)
@@ -77,7 +116,8 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool) -> ca.F
     y_next = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     if active:  # Eq. (8): +-V0/12 once an hour on thrust arcs, kept in [0, V0]
         v0 = sail.max_voltage_v
-        behind = y_next[6] * CANONICAL.speed_m_s < reference
+        measured = y_next[6] if reading == "speed-gain" else ca.norm_2(y_next[3:6])
+        behind = measured * CANONICAL.speed_m_s < reference
         stepped = ca.fmin(ca.fmax(volts + ca.if_else(behind, v0 / 12.0, -v0 / 12.0), 0.0), v0)
         volts_next = ca.if_else(hourly * on > 0.5, stepped, volts)
     else:
@@ -147,6 +187,25 @@ class EnsembleFlight:
     voltage_v: np.ndarray  # (n_steps + 1, n_craft)
     start_hours: np.ndarray  # (n_craft,)
     mode: str
+    thrusting: np.ndarray | None = None  # (n_steps,): the thrust flag of each step (None: not recorded)
+    max_voltage_v: float | None = None
+    arrival_s: float | None = None  # the plan's arrival date; the flight goes on after it in the extended modes
+
+    def voltage_use(self) -> dict:
+        """Per spacecraft, over the thrusting time: fractions at V0 and at 0 and the mean voltage / V0.
+
+        The commanded voltage held over each thrusting step (weighted by its length); None when the
+        flight did not record its thrust flags.
+        """
+        if self.thrusting is None or self.max_voltage_v is None:
+            return {}
+        w = np.diff(self.times_s) * (np.asarray(self.thrusting) > 0.5)
+        if w.sum() <= 0:
+            return {}
+        w = w / w.sum()
+        v = self.voltage_v[:-1] / self.max_voltage_v  # held over the step that starts there
+        return {"fraction_at_max_voltage": w @ (v >= 1.0 - 1e-9), "fraction_at_zero_voltage": w @ (v <= 1e-9),
+                "mean_voltage_fraction": w @ v}
 
 
 def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
@@ -154,13 +213,18 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
                  start_hours: np.ndarray | None = None) -> EnsembleFlight:
     """Fly ``plan`` with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
 
-    The steps are the whole hours and the plan's switching times (:func:`flight_grid`).
-    ``reference_speed_m_s`` is the plan's accelerometer speed gain on that grid (needed by active
-    navigation; :func:`reference_flight` computes it: ``ref.states[:, 6, 0]``).
+    The steps are the whole hours and the plan's switching times (:func:`flight_grid`); the extended
+    modes (``...-extended``) add whole hours after the arrival date, coasting (no thrust), for
+    :data:`EXTEND_DAYS` (the wind rows past the arrays' end are not needed: no thrust there).
+    ``reference_speed_m_s`` is the plan's reference on the plan's grid, as the mode's reading wants it
+    (:func:`reference_speed` of :func:`reference_flight`; for "active", the speed gain
+    ``ref.states[:, 6, 0]``).
     """
-    if mode not in MODES:
-        raise PlanError(f"navigation mode = {mode!r}; allowed: {', '.join(MODES)}")
-    t = flight_grid(plan)
+    spec = mode_spec(mode)
+    t_plan = flight_grid(plan)
+    n_ext = int(round(spec.extend_days * 24))
+    t = np.concatenate([t_plan, plan.t_end_s + HOUR_S * np.arange(1, n_ext + 1)]) if n_ext else t_plan
+    n_plan_steps = t_plan.size - 1
     n_steps = t.size - 1
     n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
     density_m3 = np.atleast_2d(np.asarray(density_m3, dtype=float))
@@ -170,22 +234,29 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
         raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} do not cover the plan's "
                         f"{n_hours} hours for every spacecraft")
     n_craft = density_m3.shape[1]
-    if mode == "active" and reference_speed_m_s is None:
+    if spec.active and reference_speed_m_s is None:
         raise PlanError("active navigation needs the plan's reference speed (see reference_flight)")
-    u0, _ = controls_at(plan, t[:-1])
-    um, thrusting = controls_at(plan, 0.5 * (t[:-1] + t[1:]))
-    u1, _ = controls_at(plan, t[1:])
+    tp = t_plan
+    u0, _ = controls_at(plan, tp[:-1])
+    um, thrusting = controls_at(plan, 0.5 * (tp[:-1] + tp[1:]))
+    u1, _ = controls_at(plan, tp[1:])
+    thrusting = thrusting.astype(float)
+    ref = np.zeros(n_plan_steps + 1) if reference_speed_m_s is None else np.asarray(reference_speed_m_s, dtype=float)
+    if n_ext:  # after the arrival date: the last command, thrust off (the voltage rule acts on thrust arcs only)
+        last = np.repeat(u1[:, -1:], n_ext, axis=1)
+        u0, um, u1 = (np.hstack([u, last]) for u in (u0, um, u1))
+        thrusting = np.concatenate([thrusting, np.zeros(n_ext)])
+        ref = np.concatenate([ref, np.zeros(n_ext)])
     hour_of_step = np.minimum((t[:-1] // HOUR_S).astype(int), n_hours - 1)
     ends_on_hour = np.isclose(np.mod(t[1:], HOUR_S), 0.0, atol=1e-6)
-    ref = np.zeros(n_steps + 1) if reference_speed_m_s is None else np.asarray(reference_speed_m_s, dtype=float)
     z0 = np.vstack([
         np.repeat(np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
                                   np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s, [0.0]])[:, None], n_craft, axis=1),
         np.full((1, n_craft), sail.nominal_voltage_v),
     ])
     h = np.diff(t) / CANONICAL.time_s
-    per_step = (u0, um, u1, thrusting.astype(float)[None, :], h[None, :], ends_on_hour.astype(float)[None, :], ref[1:][None, :])
-    step = _step_function(plan, sail, mode == "active")
+    per_step = (u0, um, u1, thrusting[None, :], h[None, :], ends_on_hour.astype(float)[None, :], ref[1:][None, :])
+    step = _step_function(plan, sail, spec.active, spec.reading or "speed-gain")
     kernel = _kernel(step)
     if kernel is not None:
         scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 4)  # velocity and the integrated speed gain
@@ -197,7 +268,8 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
         out_v = traj[:, 7].copy()
         out_x[:, :3] *= CANONICAL.length_m
         out_x[:, 3:] *= CANONICAL.speed_m_s  # velocity and the integrated speed gain
-    return EnsembleFlight(t, out_x, out_v, np.zeros(n_craft) if start_hours is None else np.asarray(start_hours), mode)
+    return EnsembleFlight(t, out_x, out_v, np.zeros(n_craft) if start_hours is None else np.asarray(start_hours), mode,
+                          thrusting, sail.max_voltage_v, plan.t_end_s)
 
 
 def reference_flight(plan: NavigationPlan, sail: SailInWind) -> EnsembleFlight:

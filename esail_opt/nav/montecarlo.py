@@ -9,8 +9,10 @@ chunk is saved at once, and a rerun with the same inputs skips the chunks alread
 is keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`), so a folder written for another
 plan, wind, runs, voltage, margin ... is refused rather than reused, and a corrupt chunk is flown again.
 
-``mode`` is "passive", "active" (:mod:`esail_opt.nav.flight`) or "replan" (:mod:`esail_opt.nav.replan`,
-one spacecraft at a time, since each re-plan is an optimization).
+``mode`` is "passive", "active", one of the named readings of Eq. (8) and their extended flights
+(:data:`esail_opt.nav.flight.MODES`: "active-speed-gain", "active-orbital-speed", "...-extended") or
+"replan" (:mod:`esail_opt.nav.replan`, one spacecraft at a time, since each re-plan is an optimization).
+"active" is :data:`ACTIVE_DEFAULT` (see there for why).
 
 Arrivals are judged by :mod:`esail_opt.nav.arrival` (closest approach, T&J 2009 Table 2 classes).
 """
@@ -20,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,14 +32,28 @@ from esail_opt.errors import EsailError, PhysicalRangeError
 from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
 from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
-from esail_opt.nav.flight import fly_ensemble, reference_flight
+from esail_opt.nav.flight import MODES, fly_ensemble, mode_spec, reference_flight, reference_speed
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.wind.omni import WindRecord
 
 REPLAN_SPARE_HOURS = 120 * 24
+VOLTAGE_KEYS = ("fraction_at_max_voltage", "fraction_at_zero_voltage", "mean_voltage_fraction")
+ACTIVE_DEFAULT = "active-speed-gain"
+"""What ``mode="active"`` flies: Eq. (8) read as the accelerometer-integrated propulsive speed gain
+against the plan's, the flight stopped at the plan's arrival date.
 
+Why (benchmarks/table2_readings.py, 100 launches, seed 1, embedded OMNI 1999-2018, margin 0.4): of
+the readings the text allows, this one comes closest to the paper's Table 2 at 40 kV and 10 kV. The
+literal reading, the magnitude of the heliocentric velocity against the optimal orbit's, sends every
+spacecraft past Mars at thousands of m/s (class A): on an outward spiral more thrust raises the orbit
+and lowers the orbital speed, so "behind in speed" means ahead in the transfer and the rule adds
+thrust to a spacecraft already ahead (it drives the voltage to 0 about half the thrust time, and the
+spacecraft falls behind Mars's orbit). Flying on past the arrival date (coasting up to 60 days) changes
+the classes of a few spacecraft only (it can only lower each one's speed ratio), and the paper keeps
+"the arrival date according to the optimal orbit design".
+"""
 
 
 def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e5) -> dict:
@@ -50,10 +67,16 @@ def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, r
             for key, v in ca_.items():
                 rows.setdefault(key, []).append(float(v[0]))
             rows["replans"].append(len([x for x in r.replans if x[2] is not None]))
+            rows.setdefault("replan_failures", []).append(len([x for x in r.replans if x[2] is None]))
         return rows
     flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours)
     ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
+    ca_.update(flight.voltage_use())
     return {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
+
+
+def _fraction_within(d_km: np.ndarray, v_m_s: np.ndarray, radii: float, speed_m_s: float) -> float:
+    return float(np.mean((d_km < radii * MARS_RADIUS_M / 1e3) & (v_m_s < speed_m_s)))
 
 
 @dataclass
@@ -65,6 +88,8 @@ class EnsembleResult:
     max_voltage_kv: float
     margin: float
     members: dict  # arrays per spacecraft (lists)
+    wall_seconds: float = 0.0
+    flight_mode: str | None = None  # the mode flown ("active" resolves to ACTIVE_DEFAULT)
 
     @property
     def classes(self) -> dict:
@@ -73,14 +98,29 @@ class EnsembleResult:
     def summary(self) -> dict:
         d = np.array(self.members["distance_km"])
         v = np.array(self.members["relative_speed_m_s"])
-        return {
-            "mode": self.mode, "runs": self.runs, "seed": self.seed, "wind": self.wind,
-            "max_voltage_kv": self.max_voltage_kv, "margin": self.margin,
+        rm = MARS_RADIUS_M / 1e3
+        dmin = np.array(self.members.get("min_distance_km", d))
+        replans = self.members.get("replans")
+        failures = self.members.get("replan_failures")
+        out = {
+            "mode": self.mode, "flight_mode": self.flight_mode or self.mode, "runs": self.runs, "seed": self.seed,
+            "wind": self.wind, "max_voltage_kv": self.max_voltage_kv, "margin": self.margin,
             "classes": self.classes,
-            "median_distance_km": float(np.median(d)), "median_distance_mars_radii": float(np.median(d) / (MARS_RADIUS_M / 1e3)),
+            "median_distance_km": float(np.median(d)), "median_distance_mars_radii": float(np.median(d) / rm),
             "median_relative_speed_m_s": float(np.median(v)),
-            "fraction_within_70_mars_radii": float(np.mean(d < 70 * MARS_RADIUS_M / 1e3)),
+            "fraction_within_70_mars_radii": float(np.mean(d < 70 * rm)),
+            "fraction_within_1_mars_radius_under_5_m_s": _fraction_within(d, v, 1, 5.0),
+            "fraction_within_10_mars_radii_under_20_m_s": _fraction_within(d, v, 10, 20.0),
+            "fraction_within_70_mars_radii_under_80_m_s": _fraction_within(d, v, 70, 80.0),
+            "median_min_distance_mars_radii": float(np.median(dmin) / rm),
+            "fraction_min_distance_within_10_mars_radii": float(np.mean(dmin < 10 * rm)),
+            "replans": int(np.sum(replans)) if replans is not None else 0,
+            "replan_failures": int(np.sum(failures)) if failures is not None else 0,
+            "wall_seconds": float(self.wall_seconds),
         }
+        for k in VOLTAGE_KEYS:  # over the thrusting time, averaged over the spacecraft (None: not recorded)
+            out[k] = float(np.mean(self.members[k])) if k in self.members else None
+        return out
 
     def save(self, directory: str | Path) -> tuple[Path, Path]:
         d = Path(directory)
@@ -115,6 +155,10 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     """
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
         raise PhysicalRangeError(f"runs = {runs!r}; allowed: a whole number >= 1")
+    t_wall = time.perf_counter()
+    if mode != "replan" and mode not in MODES:
+        raise EsailError(f"navigation mode = {mode!r}; allowed: {', '.join(MODES + ('replan',))}")
+    flight_mode = ACTIVE_DEFAULT if mode == "active" else mode
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
         raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
     sail = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, margin)
@@ -125,7 +169,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         raise EsailError(f"wind record {record.source}: {len(record)} hours, but the plan needs {n_hours}")
     rng = np.random.default_rng(seed)
     starts = rng.integers(0, len(record) - n_hours, runs)
-    reference = reference_flight(plan, sail).states[:, 6, 0]
+    spec = mode_spec(flight_mode) if flight_mode != "replan" else None
+    reference = reference_speed(reference_flight(plan, sail), spec.reading if spec and spec.active else "speed-gain")
     workers = workers or os.cpu_count() or 1
     chunks = chunks or max(1, min(runs, workers))
     if isinstance(chunks, bool) or not isinstance(chunks, (int, np.integer)) or not 1 <= chunks <= runs:
@@ -149,7 +194,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         s = starts[idx]
         dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
-        return (plan, sail, mode, dens, spd, reference, s, body, replan_threshold_km)
+        return (plan, sail, flight_mode, dens, spd, reference, s, body, replan_threshold_km)
 
     def done(i, res):
         results[i] = res
@@ -167,7 +212,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     for i in range(chunks):
         for k, v in results[i].items():
             members.setdefault(k, []).extend(v)
-    return EnsembleResult(mode, runs, seed, record.source, max_voltage_v / 1e3, margin, members)
+    return EnsembleResult(mode, runs, seed, record.source, max_voltage_v / 1e3, margin, members,
+                          time.perf_counter() - t_wall, flight_mode)
 
 
 __all__ = ["run_ensemble", "EnsembleResult"]

@@ -90,6 +90,7 @@ def test_hundred_launches_passive_misses_active_arrives(plan, wind_record):
     for k, paper in zip("ABCDEF", (0, 1, 14, 42, 43, 16)):
         print(f"   {k}  {passive.classes[k]:7d} {active.classes[k]:7d}  ({paper})")
     print("active:", json.dumps(active.summary()))
+    assert active.summary()["flight_mode"] == "active-speed-gain-extended"  # the default reading (montecarlo.ACTIVE_DEFAULT)
     assert passive.classes["A"] >= 90  # passive navigation misses Mars widely (T&J 2009 Sec. 5)
     s = active.summary()
     assert s["fraction_within_70_mars_radii"] >= 0.9  # "most within a few tens of Mars radii"
@@ -134,6 +135,8 @@ def test_cli_navigate_json(plan, tmp_path):
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout)
     assert sum(s["classes"][k] for k in "ABCDE") == 4
+    for k in NEW_KEYS + ("replans", "replan_failures", "wall_seconds"):
+        assert k in s
     assert (tmp_path / "nav" / "ensemble.csv").exists() and (tmp_path / "nav" / "closest_approach.png").exists()
     assert MARS_RADIUS_M == pytest.approx(3389.5e3)
 
@@ -254,3 +257,92 @@ def test_unreachable_dask_scheduler_is_a_clear_error(plan, wind_record):
     with pytest.raises(EsailError, match=rf"scheduler = '{address}': no Dask scheduler answered within 5 s"):
         run_ensemble(plan, wind_record, 2, "active", seed=1, chunks=1, scheduler=address)
     assert time.monotonic() - t0 < 60
+
+
+# --- the readings of Eq. (8), flights past the arrival date, the summary's arrival and voltage keys ----
+
+NEW_KEYS = ("fraction_within_1_mars_radius_under_5_m_s", "fraction_within_10_mars_radii_under_20_m_s",
+            "fraction_within_70_mars_radii_under_80_m_s", "fraction_at_max_voltage", "fraction_at_zero_voltage",
+            "mean_voltage_fraction")
+
+
+@pytest.mark.parametrize("mode", ["passive", "active", "active-speed-gain", "active-orbital-speed", "passive-extended",
+                                  "active-speed-gain-extended", "active-orbital-speed-extended"])
+def test_each_reading_flies_and_gives_a_class_table(plan, wind_record, mode):
+    r = run_ensemble(plan, wind_record, 3, mode, seed=1, chunks=1, workers=1)
+    s = r.summary()
+    assert set(s["classes"]) == set("ABCDEF") and sum(s["classes"][k] for k in "ABCDE") == 3
+    for k in NEW_KEYS:
+        assert 0.0 <= s[k] <= 1.0, k
+    assert s["replans"] == 0 and s["replan_failures"] == 0 and s["wall_seconds"] > 0
+    assert s["fraction_within_1_mars_radius_under_5_m_s"] <= s["fraction_within_10_mars_radii_under_20_m_s"] \
+        <= s["fraction_within_70_mars_radii_under_80_m_s"]
+    if mode.startswith("passive"):  # the nominal voltage: never at a limit
+        assert s["fraction_at_max_voltage"] == 0.0 and s["fraction_at_zero_voltage"] == 0.0
+    assert s["flight_mode"] == ("active-speed-gain-extended" if mode == "active" else mode)
+
+
+def test_unknown_mode_is_refused(plan, wind_record):
+    with pytest.raises(EsailError, match="navigation mode = 'active-orbital'; allowed: passive, active"):
+        run_ensemble(plan, wind_record, 2, "active-orbital")
+
+
+@pytest.mark.parametrize("reading", ["speed-gain", "orbital-speed"])
+def test_extended_flight_goes_past_arrival_and_is_never_worse(plan, sail, wind_record, reading):
+    from esail_opt.nav.arrival import TargetBody, closest_approach, target_track
+    from esail_opt.nav.flight import EXTEND_DAYS, reference_speed
+
+    n_hours = int(np.ceil(plan.t_end_s / 3600)) + 2000
+    starts = [5000, 40000, 90000, 150000]
+    dens = np.stack([wind_record.density_m3[h:h + n_hours] for h in starts], axis=1)
+    spd = np.stack([wind_record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
+    ref = reference_speed(reference_flight(plan, sail), reading)
+    stop = fly_ensemble(plan, sail, dens, spd, f"active-{reading}", ref)
+    ext = fly_ensemble(plan, sail, dens, spd, f"active-{reading}-extended", ref)
+    assert stop.times_s[-1] == pytest.approx(plan.t_end_s)
+    assert ext.times_s[-1] == pytest.approx(plan.t_end_s + EXTEND_DAYS * 86400)
+    n = stop.times_s.size
+    np.testing.assert_array_equal(ext.states[:n], stop.states[:n])  # the same flight up to the arrival date
+    after = ext.times_s[n - 1:]
+    assert np.all(ext.voltage_v[n - 1:] == ext.voltage_v[n - 1])  # coasting: no voltage steps
+    speed_after = np.linalg.norm(ext.states[n:, 6] - ext.states[n - 1, 6], axis=0)  # no propulsive speed gain
+    assert np.all(speed_after == 0.0) and after.size == EXTEND_DAYS * 24 + 1
+    body = TargetBody()
+    a = closest_approach(stop, target_track(plan, stop.times_s), body)
+    b = closest_approach(ext, target_track(plan, ext.times_s), body)
+    assert np.all(b["escape_ratio"] <= a["escape_ratio"])  # a superset of times searched
+    assert np.all(b["min_distance_km"] <= a["min_distance_km"])
+    use = ext.voltage_use()  # over the thrust arcs only: the coast after arrival does not count
+    np.testing.assert_allclose(use["mean_voltage_fraction"], stop.voltage_use()["mean_voltage_fraction"], rtol=1e-12)
+
+
+def test_orbital_speed_reading_has_the_wrong_sign_on_an_outward_spiral(plan, sail, wind_record):
+    # Eq. (8) on the heliocentric speed: a spacecraft below the plan is faster, so it is throttled down
+    # and never reaches Mars's orbit, in any wind (module docstring of nav.montecarlo)
+    from esail_opt.nav.flight import reference_speed
+
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    dens, spd = wind_record.density_m3[:n_hours, None], wind_record.speed_m_s[:n_hours, None]
+    ref_flight = reference_flight(plan, sail)
+    f = fly_ensemble(plan, sail, dens, spd, "active-orbital-speed", reference_speed(ref_flight, "orbital-speed"))
+    r_end = np.linalg.norm(f.states[-1, :3, 0])
+    assert r_end < 0.95 * np.linalg.norm(ref_flight.states[-1, :3, 0])
+    assert f.voltage_use()["fraction_at_zero_voltage"] > 0.3
+
+
+def test_replan_counts_are_summarized():
+    from esail_opt.nav.montecarlo import EnsembleResult
+
+    members = {"start_hours": [1, 2], "distance_km": [1e3, 1e6], "relative_speed_m_s": [2.0, 500.0],
+               "escape_ratio": [0.001, 2.0], "min_distance_km": [1e3, 1e6], "replans": [2, 1], "replan_failures": [0, 1]}
+    s = EnsembleResult("replan", 2, 0, "w", 40.0, 0.4, members).summary()
+    assert s["replans"] == 3 and s["replan_failures"] == 1
+    assert s["fraction_within_1_mars_radius_under_5_m_s"] == 0.5 and s["fraction_within_70_mars_radii_under_80_m_s"] == 0.5
+    assert s["fraction_at_max_voltage"] is None  # the re-planned flight does not record its voltage use
+
+
+def test_cli_mode_choices_are_the_flight_modes():
+    from esail_opt.cli.navigation import NAV_MODES
+    from esail_opt.nav.flight import MODES
+
+    assert NAV_MODES == MODES + ("replan",)

@@ -20,7 +20,7 @@ CLASS_LABELS = (">= 1", "0.1 - 1", "0.01 - 0.1", "0.001 - 0.01", "< 0.001", "res
 _FLIGHT_MODES = ("passive", "active", "active-speed-gain", "active-orbital-speed")
 NAV_MODES = _FLIGHT_MODES + tuple(m + "-extended" for m in _FLIGHT_MODES) + ("replan",)
 MODE_HELP = ("passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps, the default reading "
-             "(active-speed-gain); active-speed-gain: Eq. (8) on the accelerometer-integrated propulsive speed "
+             "(active-speed-gain-extended); active-speed-gain: Eq. (8) on the accelerometer-integrated propulsive speed "
              "gain against the plan's; active-orbital-speed: Eq. (8) on the orbital speed against the optimal "
              "orbit's; ...-extended: fly on past the arrival date, coasting, for 60 days while the closest "
              "approach is sought; replan: re-solve the rest of the transfer when the flight drifts")

@@ -5,13 +5,23 @@ and flies the plan's commands (attitude and throttle, coasts on the plan's dates
 duration. The wind sets the achieved thrust through :class:`~esail_opt.nav.sail_in_wind.SailInWind`.
 
 * passive: the tether voltage is the nominal one (power-limited by Eq. 7 of T&J 2009);
-* active: Toivanen & Janhunen (2009), Eq. (8): once an hour the speed integrated from the onboard
-  accelerometer is compared with the plan's, and the voltage steps by V0/12 up (behind the plan) or
-  down (ahead), kept in [0, V0]; the coast dates are kept. An accelerometer senses the propulsive
-  acceleration only (gravity acts on the proof mass too), so the "measured orbital speed" is read
-  as the propulsive speed gain: the time integral of the thrust acceleration, compared with the
-  same integral along the plan. (Comparing the full orbital speed instead makes the rule
-  destabilizing on an outward spiral: more thrust raises the orbit and lowers the speed.)
+* active: Toivanen & Janhunen (2009), Eq. (8): once an hour the "orbital speed" is compared with
+  the plan's, and the voltage steps by V0/12 up (behind the plan) or down (ahead), kept in [0, V0];
+  the coast dates are kept. Two readings of the speed (:data:`READINGS`), as modes:
+
+  - ``active-speed-gain`` (and ``active``, here): the speed integrated from the onboard accelerometer.
+    An accelerometer senses the propulsive acceleration only (gravity acts on the proof mass too),
+    so the "measured orbital speed" is the propulsive speed gain, the time integral of the thrust
+    acceleration, compared with the same integral along the plan;
+  - ``active-orbital-speed``: the magnitude of the heliocentric velocity against the optimal orbit's
+    at the same time (the text's words taken literally). On an outward spiral this is destabilizing:
+    more thrust raises the orbit and lowers the speed.
+
+* ``...-extended``: the flight goes on past the plan's arrival date, coasting (no thrust, no voltage
+  steps), for :data:`EXTEND_DAYS` days, so that the closest approach may fall after it.
+
+Which of these ``esail-opt navigate --mode active`` flies, and why, is
+:data:`esail_opt.nav.montecarlo.ACTIVE_DEFAULT`.
 
 The integration is a classical Runge-Kutta step of one hour (the wind's sampling and the control
 period), with the plan's own thrust-vector law from the physics layer; the plan's reference speed

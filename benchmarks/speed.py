@@ -12,7 +12,8 @@ Tables:
 4. time per IPOPT iteration against the mesh, and the share of it spent in function evaluations
    (CasADi) against IPOPT itself (its linear algebra, MUMPS);
 5. an 18-point acceleration sweep against one verified solve (whole processes).
-The ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`.
+The ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`. ASSET runs
+from ``$ESAIL_ASSET_PYTHON`` (a virtual environment with asset-asrl), or this interpreter if it has it.
 """
 
 from __future__ import annotations
@@ -62,6 +63,18 @@ def processes(repeat: int) -> None:
               f"{abs(r['tf_days'] - s['tf_days']):.4f} days")
     except ImportError:
         print("rockit is not installed (pip install -e '.[bench]'): peer skipped")
+    asset_python = os.environ.get("ESAIL_ASSET_PYTHON", PY)
+    probe = subprocess.run([asset_python, "-c", "import asset_asrl"], capture_output=True)
+    if probe.returncode == 0:
+        a_floor, _ = _process_seconds([asset_python, "-c", "import asset_asrl, numpy"], repeat)
+        peer, out = _process_seconds([asset_python, str(HERE / "asset_earth_mars.py"), "--segments", "128"], repeat)
+        r = json.loads(out.strip().splitlines()[-1])
+        print(f"{'ASSET script (LGL3, 128 segments; its import floor ' + format(a_floor, '.2f') + ' s)':62s} {peer:7.3f} "
+              f"{peer - a_floor:7.3f} {r['tf_days']:10.4f} {'n/a':>8s}")
+        print(f"ratio ASSET / esail_opt (each floor subtracted): {(peer - a_floor) / (ours - floor):.1f}")
+    else:
+        print("ASSET is not installed (pip install asset-asrl, or set ESAIL_ASSET_PYTHON to the python of a venv "
+              "that has it): peer skipped")
     helps, _ = _process_seconds([CLI, "--help"], repeat)
     print(f"{'esail-opt --help':62s} {helps:7.3f} {helps - floor:7.3f}")
 

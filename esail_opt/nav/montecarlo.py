@@ -189,9 +189,10 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     parts = np.array_split(np.arange(runs), chunks)
     ckpt = None
     if checkpoint:
-        ckpt = Checkpoint(checkpoint, ensemble_inputs(plan, record, mode=mode, runs=runs, seed=seed,
-                                                      max_voltage_v=max_voltage_v, margin=margin, chunks=chunks,
-                                                      replan_threshold_km=replan_threshold_km, body=body))
+        inputs = ensemble_inputs(plan, record, mode=mode, runs=runs, seed=seed, max_voltage_v=max_voltage_v,
+                                 margin=margin, chunks=chunks, replan_threshold_km=replan_threshold_km, body=body)
+        inputs["flight_mode"] = flight_mode  # what "active" means may change between versions
+        ckpt = Checkpoint(checkpoint, inputs)
     results: dict[int, dict] = {}
     todo = []
     for i, idx in enumerate(parts):

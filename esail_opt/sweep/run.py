@@ -14,8 +14,12 @@ Every point is a row (:data:`ROW_KEYS`), failed points included, with their erro
 holes and never stops at a bad point. A checkpoint folder keeps finished chains, keyed by a hash of
 everything that determines the sweep (the problem, the axes, the chain length, the esail_opt version).
 
-Sweeping ``departure.date`` of a problem whose departure date is free in a window fixes the date
-(``departure.window_days = 0``): the sweep is a launch-window scan.
+Sweeping ``departure.date`` of a problem whose departure date is free in a window makes the sweep a
+launch-window scan: each point's window becomes one step of the scan (``departure.window_days`` = the
+spacing of the dates), so every point is the best departure within its step, found as the problem's
+free-date solve finds it (phasing the planar template to the target), and the points together cover
+the scanned span without gaps. The row's ``departure_date`` is that best date. A problem with a
+fixed departure date is scanned at the dates themselves.
 """
 
 from __future__ import annotations
@@ -159,6 +163,17 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler)
 
 
+def _date_step_days(axes: list[GridAxis]) -> float | None:
+    """The spacing of a ``departure.date`` axis (days), or None when the sweep is no launch-window scan."""
+    from esail_opt.astro.ephemeris import jd_from_iso
+
+    for a in axes:
+        if a.key == "departure.date" and len(a.values) > 1:
+            jds = sorted(jd_from_iso(v) for v in a.values)
+            return max(1.0, min(b - c for b, c in zip(jds[1:], jds[:-1])))
+    return None
+
+
 def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> list[dict]:
     """Rows of one chain: each point warm-started from the one before it, a cold start when that fails.
 
@@ -167,16 +182,17 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
     """
     clear_solver_cache()
     rows, previous = [], None
+    step = _date_step_days(axes) if problem.departure.window_days > 0 else None
     for index, values in chain:
         overrides = [a.override(v) for a, v in zip(axes, values)]
-        if any(a.key == "departure.date" for a in axes) and problem.departure.window_days > 0:
-            overrides.append("departure.window_days=0.0")
+        if step is not None:  # a launch-window scan: each point is the best departure within its step
+            overrides.append(f"departure.window_days={step!r}")
         row = {a.key: v for a, v in zip(axes, values)}
         row.update(index=index, status="error", verified=False, start="")
         t = time.perf_counter()
         try:
             point = problem.with_overrides(overrides)
-            outcome, start = _best_verified(point, previous)
+            outcome, start = _best_verified(point, previous, warm_first=step is None)
             previous = outcome if outcome.verified else previous
             row.update(_row_of(outcome), start=start)
             if plans and outcome.verified:
@@ -188,8 +204,22 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
     return rows
 
 
-def _best_verified(point: Problem, previous):
-    """The warm start from ``previous`` when it verifies, else the cold start (the better when both verify)."""
+def _best_verified(point: Problem, previous, warm_first: bool = True):
+    """The warm start from ``previous`` when it verifies, else the cold start (the better when both verify).
+
+    A launch-window scan (``warm_first`` False) starts cold, since the free-date solve phases its
+    template to the target better than the neighbouring date's trajectory does, and falls back on
+    the warm start.
+    """
+    if not warm_first:
+        try:
+            cold = solve_verified(point, require=False)
+            if cold.verified or previous is None:
+                return cold, "cold"
+        except EsailError:
+            if previous is None:
+                raise
+        return solve_verified(point, warm_start=previous.solution, require=False), "warm"
     warm = None
     if previous is not None:
         try:

@@ -73,3 +73,18 @@ def test_ipopt_printing_never_breaks_json_output():
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["verified"] is True
     assert "Ipopt" in res.stderr  # the printing went to standard error
+
+
+def test_a_warm_start_folder_with_a_key_missing_is_a_clear_error(tmp_path):
+    from esail_opt.errors import EsailError
+    from esail_opt.ocp.solution import Solution
+    from esail_opt.ocp.solve import solve
+
+    solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.segments=12"])).save(tmp_path)
+    meta = json.loads((tmp_path / "solution.json").read_text())
+    for key in ("phases", "summary", "epoch_jd"):
+        broken = dict(meta)
+        broken.pop(key)
+        (tmp_path / "solution.json").write_text(json.dumps(broken))
+        with pytest.raises(EsailError, match=f"lacks '{key}'"):
+            Solution.load(tmp_path)

@@ -205,8 +205,20 @@ class Solution:
             arrays = np.load(d / "solution.npz")
         except (OSError, ValueError) as exc:
             raise EsailError(f"{d}: cannot read solution.json / solution.npz: {exc}") from exc
-        if meta.get("schema") != SOLUTION_SCHEMA:
-            raise EsailError(f"{d / 'solution.json'}: schema = {meta.get('schema')!r}; this version reads {SOLUTION_SCHEMA}")
+        if not isinstance(meta, dict) or meta.get("schema") != SOLUTION_SCHEMA:
+            schema = meta.get("schema") if isinstance(meta, dict) else None
+            raise EsailError(f"{d / 'solution.json'}: schema = {schema!r}; this version reads {SOLUTION_SCHEMA}")
+        try:
+            return cls._from_saved(d, meta, arrays)
+        except KeyError as exc:
+            raise EsailError(f"{d}: the saved solution lacks {exc.args[0]!r} (solution.json or solution.npz); "
+                             "save it again with esail-opt solve --out") from None
+        except (TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise EsailError(f"{d}: the saved solution is malformed ({type(exc).__name__}: {exc}); "
+                             "save it again with esail-opt solve --out") from None
+
+    @classmethod
+    def _from_saved(cls, d: Path, meta: dict, arrays) -> "Solution":
         s = meta["summary"]
         phases = [
             SolvedPhase(ph["kind"], ph["t_start_days"], ph["t_end_days"],

@@ -99,7 +99,7 @@ def test_de421_velocity_is_the_derivative_of_the_position():
     t = ca.SX.sym("t")
     x = fn(t)
     d = ca.Function("d", [t], [ca.jacobian(x[:3], t) - x[3:]])
-    assert max(abs(float(v)) for t_tu in (0.3, 2.0, 7.5) for v in np.ravel(d(t_tu))) < 1e-12
+    assert max(abs(float(v)) for t_tu in (0.3, 2.0, 7.5) for v in d(t_tu).full().ravel()) < 1e-12
 
 
 def test_ephemeris_key_is_validated():

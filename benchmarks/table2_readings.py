@@ -27,11 +27,9 @@ solved (verified, :func:`esail_opt.nav.verify.solve_verified`) with a_c = 0.5 (1
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -235,7 +235,6 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     n_ext = int(round(spec.extend_days * 24))
     t = np.concatenate([t_plan, plan.t_end_s + HOUR_S * np.arange(1, n_ext + 1)]) if n_ext else t_plan
     n_plan_steps = t_plan.size - 1
-    n_steps = t.size - 1
     n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))
     density_m3 = np.atleast_2d(np.asarray(density_m3, dtype=float))
     speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))

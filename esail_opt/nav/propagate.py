@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PlanError
@@ -194,6 +193,7 @@ def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
             r_m = np.linalg.norm(y[:3]) * CANONICAL.length_m
             return h * cartesian_rhs(y, thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2)
 
+    from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
     sol = solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL)
     if not sol.success:
         raise RuntimeError(f"DOP853: {sol.message}")

@@ -110,7 +110,8 @@ class VerifiedSolve:
 
 
 def solve_verified(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
-                   warm_start: Solution | None = None, require: bool = True) -> VerifiedSolve:
+                   warm_start: Solution | None = None, require: bool = True,
+                   first_max_iter: int | None = None, warm_mode: str = "warm") -> VerifiedSolve:
     """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
 
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
@@ -128,6 +129,10 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     require
         When True (the default) a solution that cannot be verified raises SolveError; when False
         it is returned with ``verified = False``.
+    first_max_iter
+        A cap on IPOPT's iterations in the first solve (not in the refinement rounds).
+    warm_mode
+        IPOPT's options of the first solve from ``warm_start`` (see :func:`esail_opt.ocp.solve.solve`).
 
     Raises
     ------
@@ -136,7 +141,8 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     """
     t_start = time.perf_counter()
     tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
-    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start))
+    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, max_iter=first_max_iter,
+                                                  warm_mode=warm_mode))
     if problem.solver.continuation_steps > 0 and warm_start is None:
         starts = [("continuation", outcome)]
         direct = problem.with_overrides(["solver.continuation_steps=0"])
@@ -183,7 +189,7 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -
             break
         problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result))}"])
         try:
-            solution = solve(problem, warm_start=solution)
+            solution = solve(problem, warm_start=solution, warm_mode="plain")  # the same numbers on a finer mesh
         except SolveError as exc:
             rounds[-1]["refinement_error"] = str(exc)
             break

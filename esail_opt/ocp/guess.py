@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.ocp.boundary import Endpoint, circular_start, fixed_state
@@ -172,6 +171,7 @@ def outbound_guesses(model: TransferModel, departure: Endpoint, radius: float, c
         t0, x, ts, xs, us = 0.0, x0, [], [], []
         for u, event in legs:
             event.terminal = True
+            from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
             sol = solve_ivp(lambda t, y, u=u: np.array(f(y, u)).ravel(), (t0, t0 + 3000.0), x, events=event,
                             rtol=1e-8, atol=1e-10, dense_output=True)
             tt = np.linspace(t0, sol.t[-1], n // len(legs))

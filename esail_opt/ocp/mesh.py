@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from esail_opt.ocp.transcription import interpolate_controls
 
@@ -34,6 +33,7 @@ def segment_errors(model, transcription, phase) -> np.ndarray:
             u = np.zeros(0) if coast else interpolate_controls(transcription, phase.mesh, phase.controls, np.array([tau]))[:, 0]
             return phase.duration * np.array(f(x, u)).ravel()
 
+        from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
         sol = solve_ivp(rhs, (nodes[k], nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
         errors[k] = float(np.max(np.abs(sol.y[:, -1] - x1)))
     return errors

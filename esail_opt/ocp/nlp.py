@@ -99,8 +99,6 @@ def ipopt_options(model: TransferModel, mode: str = "cold") -> dict:
         "mu_strategy": "adaptive",
         **WARM_OPTIONS.get(mode, {}),
     }
-    if mode != "cold":  # a warm start that does not converge quickly is no use: the caller starts cold
-        opts["max_iter"] = min(s.max_iter, WARM_MAX_ITER)
     opts.update(s.ipopt)  # validated by the problem (esail_opt.ocp.ipopt_options)
     return opts
 
@@ -115,6 +113,8 @@ def solve_phases(
     free_departure_window: float = 0.0,
     warm: bool = False,
     multipliers: tuple[np.ndarray, np.ndarray] | None = None,
+    max_iter: int | None = None,
+    warm_mode: str = "warm",
 ) -> NlpResult:
     """Solve the NLP of ``phases``, built once per structure; raises SolveError when IPOPT does not converge.
 
@@ -125,6 +125,9 @@ def solve_phases(
     ``warm``: the guess is a converged solution (of another mesh or other parameters), so IPOPT
     starts with a small barrier parameter instead of pushing the point far into the interior;
     ``multipliers`` (lam_x, lam_g) of that solution, when they fit, warm-start the duals too.
+    ``warm_mode`` picks the options of a warm start (:data:`WARM_OPTIONS`: "warm" or "plain").
+    ``max_iter`` caps IPOPT's iterations below the problem's (a warm start that does not converge
+    quickly is no use to a caller that can start cold instead).
     """
     t_build = time.perf_counter()
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
@@ -138,8 +141,10 @@ def solve_phases(
     lbg = built.lbg.copy()
     lbg[built.r_min_rows] = model.problem.path.min_sun_distance_au
     duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
-    mode = "dual" if (warm and duals) else ("warm" if warm else "cold")
+    mode = "dual" if (warm and duals) else (warm_mode if warm else "cold")
     options = ipopt_options(model, mode)
+    if max_iter is not None:
+        options["max_iter"] = min(options["max_iter"], max_iter)
     solver_key = (mode, repr(sorted(options.items())))
     solver = built.solvers.get(solver_key)
     if solver is None:
@@ -245,18 +250,21 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
     )
 
 
-# IPOPT options of warm starts: from a converged solution of another mesh ("warm": primal only, a small
-# barrier parameter), or of the same structure with its multipliers ("dual": a monotone barrier from
-# 1e-8, which on earth_mars re-solves a 1 % change of a_c in 10 iterations instead of 12-19)
+# IPOPT options of warm starts, by mode. "warm" (a converged solution of other numbers, e.g. twice
+# the acceleration in a continuation): a small initial barrier parameter, which keeps IPOPT near the
+# good point. "plain" (a converged solution of another mesh, or of a neighbouring grid point): IPOPT's
+# defaults from that point; the small barrier made refinement rounds of hard transfers 4 times
+# slower (earth_mars at 0.3 mm/s^2: 0.82 s instead of 0.20 s for 46 segments), while continuation
+# by factors of 2 needs it (the flat-sail continuation did not converge in 3000 iterations without).
+# "dual" (the multipliers of the same structure too): a monotone barrier from 1e-8, which re-solves
+# a 1 % change of a_c in 10 iterations instead of 12.
 WARM_OPTIONS = {
     "warm": {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
              "warm_start_mult_bound_push": 1e-9},
+    "plain": {},
     "dual": {"mu_strategy": "monotone", "mu_init": 1e-8, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
              "warm_start_mult_bound_push": 1e-9},
 }
-
-
-WARM_MAX_ITER = 500
 
 
 def reference_of(model: TransferModel) -> Reference:

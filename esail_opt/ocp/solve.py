@@ -58,7 +58,7 @@ def _solve_by_continuation(problem: Problem) -> Solution:
 
 
 def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None,
-          warm_duals: bool = False) -> Solution:
+          warm_duals: bool = False, max_iter: int | None = None, warm_mode: str = "warm") -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -75,6 +75,13 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         Also start IPOPT's multipliers from the warm start's (same structure only): fewer iterations
         for a small change of the numbers (a_c by 1 %: 10 instead of 12), more for a large one (a_c
         0.4 -> 0.5 mm/s^2: 71 instead of 11), so it is for re-solves close to the last solution.
+    max_iter
+        A cap on IPOPT's iterations in each NLP, below the problem's ``solver.max_iter`` (for warm
+        starts that should fail fast when they do not help).
+    warm_mode
+        IPOPT's options from a warm start (:data:`esail_opt.ocp.nlp.WARM_OPTIONS`): "warm" (a small
+        barrier parameter: continuation by large steps) or "plain" (IPOPT's defaults: a finer mesh
+        or a neighbouring grid point).
     """
     t_all = time.perf_counter()
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
@@ -113,7 +120,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
                 mesh = phase_mesh(model, guess, 0.0, guess.tf, n_relaxed)
                 result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
                                       departure, arrival, guess, window, warm=warm_start is not None,
-                                      multipliers=warm_start.multipliers if warm_duals else None)
+                                      multipliers=warm_start.multipliers if warm_duals else None, max_iter=max_iter,
+                                      warm_mode=warm_mode)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds
@@ -126,7 +134,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
                 seed = guess if result is None else guess_from_result(result)
                 duals = warm_start.multipliers if (warm_duals and warm_start is not None and result is None) else None
                 result = solve_phases(model, transcription, phases_from_arcs(arcs, n, model, seed), departure, arrival,
-                                      seed, window, warm=warm_start is not None, multipliers=duals)
+                                      seed, window, warm=warm_start is not None, multipliers=duals, max_iter=max_iter,
+                                      warm_mode=warm_mode)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds

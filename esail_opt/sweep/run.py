@@ -44,7 +44,8 @@ from esail_opt.ocp.nlp import clear_solver_cache
 from esail_opt.ocp.problem import Problem
 from esail_opt.sweep.grid import GridAxis, check_axes
 
-CHAIN_LENGTH = 9  # points continued from one another; chains are the units of parallel work
+CHAIN_LENGTH = 20  # points continued from one another; chains are the units of parallel work
+NEIGHBOUR_MAX_ITER = 200  # a warm start from the neighbour that needs more is no help: start cold
 ROW_KEYS = ("index", "status", "verified", "tf_days", "departure_date", "arrival_date", "coast_arcs", "coast_arcs_days",
             "coast_days", "replay_miss_position_km", "replay_miss_velocity_m_s", "iterations", "seconds", "start",
             "error")
@@ -219,11 +220,12 @@ def _best_verified(point: Problem, previous, warm_first: bool = True):
         except EsailError:
             if previous is None:
                 raise
-        return solve_verified(point, warm_start=previous.solution, require=False), "warm"
+        return solve_verified(point, warm_start=previous.solution, require=False, warm_mode="plain"), "warm"
     warm = None
     if previous is not None:
         try:
-            warm = solve_verified(point, warm_start=previous.solution, require=False)
+            warm = solve_verified(point, warm_start=previous.solution, require=False, first_max_iter=NEIGHBOUR_MAX_ITER,
+                                  warm_mode="plain")
         except EsailError:
             warm = None
         if warm is not None and warm.verified:

@@ -69,9 +69,10 @@ def processes(repeat: int) -> None:
         a_floor, _ = _process_seconds([asset_python, "-c", "import asset_asrl, numpy"], repeat)
         peer, out = _process_seconds([asset_python, str(HERE / "asset_earth_mars.py"), "--segments", "128"], repeat)
         r = json.loads(out.strip().splitlines()[-1])
-        print(f"{'ASSET script (LGL3, 128 segments; its import floor ' + format(a_floor, '.2f') + ' s)':62s} {peer:7.3f} "
-              f"{peer - a_floor:7.3f} {r['tf_days']:10.4f} {'n/a':>8s}")
-        print(f"ratio ASSET / esail_opt (each floor subtracted): {(peer - a_floor) / (ours - floor):.1f}")
+        print(f"{'ASSET script (LGL3, 128 segments), whole process':62s} {peer:7.3f} {'':>7s} {r['tf_days']:10.4f} "
+              f"{'n/a':>8s}")
+        print(f"  (ASSET's own import floor, python -c 'import asset_asrl, numpy': {a_floor:.3f} s; "
+              f"whole processes: ASSET / esail_opt = {peer / ours:.2f})")
     else:
         print("ASSET is not installed (pip install asset-asrl, or set ESAIL_ASSET_PYTHON to the python of a venv "
               "that has it): peer skipped")
@@ -131,6 +132,7 @@ def warm_resolve(repeat: int) -> None:
 
 
 def iteration_costs() -> None:
+    """A warm re-solve of the linked-phase NLP on each mesh: its IPOPT call, and the evaluations in it."""
     from esail_opt.ocp import nlp
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solve import solve
@@ -138,17 +140,17 @@ def iteration_costs() -> None:
     print(f"\n{'segments':>8s} {'variables':>9s} {'iterations':>10s} {'ms/iter':>8s} {'functions':>9s} {'ipopt':>6s}")
     for n in (15, 30, 60, 120):
         nlp.clear_solver_cache()
-        p = Problem.from_file(ROOT / "problems" / "earth_mars.toml", [f"solver.segments={n}"])
-        solve(p)
-        built = list(nlp._STRUCTURES.values())[-1]  # the linked-phase NLP of this mesh
-        solver = next(iter(built.solvers.values()))
+        p = Problem.from_file(ROOT / "problems" / "earth_mars.toml", [f"solver.segments={n}", "solver.tol=1e-10"])
+        s = solve(p)
+        w = solve(p, warm_start=s, warm_mode="plain")  # only the linked-phase NLP, from its own solution's neighbourhood
+        built = list(nlp._STRUCTURES.values())[-1]
+        solver = built.solvers[next(k for k in built.solvers if k[0] == "plain")]
         st = solver.stats()
-        total = st["t_wall_total"] if "t_wall_total" in st else sum(v for k, v in st.items() if k.startswith("t_wall"))
         funcs = sum(st.get(k, 0.0) for k in ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g",
                                              "t_wall_nlp_hess_l"))
         it = max(1, st.get("iter_count", 1))
-        print(f"{n:8d} {built.x.numel():9d} {it:10d} {1e3 * total / it:8.3f} {funcs / total:9.0%} "
-              f"{1 - funcs / total:6.0%}")
+        print(f"{n:8d} {built.x.numel():9d} {it:10d} {1e3 * w.solve_seconds / it:8.3f} {funcs / w.solve_seconds:9.0%} "
+              f"{1 - funcs / w.solve_seconds:6.0%}")
 
 
 def sweep_vs_solve(repeat: int) -> None:

@@ -10,7 +10,9 @@ verified optimum is kept. The first point of a chain starts cold. Chains are ind
 on the local cores or a Dask cluster (:func:`esail_opt.nav.parallel.run_chunks`) and give the same
 table either way, since the chains do not depend on how they are scheduled.
 
-Every point is a row (:data:`ROW_KEYS`), failed points included, with their error: a sweep never has
+A 2-D grid is then polished across its rows: every point is re-solved from its neighbours in the
+rows above and below, and the better verified optimum kept (a continuation along a row can follow
+a branch of local optima). Every point is a row (:data:`ROW_KEYS`), failed points included, with their error: a sweep never has
 holes and never stops at a bad point. A checkpoint folder keeps finished chains, keyed by a hash of
 everything that determines the sweep (the problem, the axes, the chain length, the esail_opt version).
 
@@ -144,6 +146,7 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     inputs = json.loads(json.dumps(inputs))  # as the manifest keeps them (lists, not tuples)
     ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
     done_rows: dict[int, list] = {}
+    solutions: dict[int, object] = {}  # verified solutions by grid index (of the chains solved in this run)
     todo = []
     for c, chain in enumerate(chains):
         saved = ckpt.load(c, [i for i, _ in chain]) if ckpt else None
@@ -152,8 +155,10 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
         else:
             todo.append((c, (problem, axes, chain, None if plans is None else str(plans))))
 
-    def done(c, rows):
+    def done(c, result):
+        rows, solved = result
         done_rows[c] = rows
+        solutions.update(solved)
         if ckpt:
             ckpt.save(c, {"rows": rows})
 
@@ -161,7 +166,57 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     run_chunks(_solve_chain, todo, done, workers=workers, scheduler=scheduler, progress=progress,
                desc="sweep chains")
     rows = sorted((r for c in range(len(chains)) for r in done_rows[c]), key=lambda r: r["index"])
+    if len(axes) == 2:
+        _polish(problem, axes, rows, solutions, plans)
     return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler)
+
+
+def _overrides(problem: Problem, axes: list[GridAxis], values: tuple) -> list[str]:
+    overrides = [a.override(v) for a, v in zip(axes, values)]
+    step = _date_step_days(axes) if problem.departure.window_days > 0 else None
+    if step is not None:  # a launch-window scan: each point is the best departure within its step
+        overrides.append(f"departure.window_days={step!r}")
+    return overrides
+
+
+def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions: dict, plans) -> None:
+    """Across the rows of a 2-D grid: re-solve each point from its neighbours in the rows above and
+    below (the serpentine chain continued it only along its own row), and from a cold start where the
+    chain had warm-started it, keeping the better verified optimum. A continuation can follow a branch
+    of local optima along a row; the other starts find the better branch where one exists."""
+    a, b = axes
+    nb = len(b.values)
+
+    def attempt(here: int, warm_from: int | None) -> None:
+        i, k = divmod(here, nb)
+        point = problem.with_overrides(_overrides(problem, axes, (a.values[i], b.values[k])))
+        t = time.perf_counter()
+        try:
+            if warm_from is None:
+                o = solve_verified(point, require=False)
+            else:
+                o = solve_verified(point, warm_start=solutions[warm_from].solution, require=False,
+                                   first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain")
+        except EsailError:
+            return
+        row = rows[here]
+        row["seconds"] = (row["seconds"] or 0.0) + time.perf_counter() - t
+        if o.verified and (not row["verified"] or o.solution.tf_days < row["tf_days"] - 1e-6):
+            row.update(_row_of(o), start="cold (polish)" if warm_from is None else f"from point {warm_from}")
+            solutions[here] = o
+            if plans:
+                save_plan(o.plan, Path(plans) / f"plan_{here:04d}.json")
+
+    for direction in (1, -1):
+        order = range(len(a.values)) if direction == 1 else reversed(range(len(a.values)))
+        for i in order:
+            j = i - direction
+            for k in range(nb):
+                if 0 <= j < len(a.values) and (j * nb + k) in solutions:
+                    attempt(i * nb + k, j * nb + k)
+    for here, row in enumerate(rows):
+        if row["start"] != "cold":
+            attempt(here, None)
 
 
 def _date_step_days(axes: list[GridAxis]) -> float | None:
@@ -175,19 +230,18 @@ def _date_step_days(axes: list[GridAxis]) -> float | None:
     return None
 
 
-def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> list[dict]:
-    """Rows of one chain: each point warm-started from the one before it, a cold start when that fails.
+def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> tuple[list[dict], dict]:
+    """Rows of one chain (and its verified outcomes by grid index): each point warm-started from the
+    one before it, a cold start when that fails.
 
     The process's built solvers are forgotten first, so that a chain gives the same numbers whichever
     process runs it and whatever it ran before (the sweep's table does not depend on its scheduling).
     """
     clear_solver_cache()
-    rows, previous = [], None
+    rows, previous, solved = [], None, {}
     step = _date_step_days(axes) if problem.departure.window_days > 0 else None
     for index, values in chain:
-        overrides = [a.override(v) for a, v in zip(axes, values)]
-        if step is not None:  # a launch-window scan: each point is the best departure within its step
-            overrides.append(f"departure.window_days={step!r}")
+        overrides = _overrides(problem, axes, values)
         row = {a.key: v for a, v in zip(axes, values)}
         row.update(index=index, status="error", verified=False, start="")
         t = time.perf_counter()
@@ -195,6 +249,8 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
             point = problem.with_overrides(overrides)
             outcome, start = _best_verified(point, previous, warm_first=step is None)
             previous = outcome if outcome.verified else previous
+            if outcome.verified:
+                solved[index] = outcome
             row.update(_row_of(outcome), start=start)
             if plans and outcome.verified:
                 save_plan(outcome.plan, Path(plans) / f"plan_{index:04d}.json")
@@ -202,7 +258,7 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
             row["error"] = str(exc)
         row["seconds"] = time.perf_counter() - t
         rows.append({k: row.get(k) for k in [a.key for a in axes] + list(ROW_KEYS)})
-    return rows
+    return rows, solved
 
 
 def _best_verified(point: Problem, previous, warm_first: bool = True):
@@ -243,7 +299,7 @@ def _row_of(outcome) -> dict:
     if s.problem.departure.date or s.problem.departure.kind == "body":
         from esail_opt.astro.ephemeris import iso_from_jd
 
-        dep = s.epoch_jd + s.departure_offset_days
+        dep = s.epoch_jd + s.departure_offset_days + 0.5 / 86400.0  # to the nearest second, not 23:59:59.99
         dates = {"departure_date": iso_from_jd(dep)[:10], "arrival_date": iso_from_jd(dep + s.tf_days)[:10]}
     r = outcome.replay
     return {

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.ocp.boundary import epoch_jd, resolve_endpoint
@@ -24,6 +26,14 @@ from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simp
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.transcription import make_transcription
+
+def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settings) -> bool:
+    """Whether the warm start's phases differ from ``specs`` by at most one segment each (same kinds,
+    same transcription): then its meshes are kept, so that the NLP built for them is re-solved."""
+    phases = warm_start.phases
+    return (warm_start.transcription == settings.transcription and len(phases) == len(specs)
+            and all(p.kind == q.kind and abs(len(p.mesh) - len(q.mesh)) <= 1 for p, q in zip(phases, specs)))
+
 
 def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
     """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
@@ -133,7 +143,12 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
                 duals = warm_start.multipliers if (warm_duals and warm_start is not None and result is None) else None
-                result = solve_phases(model, transcription, phases_from_arcs(arcs, n, model, seed), departure, arrival,
+                specs = phases_from_arcs(arcs, n, model, seed)
+                if result is None and _same_layout_within_one(specs, warm_start, settings):
+                    # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
+                    specs = [PhaseSpec(p.kind, np.asarray(p.mesh, dtype=float), (p.t_end_days - p.t_start_days) / CANONICAL.time_days)
+                             for p in warm_start.phases]
+                result = solve_phases(model, transcription, specs, departure, arrival,
                                       seed, window, warm=warm_start is not None, multipliers=duals, max_iter=max_iter,
                                       warm_mode=warm_mode)
                 total_iter += result.iterations

@@ -21,12 +21,18 @@ COARSE_VENUS = ["solver.segments=10", 'solver.transcription="hermite_simpson"', 
 def test_a_coarse_mesh_is_refined_until_its_plan_replays_within_tolerance():
     # reported `solved` with a 144,376 km replay miss before solves were verified
     outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS))
-    assert outcome.verified and len(outcome.rounds) > 1
-    assert outcome.rounds[0]["miss_position_km"] > 100.0  # the first mesh did not fly
+    assert outcome.verified
     assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1
     s = outcome.summary()
     assert s["verified"] is True and s["status"] == "solved"
     assert s["replay_miss_position_km"] == outcome.replay.miss_position_km
+    # the 10-segment structure is a worse local optimum (598.6 d); a cold start on the final mesh is
+    # tried too and the better one kept: the optimum a fine mesh finds from the start
+    fine = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS[1:] + ["solver.segments=80"]))
+    assert outcome.solution.tf_days == pytest.approx(fine.solution.tf_days, abs=0.05)
+    # the first mesh missed by more than 100 tolerances (144,376 km), so both starts were tried and verified
+    assert {st["start"].split(" ")[0] for st in s["starts"]} == {"refined", "cold"}
+    assert all(st["verified"] for st in s["starts"])
 
 
 def test_a_solution_that_cannot_be_verified_is_an_error_or_marked_unverified(monkeypatch):

@@ -115,8 +115,9 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
 
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
-    from the automatic guess: the better verified optimum is kept, and ``starts`` in the summary
-    says what each start gave.
+    from the automatic guess, and a solve whose first mesh missed by more than ``HOPELESS``
+    tolerances against a cold start on the final mesh: the better verified optimum is kept, and
+    ``starts`` in the summary says what each start gave.
 
     Parameters
     ----------
@@ -143,6 +144,17 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
     outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, max_iter=first_max_iter,
                                                   warm_mode=warm_mode))
+    if warm_start is None and _first_mesh_was_hopeless(outcome):
+        # the structure found on a mesh far too coarse can be a worse local optimum: solve the final
+        # mesh from a cold start too, and keep the better verified optimum
+        final = outcome.rounds[-1]["segments"]
+        fresh = problem.with_overrides([f"solver.segments={final}"])
+        starts = [(f"refined from {problem.solver.segments} segments", outcome)]
+        try:
+            starts.append((f"cold on {final} segments", _refined(fresh, tolerance, solve(fresh))))
+        except SolveError as exc:
+            starts.append((f"cold on {final} segments", str(exc)))
+        outcome = _keep_best(starts)
     if problem.solver.continuation_steps > 0 and warm_start is None:
         starts = [("continuation", outcome)]
         direct = problem.with_overrides(["solver.continuation_steps=0"])
@@ -150,11 +162,7 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
             starts.append(("direct", _refined(direct, tolerance, solve(direct))))
         except SolveError as exc:
             starts.append(("direct", str(exc)))
-        done = [(name, o) for name, o in starts if isinstance(o, VerifiedSolve)]
-        name, outcome = min(done, key=lambda item: (not item[1].verified, item[1].solution.tf_days))
-        outcome.starts = [{"start": n, "tf_days": o.solution.tf_days, "verified": o.verified} if isinstance(o, VerifiedSolve)
-                          else {"start": n, "error": o} for n, o in starts]
-        outcome.kept = name
+        outcome = _keep_best(starts)
     outcome.seconds = time.perf_counter() - t_start
     if not outcome.verified and require:
         raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
@@ -171,6 +179,24 @@ def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResul
         ratio = max(result.miss_position_km / tolerance.position_km, result.miss_velocity_m_s / tolerance.velocity_m_s)
     growth = min(3.0, max(1.2, MARGIN * ratio ** (1.0 / ORDER)))
     return int(round(segments * growth))
+
+
+HOPELESS = 100.0  # a first mesh whose replay misses by this many tolerances says little about the optimum
+
+
+def _first_mesh_was_hopeless(outcome: VerifiedSolve) -> bool:
+    first = outcome.rounds[0]
+    return len(outcome.rounds) > 1 and first["miss_position_km"] > HOPELESS * outcome.tolerance.position_km
+
+
+def _keep_best(starts: list) -> VerifiedSolve:
+    """The better verified optimum of several starts, with what each gave recorded in ``starts``."""
+    done = [(name, o) for name, o in starts if isinstance(o, VerifiedSolve)]
+    name, outcome = min(done, key=lambda item: (not item[1].verified, item[1].solution.tf_days))
+    outcome.starts = [{"start": n, "tf_days": o.solution.tf_days, "verified": o.verified} if isinstance(o, VerifiedSolve)
+                      else {"start": n, "error": o} for n, o in starts]
+    outcome.kept = name
+    return outcome
 
 
 def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -> VerifiedSolve:

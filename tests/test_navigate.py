@@ -141,30 +141,6 @@ def test_cli_navigate_json(plan, tmp_path):
     assert MARS_RADIUS_M == pytest.approx(3389.5e3)
 
 
-@pytest.mark.slow
-def test_replanning_recovers_a_drifting_flight(plan, sail, wind_record):
-    from esail_opt.nav.flight import reference_flight
-    from esail_opt.nav.arrival import TargetBody, closest_approach, target_track
-    from esail_opt.nav.replan import fly_with_replanning
-
-    ref = reference_flight(plan, sail).states[:, 6, 0]
-    n_hours = int(np.ceil(plan.t_end_s / 3600))
-    # among a few start hours, the flights that drift most from their plan: re-planning must rescue one
-    cases = []
-    for h in range(0, 12 * 12000, 12000):
-        dens, spd = wind_record.density_m3[h:h + n_hours + 3000], wind_record.speed_m_s[h:h + n_hours + 3000]
-        f = fly_ensemble(plan, sail, dens[:n_hours, None], spd[:n_hours, None], "active", ref)
-        cases.append((closest_approach(f, target_track(plan, f.times_s), TargetBody())["distance_km"][0], dens, spd))
-    cases.sort(key=lambda c: -c[0])
-    for before, dens, spd in cases[:3]:
-        r = fly_with_replanning(plan, sail, dens, spd, threshold_km=1e5)
-        if any(x[2] is not None for x in r.replans):
-            after = closest_approach(r.flight, target_track(plan, r.flight.times_s), TargetBody())["distance_km"][0]
-            assert after < before
-            return
-    pytest.fail("no re-plan succeeded for the three most drifting flights")
-
-
 # --- checkpoints keyed by their inputs; an unreachable scheduler ------------------------------------
 
 
@@ -180,7 +156,7 @@ def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record,
     for kwargs, differs in [({"runs": 2}, "runs 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v 40000.0 != 30000.0"),
                             ({"margin": 0.3}, "margin 0.4 != 0.3"), ({"seed": 4}, "seed 3 != 4"),
                             ({"mode": "passive"}, "mode 'active' != 'passive'"), ({"chunks": 1}, "chunks 2 != 1"),
-                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 100000.0 != 50000.0")]:
+                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 1000.0 != 50000.0")]:
         args = {"runs": 4, "mode": "active", "seed": 3, "chunks": 2, **kwargs}
         with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble .*{differs}.*{advice}"):
             run_ensemble(plan, wind_record, workers=1, checkpoint=tmp_path, **args)

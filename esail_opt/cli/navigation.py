@@ -23,7 +23,9 @@ MODE_HELP = ("passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps, 
              "(active-speed-gain-extended); active-speed-gain: Eq. (8) on the accelerometer-integrated propulsive speed "
              "gain against the plan's; active-orbital-speed: Eq. (8) on the orbital speed against the optimal "
              "orbit's; ...-extended: fly on past the arrival date, coasting, for 60 days while the closest "
-             "approach is sought; replan: re-solve the rest of the transfer when the flight drifts")
+             "approach is sought; replan: closed loop: daily position fixes and the accelerometer, the voltage servoed "
+             "to the commanded thrust, the rest of the transfer re-solved from the estimated state to a rendezvous on the "
+             "plan's arrival date (weekly, when the predicted miss passes --replan-threshold-km, daily in the last 20 days)")
 
 
 def wind_source(spec: str, hours: int | None = None, seed: int = 0):
@@ -112,7 +114,9 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
         print(f"voltage over the thrust arcs: at V0 {100 * summary['fraction_at_max_voltage']:.1f} %, at 0 "
               f"{100 * summary['fraction_at_zero_voltage']:.1f} %, mean V / V0 {summary['mean_voltage_fraction']:.3f}")
     if args.mode == "replan":
-        print(f"re-plans {summary['replans']}, failed re-solves {summary['replan_failures']}")
+        print(f"re-solves {summary['replans']}, not reaching the acceptance {summary['replan_failures']}; thrust command "
+              f"mean {100 * summary['mean_command_fraction_of_cap']:.1f} % of the cap, cone angle at most "
+              f"{summary['max_cone_angle_deg']:.2f} deg (limit {summary['cone_limit_deg']:.2f})")
     print(f"wall time {summary['wall_seconds']:.1f} s")
     for f in summary.get("files", []):
         print(f"file: {f}")
@@ -139,6 +143,7 @@ def register(sub) -> None:
     p = add_parser(sub, "navigate", "fly a plan through a solar wind with many spacecraft (Monte Carlo)", """
   esail-opt navigate out/earth_mars/plan.json --wind omni --runs 100 --out out/nav
   esail-opt navigate out/earth_mars/plan.json --mode passive --runs 100 --json
+  esail-opt navigate out/earth_mars/plan.json --mode replan --margin 0.6 --wind omni --runs 100
   esail-opt navigate out/earth_mars/plan.json --runs 1000 --scheduler dask-local --checkpoint out/ckpt""")
     p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
     p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
@@ -150,8 +155,9 @@ def register(sub) -> None:
                    help="thrust margin: the sail gives (1 + margin) times the plan's acceleration at V0")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
     p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
-    p.add_argument("--replan-threshold-km", type=float, default=1e5,
-                   help="replan mode: re-solve when the flight is this far from its plan, km")
+    p.add_argument("--replan-threshold-km", type=float, default=1e3,
+                   help="replan mode: re-solve when the predicted arrival miss passes this, km (besides weekly and, "
+                        "in the last 20 days, at every guidance boundary)")
     p.add_argument("--out", metavar="DIR", help="write ensemble.json, ensemble.csv and closest_approach.png here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_navigate)

@@ -4,7 +4,7 @@ Closest approach to the target (Toivanen & Janhunen 2009, Sec. 6): the point of 
 the speed relative to the target, divided by the target's escape speed at that distance, is
 smallest. Table 2's classes: A (ratio >= 1), B [0.1, 1), C [0.01, 0.1), D [0.001, 0.01),
 E (< 0.001) by that ratio, and F: relative speed under 1 m/s. Used by the ensembles
-(:mod:`esail_opt.nav.montecarlo`) and the re-planner (:mod:`esail_opt.nav.replan`).
+(:mod:`esail_opt.nav.montecarlo`) and the closed-loop guidance (:mod:`esail_opt.nav.guidance`).
 """
 
 from __future__ import annotations

@@ -11,7 +11,8 @@ plan, wind, runs, voltage, margin ... is refused rather than reused, and a corru
 
 ``mode`` is "passive", "active", one of the named readings of Eq. (8) and their extended flights
 (:data:`esail_opt.nav.flight.MODES`: "active-speed-gain", "active-orbital-speed", "...-extended") or
-"replan" (:mod:`esail_opt.nav.replan`, one spacecraft at a time, since each re-plan is an optimization).
+"replan" (:mod:`esail_opt.nav.closed_loop`: onboard navigation and the rest of the transfer re-solved from
+the estimated state, to a rendezvous on the plan's arrival date).
 "active" is :data:`ACTIVE_DEFAULT` (see there for why).
 
 Arrivals are judged by :mod:`esail_opt.nav.arrival` (closest approach, T&J 2009 Table 2 classes).
@@ -67,18 +68,18 @@ at 10 kV the voltage sits at V0 73 % of the thrust time (no authority left) and 
 """
 
 
-def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e5) -> dict:
-    if mode == "replan":  # one by one: every re-plan is an optimization
-        from esail_opt.nav.replan import fly_with_replanning
+def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e3,
+               seeds=None) -> dict:
+    if mode == "replan":  # closed loop: every spacecraft its own navigation noise and commands
+        from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop
 
-        rows: dict[str, list] = {"start_hours": [int(h) for h in start_hours], "replans": []}
-        for j in range(density.shape[1]):
-            r = fly_with_replanning(plan, sail, density[:, j], speed[:, j], threshold_km=replan_threshold_km)
-            ca_ = closest_approach(r.flight, target_track(plan, r.flight.times_s), body)
-            for key, v in ca_.items():
-                rows.setdefault(key, []).append(float(v[0]))
-            rows["replans"].append(len([x for x in r.replans if x[2] is not None]))
-            rows.setdefault("replan_failures", []).append(len([x for x in r.replans if x[2] is None]))
+        r = fly_closed_loop(plan, sail, density, speed, seeds, GuidanceSettings(threshold_km=replan_threshold_km),
+                            start_hours=start_hours)
+        ca_ = closest_approach(r.flight, target_track(plan, r.flight.times_s), body)
+        ca_.update(r.use)
+        rows = {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
+        rows["replans"] = [int(x) for x in r.replans]
+        rows["replan_failures"] = [int(x) for x in r.replan_failures]
         return rows
     flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours)
     ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
@@ -131,6 +132,10 @@ class EnsembleResult:
         }
         for k in VOLTAGE_KEYS:  # over the thrusting time, averaged over the spacecraft (None: not recorded)
             out[k] = float(np.mean(self.members[k])) if k in self.members else None
+        if "max_cone_angle_deg" in self.members:  # the closed loop's attitude against the law's limit
+            out["mean_command_fraction_of_cap"] = float(np.mean(self.members["mean_command_fraction_of_cap"]))
+            out["max_cone_angle_deg"] = float(np.max(self.members["max_cone_angle_deg"]))
+            out["cone_limit_deg"] = float(self.members["cone_limit_deg"][0])
         return out
 
     def save(self, directory: str | Path) -> tuple[Path, Path]:
@@ -147,7 +152,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
                  max_voltage_v: float = 40e3, margin: float = 0.4, chunks: int | None = None,
                  scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
                  body: TargetBody = TargetBody(), progress: bool = False,
-                 replan_threshold_km: float = 1e5) -> EnsembleResult:
+                 replan_threshold_km: float = 1e3) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged).
 
     Parameters
@@ -155,6 +160,9 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     checkpoint
         A folder for the finished chunks, keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`):
         a rerun with the same inputs resumes; a folder of another ensemble is refused.
+    replan_threshold_km
+        ``mode="replan"``: re-solve when the predicted arrival miss passes this (besides a weekly cadence
+        and every boundary of the last 20 days; :class:`esail_opt.nav.closed_loop.GuidanceSettings`).
     scheduler
         A Dask scheduler address (reached within :data:`esail_opt.nav.parallel.SCHEDULER_TIMEOUT_S`), or "dask-local".
 
@@ -206,7 +214,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         s = starts[idx]
         dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
-        return (plan, sail, flight_mode, dens, spd, reference, s, body, replan_threshold_km)
+        return (plan, sail, flight_mode, dens, spd, reference, s, body, replan_threshold_km,
+                [[int(seed), int(i)] for i in idx])
 
     def done(i, res):
         results[i] = res

@@ -1,0 +1,220 @@
+"""Closed-loop flights: onboard navigation, daily re-solves of the rest of the transfer, a voltage servo.
+
+Many spacecraft fly at once, each with its own wind (hourly arrays), navigation noise and commands:
+
+* **inner loop** (every step): the power unit sets the tether voltage so that the accelerometer
+  measures the commanded thrust ratio |w| (:class:`~esail_opt.nav.sail_in_wind.SailInWind`: the
+  thrust ratio at V0 in the hour's wind, power-limited by T&J 2009 Eq. 7, is what is available);
+  when the wind cannot give it, the voltage sits at V0 and the thrust falls short. The attitude
+  points the thrust along w (the cone model's direction);
+* **outer loop** (at every guidance boundary, :mod:`esail_opt.nav.guidance`): the onboard estimate
+  (:mod:`esail_opt.nav.navigation_model`) gives the predicted arrival miss of the current commands;
+  the rest of the transfer is re-solved when a cadence has passed, when the predicted miss passes a
+  threshold, and at every boundary of the end game.
+
+The truth is the same hourly RK4 as the other ensembles (:mod:`esail_opt.nav.flight`), with the
+physics layer's thrust law, flown to the plan's arrival date (the rendezvous is at a fixed date).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.errors import PhysicalRangeError, PlanError
+from esail_opt.nav.flight import EnsembleFlight
+from esail_opt.nav.guidance import Guidance, build_guidance
+from esail_opt.nav.navigation_model import NavigationModel
+from esail_opt.nav.plan import NavigationPlan
+from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.physics.sail_thrust import SailThrust
+from esail_opt.units import DAY_S
+
+HOUR_S = 3600.0
+
+
+@dataclass(frozen=True)
+class GuidanceSettings:
+    """When the outer loop re-solves, and how much of the sail's thrust it may command."""
+
+    cadence_days: float = 7.0  # re-solve at least this often
+    threshold_km: float = 1000.0  # ... and when the predicted arrival miss passes this (position)
+    threshold_m_s: float = 1.0  # ... or this (velocity)
+    endgame_days: float = 20.0  # re-solve at every boundary in the last days
+    cap_fraction: float = 1.0  # commands |w| <= cap_fraction x (thrust ratio at V0 in the design wind)
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("cadence_days", 1e-3, 1e4), ("threshold_km", 0.0, 1e9), ("threshold_m_s", 0.0, 1e5),
+                             ("endgame_days", 0.0, 1e4), ("cap_fraction", 1e-3, 1.0)):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+                raise PhysicalRangeError(f"guidance: {name} = {v!r} is out of range; allowed: [{lo}, {hi}]")
+
+
+@dataclass
+class ClosedLoopFlights:
+    """The flights, with what the guidance did per spacecraft."""
+
+    flight: EnsembleFlight
+    replans: np.ndarray  # (n,) re-solves adopted
+    replan_failures: np.ndarray  # (n,) re-solves that did not reach the acceptance
+    use: dict = field(default_factory=dict)  # per spacecraft: voltage and attitude against their limits
+
+
+def _truth_step(thrust: SailThrust, sail: SailInWind) -> ca.Function:
+    """One RK4 step of one spacecraft with the voltage servo: (z, w, density, speed, h) -> (z_next, saturated)."""
+    z, w = ca.SX.sym("z", 7), ca.SX.sym("w", 3)
+    density, speed, h = ca.SX.sym("density"), ca.SX.sym("speed"), ca.SX.sym("h")
+    wanted = ca.sqrt(ca.dot(w, w) + 1e-30)
+    available = sail.thrust_ratio(sail.max_voltage_v, density, speed)
+    factor = ca.fmin(1.0, available / wanted)  # the servo reaches |w|, or V0 falls short
+
+    def f(y):
+        r_m = ca.norm_2(y[0:3]) * CANONICAL.length_m
+        acc = thrust.acceleration_rtn(w, r_m, thrust_ratio=factor) / CANONICAL.acceleration_m_s2
+        return ca.vertcat(cartesian_rhs(y[0:6], acc), ca.norm_2(acc))
+
+    k1 = f(z)
+    k2 = f(z + h / 2 * k1)
+    k3 = f(z + h / 2 * k2)
+    k4 = f(z + h * k3)
+    z_next = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    saturated = ca.if_else(wanted > 1e-9, ca.if_else(available < wanted, 1.0, 0.0), 0.0)
+    return ca.Function("closed_loop_step", [z, w, density, speed, h], [z_next, saturated])
+
+
+def voltage_for_ratio(sail: SailInWind, ratio: np.ndarray, density_m3: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
+    """The voltage (V) that gives thrust ratio ``ratio`` in a wind (V0 where it cannot; 0 for ratio 0), by bisection."""
+    v0 = sail.max_voltage_v
+    lo, hi = np.full(np.shape(ratio), 600.0), np.full(np.shape(ratio), v0)
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        low = sail.thrust_ratio(mid, density_m3, speed_m_s) < ratio
+        lo, hi = np.where(low, mid, lo), np.where(low, hi, mid)
+    v = 0.5 * (lo + hi)
+    v = np.where(sail.thrust_ratio(v0, density_m3, speed_m_s) <= ratio, v0, v)
+    return np.where(np.asarray(ratio) <= 1e-9, 0.0, v)
+
+
+def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
+                    seeds: list, settings: GuidanceSettings = GuidanceSettings(),
+                    navigation: NavigationModel = NavigationModel(), start_hours: np.ndarray | None = None,
+                    guidance: Guidance | None = None) -> ClosedLoopFlights:
+    """Fly ``plan`` closed loop with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
+
+    ``seeds`` (one per spacecraft, e.g. [ensemble seed, member index]) draw each spacecraft's
+    navigation noise, so a spacecraft flies the same whatever chunk it is flown in.
+    """
+    density_m3 = np.atleast_2d(np.asarray(density_m3, dtype=float))
+    speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))
+    n_hours = int(math.ceil(plan.t_end_s / HOUR_S - 1e-9))
+    n_craft = density_m3.shape[1]
+    if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape or len(seeds) != n_craft:
+        raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} and {len(seeds)} seeds do not "
+                        f"cover the plan's {n_hours} hours for every spacecraft")
+    ratio_v0 = sail.thrust_ratio(sail.max_voltage_v, sail.design.reference_density_m3, _design_speed())
+    g = guidance or build_guidance(plan, settings.cap_fraction * float(ratio_v0))
+    grid = g.grid_s
+    t = np.unique(np.concatenate([np.arange(0.0, plan.t_end_s, HOUR_S), grid]))
+    t = t[np.concatenate([[True], np.diff(t) > 1e-6])]
+    decision_step = {int(np.argmin(np.abs(t - tb))): j for j, tb in enumerate(grid[:-1])}
+    hour = np.minimum((t[:-1] // HOUR_S).astype(int), n_hours - 1)
+    h_tu = np.diff(t) / CANONICAL.time_s
+
+    draws = [navigation.draw(np.random.default_rng(s), plan.t_end_s) for s in seeds]
+    fix_noise = np.stack([d[0] for d in draws], axis=2)
+    bias = np.stack([d[1] for d in draws], axis=1)
+    scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 3)[:, None]
+
+    step = _truth_step(g.thrust, sail).map(n_craft)
+    z = np.zeros((7, n_craft))
+    z[:6] = g.reference_states[:, :1]
+    states = np.empty((t.size, 7, n_craft))
+    states[0] = z
+    commands_norm = np.zeros((t.size - 1, n_craft))
+    saturated = np.zeros((t.size - 1, n_craft))
+    corrections = np.zeros((3, g.n_segments, n_craft))
+    multipliers = np.zeros((6, n_craft))  # of the last adopted re-solve: its warm start
+    replans = np.zeros(n_craft, dtype=int)
+    failures = np.zeros(n_craft, dtype=int)
+    last_replan = np.full(n_craft, -np.inf)
+    max_cone = np.zeros(n_craft)
+    w = np.zeros((3, n_craft))
+    for k in range(t.size - 1):
+        j = decision_step.get(k)
+        if j is not None:
+            estimate = z[:6] + navigation.estimation_error(t[k], fix_noise, bias) / scale
+            dx = estimate - g.reference_states[:, j:j + 1]
+            miss = g.predicted_miss(j, dx, corrections)
+            km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
+            m_s = np.linalg.norm(miss[3:], axis=0) * CANONICAL.speed_m_s
+            due = ((t[k] - last_replan >= settings.cadence_days * DAY_S - 1.0) | (km > settings.threshold_km)
+                   | (m_s > settings.threshold_m_s) | (t[k] >= plan.t_end_s - settings.endgame_days * DAY_S))
+            if due.any():
+                idx = np.flatnonzero(due)
+                new, new_miss, lam = g.resolve(j, dx[:, idx], corrections[:, :, idx], multipliers[:, idx])
+                ok = g.acceptable(new_miss)
+                adopt = _weighted(new_miss) < _weighted(miss[:, idx])  # else the current commands are kept
+                corrections[:, :, idx[adopt]] = new[:, :, adopt]
+                multipliers[:, idx[adopt]] = lam[:, adopt]
+                replans[idx] += 1
+                failures[idx[~ok]] += 1
+                last_replan[idx] = t[k]
+            w = g.reference_commands[:, j:j + 1] + corrections[:, j, :]
+            w = g.project(w)
+            norm = np.linalg.norm(w, axis=0)
+            cone = np.degrees(np.arctan2(np.hypot(w[1], w[2]), np.maximum(w[0], 1e-300)))
+            max_cone = np.maximum(max_cone, np.where(norm > 1e-9, cone, 0.0))
+        z_next, sat = step(z, w, density_m3[hour[k]][None, :], speed_m_s[hour[k]][None, :], h_tu[k])
+        z = np.asarray(z_next)
+        states[k + 1] = z
+        commands_norm[k] = np.linalg.norm(w, axis=0)
+        saturated[k] = np.asarray(sat).ravel()
+    states[:, :3] *= CANONICAL.length_m
+    states[:, 3:] *= CANONICAL.speed_m_s
+    use = _use(sail, g, t, hour, commands_norm, saturated, density_m3, speed_m_s, max_cone)
+    flight = EnsembleFlight(t, states, np.zeros((t.size, n_craft)), np.zeros(n_craft) if start_hours is None else
+                            np.asarray(start_hours), "replan", None, sail.max_voltage_v, plan.t_end_s)
+    return ClosedLoopFlights(flight, replans, failures, use)
+
+
+def _design_speed() -> float:
+    from esail_opt.physics.baseline import DESIGN_WIND
+
+    return DESIGN_WIND.speed_m_s
+
+
+def _weighted(miss: np.ndarray) -> np.ndarray:
+    """A miss (6, n, canonical) as one number: km over the acceptance plus m/s over the acceptance."""
+    from esail_opt.nav.guidance import ACCEPT_KM, ACCEPT_M_S
+
+    km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
+    m_s = np.linalg.norm(miss[3:], axis=0) * CANONICAL.speed_m_s
+    return km / ACCEPT_KM + m_s / ACCEPT_M_S
+
+
+def _use(sail, g, t, hour, commands_norm, saturated, density, speed, max_cone) -> dict:
+    """Voltage and attitude against their limits, per spacecraft, over the thrusting time."""
+    dt = np.diff(t)[:, None]
+    on = commands_norm > 1e-9
+    weight = dt * on
+    total = np.maximum(weight.sum(axis=0), 1e-300)
+    daily = np.arange(0, t.size - 1, 24)  # the voltage itself, sampled once a day
+    volts = voltage_for_ratio(sail, commands_norm[daily], density[hour[daily]], speed[hour[daily]])
+    on_daily = on[daily]
+    mean_v = np.sum(volts * on_daily, axis=0) / np.maximum(on_daily.sum(axis=0), 1) / sail.max_voltage_v
+    return {
+        "fraction_at_max_voltage": np.sum(weight * saturated, axis=0) / total,
+        "fraction_at_zero_voltage": np.sum(dt * ~on, axis=0) / np.sum(dt),
+        "mean_voltage_fraction": mean_v,
+        "mean_command_fraction_of_cap": np.sum(weight * commands_norm, axis=0) / total / g.cap,
+        "max_cone_angle_deg": max_cone,
+        "cone_limit_deg": np.full(max_cone.shape, math.degrees(math.acos(g.cos_cone))),
+    }
+
+
+__all__ = ["ClosedLoopFlights", "GuidanceSettings", "fly_closed_loop", "voltage_for_ratio"]

@@ -1,0 +1,175 @@
+"""Closed-loop guidance: the navigation model, the re-solve of the rest of the transfer, closed-loop flights."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.errors import PhysicalRangeError, PlanError
+from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, closest_approach, target_track
+from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop, voltage_for_ratio
+from esail_opt.nav.flight import fly_ensemble, reference_flight
+from esail_opt.nav.guidance import build_guidance
+from esail_opt.nav.montecarlo import run_ensemble
+from esail_opt.nav.navigation_model import NavigationModel
+from esail_opt.nav.plan import plan_from_solution
+from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.ocp.problem import Problem
+from esail_opt.ocp.solve import solve
+from esail_opt.physics.baseline import DESIGN_WIND
+from esail_opt.wind.omni import embedded_omni
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+MARGIN = 0.6
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_from_solution(solve(Problem.from_file(PROBLEMS / "earth_mars.toml")))
+
+
+@pytest.fixture(scope="module")
+def sail(plan):
+    return SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], 40e3, MARGIN)
+
+
+@pytest.fixture(scope="module")
+def guidance(plan):
+    return build_guidance(plan, 1.0 + MARGIN)
+
+
+def _miss(plan, flights):
+    rel = flights.flight.states[-1, :6] - target_track(plan, flights.flight.times_s[-1:])[:, :]
+    return np.linalg.norm(rel[:3], axis=0) / 1e3, np.linalg.norm(rel[3:], axis=0)
+
+
+# --- the navigation model -----------------------------------------------------------------------------
+
+
+def test_estimate_error_has_the_least_squares_spread():
+    nav = NavigationModel(position_sigma_km=3.0, window_fixes=7, accelerometer_bias_m_s2=0.0)
+    rng = np.random.default_rng(0)
+    noise = np.stack([nav.draw(rng, 20 * 86400.0)[0] for _ in range(4000)], axis=2)
+    err = nav.estimation_error(20 * 86400.0, noise, np.zeros((3, noise.shape[2])))
+    tau = (np.arange(14, 21) - 20) * 86400.0  # the last seven daily fixes, relative to the estimate's time
+    cov = np.linalg.inv(np.column_stack([np.ones(7), tau]).T @ np.column_stack([np.ones(7), tau])) * 3e3**2
+    assert np.std(err[:3]) == pytest.approx(np.sqrt(cov[0, 0]), rel=0.03)  # about 2.0 km
+    assert np.std(err[3:]) == pytest.approx(np.sqrt(cov[1, 1]), rel=0.03)  # about 6.6 mm/s
+    assert abs(np.mean(err[:3])) < 0.05 * np.sqrt(cov[0, 0])
+
+
+def test_accelerometer_bias_bends_the_estimate_as_a_parabola_fit_by_a_line():
+    nav = NavigationModel(position_sigma_km=0.0, window_fixes=5, accelerometer_bias_m_s2=1e-8)
+    b = np.array([[1e-8], [0.0], [-2e-8]])
+    t = 10 * 86400.0
+    err = nav.estimation_error(t, np.zeros((11, 3, 1)), b)
+    tau = (np.arange(6, 11) - 10) * 86400.0
+    slope, intercept = np.polyfit(tau, 0.5 * 1e-8 * tau**2, 1)
+    assert err[0, 0] == pytest.approx(intercept, rel=1e-9) and err[3, 0] == pytest.approx(slope, rel=1e-9)
+    assert err[2, 0] == pytest.approx(-2 * intercept, rel=1e-9) and err[1, 0] == 0.0
+
+
+def test_navigation_model_refuses_values_out_of_range():
+    with pytest.raises(PhysicalRangeError, match=r"position_sigma_km = -1.0 is out of range; allowed: \[0.0, 100000.0\]"):
+        NavigationModel(position_sigma_km=-1.0)
+    with pytest.raises(PhysicalRangeError, match=r"window_fixes = 1; allowed: a whole number in \[2, 100\]"):
+        NavigationModel(window_fixes=1)
+    with pytest.raises(PhysicalRangeError, match=r"guidance: cap_fraction = 1.5 is out of range"):
+        GuidanceSettings(cap_fraction=1.5)
+
+
+# --- the re-solve -------------------------------------------------------------------------------------
+
+
+def test_projection_keeps_commands_within_the_cone_and_the_cap(guidance):
+    rng = np.random.default_rng(1)
+    w = rng.normal(0, 1.5, (3, 500))
+    p = guidance.project(w)
+    norm = np.linalg.norm(p, axis=0)
+    cone = np.degrees(np.arctan2(np.hypot(p[1], p[2]), p[0]))
+    assert np.all(norm <= guidance.cap * (1 + 1e-12))
+    assert np.all(cone[norm > 1e-12] <= 20.0 + 1e-9)
+    inside = guidance.project(p)
+    assert np.allclose(inside, p, atol=1e-14)  # a command within the limits is kept
+
+
+def test_resolve_reaches_the_target_in_the_linear_model_and_keeps_the_limits(guidance):
+    j = 100
+    dx = np.zeros((6, 3))
+    dx[0, 1] = 2e5 * 1e3 / CANONICAL.length_m  # 200,000 km radially off the reference
+    dx[4, 2] = 20.0 / CANONICAL.speed_m_s  # 20 m/s transverse
+    new, miss, _ = guidance.resolve(j, dx, np.zeros((3, guidance.n_segments, 3)))
+    assert np.all(guidance.acceptable(miss))
+    km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
+    assert np.all(km < 10.0)  # the bounds are the limits to first order; the exact projection moves it by a few km
+    w = guidance.reference_commands[:, :, None] + new
+    assert np.allclose(guidance.project(w), w, atol=1e-12)
+    assert np.all(new[:, :j] == 0.0)  # the past is not re-planned
+
+
+def test_guidance_of_a_sail_law_plan_is_refused(plan):
+    import dataclasses
+
+    a_c = plan.sail["characteristic_acceleration_m_s2"]
+    flat = dataclasses.replace(plan, sail={"law": "flat", "characteristic_acceleration_m_s2": a_c, "radial_exponent": 1.0},
+                               control_layout=("n_R", "n_T"))
+    with pytest.raises(PlanError, match=r"closed-loop guidance flies cone-model plans; this plan's law is 'flat'"):
+        build_guidance(flat, 1.4)
+
+
+# --- closed-loop flights ------------------------------------------------------------------------------
+
+
+def test_closed_loop_in_the_design_wind_meets_the_target(plan, sail, guidance):
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    dens = np.full((n_hours, 2), DESIGN_WIND.density_m3)
+    spd = np.full((n_hours, 2), DESIGN_WIND.speed_m_s)
+    exact = NavigationModel(position_sigma_km=0.0, accelerometer_bias_m_s2=0.0)
+    r = fly_closed_loop(plan, sail, dens, spd, [[0, 0], [0, 1]], GuidanceSettings(), exact, guidance=guidance)
+    km, m_s = _miss(plan, r)
+    # the plan's own commands, averaged per day, would miss by 49,700 km and 4.7 m/s
+    ref_km = np.linalg.norm(guidance.reference_miss[:3]) * CANONICAL.length_m / 1e3
+    assert ref_km > 4e4
+    assert np.all(km < 0.01 * MARS_RADIUS_M / 1e3) and np.all(m_s < 0.01)  # 34 km: ten thousand times closer
+    assert np.all(r.replans > 0)
+
+
+def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidance):
+    record = embedded_omni(gaps="stack")
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    starts = np.random.default_rng(1).integers(0, len(record) - n_hours, 6)
+    dens = np.stack([record.density_m3[h:h + n_hours] for h in starts], axis=1)
+    spd = np.stack([record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
+    r = fly_closed_loop(plan, sail, dens, spd, [[1, i] for i in range(6)], guidance=guidance)
+    closed = closest_approach(r.flight, target_track(plan, r.flight.times_s), TargetBody())
+    active = fly_ensemble(plan, sail, dens, spd, "active-speed-gain-extended", reference_flight(plan, sail).states[:, 6, 0])
+    rule = closest_approach(active, target_track(plan, active.times_s), TargetBody())
+    assert np.median(closed["distance_km"]) < 0.1 * np.median(rule["distance_km"])
+    within = (closed["distance_km"] < MARS_RADIUS_M / 1e3) & (closed["relative_speed_m_s"] < 5.0)
+    assert within.sum() >= 4
+    assert np.all(r.use["max_cone_angle_deg"] <= 20.0 + 1e-9)  # the attitude stays within the law's limit
+
+
+def test_voltage_for_ratio_inverts_the_thrust_law(sail):
+    dens = np.array([2e6, 5e6, 2e7])
+    spd = np.array([350e3, 450e3, 700e3])
+    available = sail.thrust_ratio(sail.max_voltage_v, dens, spd)  # the dense wind is power-limited (Eq. 7)
+    wanted = np.array([0.8, 1.0, 0.9 * available[2]])
+    v = voltage_for_ratio(sail, wanted, dens, spd)
+    assert np.allclose(sail.thrust_ratio(v, dens, spd), wanted, rtol=1e-6)
+    assert voltage_for_ratio(sail, np.array([1.1 * available[2]]), dens[2:], spd[2:])[0] == sail.max_voltage_v
+    assert voltage_for_ratio(sail, np.array([0.0]), dens[:1], spd[:1])[0] == 0.0
+
+
+def test_closed_loop_ensemble_is_the_same_in_any_chunking(plan):
+    record = embedded_omni(gaps="stack")
+    one = run_ensemble(plan, record, 4, "replan", seed=2, margin=MARGIN, chunks=1, workers=1)
+    two = run_ensemble(plan, record, 4, "replan", seed=2, margin=MARGIN, chunks=2, workers=2)
+    assert one.members.keys() == two.members.keys()
+    for key in one.members:  # the same flights; the linear algebra of 4 or 2 at once rounds differently
+        assert np.allclose(one.members[key], two.members[key], rtol=1e-6, atol=1e-9), key
+    assert one.members["replans"] == two.members["replans"]
+    s = one.summary()
+    assert s["replans"] > 0 and s["max_cone_angle_deg"] <= s["cone_limit_deg"] + 1e-9
+    assert 0.0 <= s["fraction_within_1_mars_radius_under_5_m_s"] <= 1.0

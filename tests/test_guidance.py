@@ -21,7 +21,7 @@ from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.wind.omni import embedded_omni
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-MARGIN = 0.6
+MARGIN = 1.0  # the sail gives twice the plan's a_c at V0: the closed loop commands up to 1.2 (GuidanceSettings)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,7 @@ def sail(plan):
 
 @pytest.fixture(scope="module")
 def guidance(plan):
-    return build_guidance(plan, 1.0 + MARGIN)
+    return build_guidance(plan, GuidanceSettings().cap_fraction * (1.0 + MARGIN))
 
 
 def _miss(plan, flights):
@@ -151,6 +151,15 @@ def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidanc
     assert np.all(r.use["max_cone_angle_deg"] <= 20.0 + 1e-9)  # the attitude stays within the law's limit
 
 
+def test_a_margin_too_small_for_the_cap_is_refused_with_the_margin_needed(plan):
+    small = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], 40e3, 0.4)
+    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    wind = np.full((n_hours, 1), DESIGN_WIND.density_m3), np.full((n_hours, 1), DESIGN_WIND.speed_m_s)
+    with pytest.raises(PlanError, match=r"guidance: the plan commands up to 1.000 of its a_c, above the cap 0.840 "
+                                        r"\(cap_fraction 0.6 x the thrust ratio 1.400 .*allowed: a sail margin of at least 0.67"):
+        fly_closed_loop(plan, small, *wind, [[0, 0]])
+
+
 def test_voltage_for_ratio_inverts_the_thrust_law(sail):
     dens = np.array([2e6, 5e6, 2e7])
     spd = np.array([350e3, 450e3, 700e3])
@@ -167,8 +176,11 @@ def test_closed_loop_ensemble_is_the_same_in_any_chunking(plan):
     one = run_ensemble(plan, record, 4, "replan", seed=2, margin=MARGIN, chunks=1, workers=1)
     two = run_ensemble(plan, record, 4, "replan", seed=2, margin=MARGIN, chunks=2, workers=2)
     assert one.members.keys() == two.members.keys()
-    for key in one.members:  # the same flights; the linear algebra of 4 or 2 at once rounds differently
-        assert np.allclose(one.members[key], two.members[key], rtol=1e-6, atol=1e-9), key
+    # the same flights: the linear algebra of 4 or 2 spacecraft at once rounds differently, and the
+    # re-solves' stopping tests pass that on, to well under a metre and a millimetre per second
+    for key in ("distance_km", "final_distance_km", "min_distance_km"):
+        assert np.allclose(one.members[key], two.members[key], rtol=0, atol=1e-3), key
+    assert np.allclose(one.members["relative_speed_m_s"], two.members["relative_speed_m_s"], rtol=0, atol=1e-3)
     assert one.members["replans"] == two.members["replans"]
     s = one.summary()
     assert s["replans"] > 0 and s["max_cone_angle_deg"] <= s["cone_limit_deg"] + 1e-9

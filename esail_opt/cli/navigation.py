@@ -86,6 +86,8 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
 
     plan = load_plan(args.plan)
     record = wind_source(args.wind, None, args.seed)
+    if args.margin is None:
+        args.margin = 1.0 if args.mode == "replan" else 0.4
     result = run_ensemble(plan, record, args.runs, args.mode, args.seed, args.voltage_kv * 1e3, args.margin,
                           scheduler=args.scheduler, checkpoint=args.checkpoint, progress=progress_enabled(args),
                           replan_threshold_km=args.replan_threshold_km)
@@ -151,8 +153,9 @@ def register(sub) -> None:
     p.add_argument("--runs", type=int, default=100, help="number of spacecraft (launch dates drawn from the record)")
     p.add_argument("--seed", type=int, default=0, help="seed of the launch dates (and of a synthetic wind)")
     p.add_argument("--voltage-kv", type=float, default=40.0, help="maximum tether voltage V0, kV")
-    p.add_argument("--margin", type=float, default=0.4,
-                   help="thrust margin: the sail gives (1 + margin) times the plan's acceleration at V0")
+    p.add_argument("--margin", type=float, default=None,
+                   help="thrust margin: the sail gives (1 + margin) times the plan's acceleration at V0 in the design "
+                        "wind (default: 0.4, the paper's sizing; 1.0 for --mode replan, which commands up to 0.6 of that)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
     p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
     p.add_argument("--replan-threshold-km", type=float, default=1e3,

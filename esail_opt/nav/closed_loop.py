@@ -39,13 +39,21 @@ HOUR_S = 3600.0
 
 @dataclass(frozen=True)
 class GuidanceSettings:
-    """When the outer loop re-solves, and how much of the sail's thrust it may command."""
+    """When the outer loop re-solves, and how much of the sail's thrust it may command.
+
+    ``cap_fraction``: the commands stay below this fraction of the thrust the sail gives at V0 in
+    the design wind, so that the wind of most hours can deliver them (at 40 kV and margin 1, 0.6
+    gives a cap of 1.2 times the plan's a_c; the OMNI2 hours give less than that at V0 in about
+    2 % of the hours). Commanding up to the full design-wind thrust (1.0) left 12 of 100 OMNI2
+    launches outside 1 Mars radius or above 5 m/s, 0.75 one, 0.6 none
+    (``benchmarks/closed_loop.py``): late corrections that the wind could not deliver.
+    """
 
     cadence_days: float = 7.0  # re-solve at least this often
     threshold_km: float = 1000.0  # ... and when the predicted arrival miss passes this (position)
     threshold_m_s: float = 1.0  # ... or this (velocity)
     endgame_days: float = 20.0  # re-solve at every boundary in the last days
-    cap_fraction: float = 1.0  # commands |w| <= cap_fraction x (thrust ratio at V0 in the design wind)
+    cap_fraction: float = 0.6  # commands |w| <= cap_fraction x (thrust ratio at V0 in the design wind)
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("cadence_days", 1e-3, 1e4), ("threshold_km", 0.0, 1e9), ("threshold_m_s", 0.0, 1e5),
@@ -116,8 +124,14 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape or len(seeds) != n_craft:
         raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} and {len(seeds)} seeds do not "
                         f"cover the plan's {n_hours} hours for every spacecraft")
-    ratio_v0 = sail.thrust_ratio(sail.max_voltage_v, sail.design.reference_density_m3, _design_speed())
-    g = guidance or build_guidance(plan, settings.cap_fraction * float(ratio_v0))
+    ratio_v0 = float(sail.thrust_ratio(sail.max_voltage_v, sail.design.reference_density_m3, _design_speed()))
+    g = guidance or build_guidance(plan, settings.cap_fraction * ratio_v0)
+    largest = float(np.max(np.linalg.norm(g.reference_commands, axis=0)))
+    if largest > g.cap * (1 + 1e-9):
+        raise PlanError(f"guidance: the plan commands up to {largest:.3f} of its a_c, above the cap {g.cap:.3f} "
+                        f"(cap_fraction {settings.cap_fraction:g} x the thrust ratio {ratio_v0:.3f} at V0 in the design "
+                        f"wind); allowed: a sail margin of at least {largest / settings.cap_fraction - 1:.2f}, or a larger "
+                        f"cap_fraction")
     grid = g.grid_s
     t = np.unique(np.concatenate([np.arange(0.0, plan.t_end_s, HOUR_S), grid]))
     t = t[np.concatenate([[True], np.diff(t) > 1e-6])]

@@ -44,6 +44,8 @@ ENDGAME_DAYS = 3.0
 ENDGAME_SEGMENT_HOURS = 6.0
 SUBSTEPS = 2
 NEWTON_ITERATIONS = 25
+NEWTON_TOLERANCE = 1e-4  # of the acceptance: 34 m and 0.05 mm/s
+LINE_SEARCH_HALVINGS = 10
 EDGE_RAD = math.radians(0.5)  # a command within this of the cone's edge is on it
 ACCEPT_KM = 339.0  # predicted arrival miss a re-solve must reach (position) ...
 ACCEPT_M_S = 0.5  # ... and velocity
@@ -154,49 +156,49 @@ class Guidance:
         whichever misses less. The commands are then projected on the exact limits.
         Where the limits make the miss unreachable, the smallest miss found is returned.
         """
-        h = self.durations_tu[j:]
-        E = self.to_arrival_from_frame[j:]
-        lo, hi = self.lower[:, j:, None], self.upper[:, j:, None]
+        k = self.n_segments - j
+        weight = np.repeat(1.0 / self.durations_tu[j:], 3)[:, None]  # (3k, 1): 1 / h_i per component
+        E = self.to_arrival_from_frame[j:].transpose(1, 0, 2).reshape(6, 3 * k)  # columns: segment-major
+        lo = self.lower[:, j:].T.reshape(-1, 1)
+        hi = self.upper[:, j:].T.reshape(-1, 1)
         base = self.reference_miss[:, None] + self.to_arrival_from_state[j] @ dx
         n = dx.shape[1]
 
-        def solve_for(lam):
-            free = np.einsum("kab,an->bkn", E, lam) / h[None, :, None]
+        def solve_for(lam, cols):
+            free = (E.T @ lam) * weight
             e = np.clip(free, lo, hi)
-            return e, ((free > lo) & (free < hi)).astype(float), base + np.einsum("kab,bkn->an", E, e)
+            return e, (free > lo) & (free < hi), base[:, cols] + E @ e
 
         lam = -np.linalg.pinv(self.gram[j], rcond=1e-12, hermitian=True) @ base
-        e, free, miss = solve_for(lam)
+        everyone = np.arange(n)
+        e, free, miss = solve_for(lam, everyone)
         size = _size(miss)
         if warm is not None:
-            e_w, free_w, miss_w = solve_for(warm)
+            e_w, free_w, miss_w = solve_for(warm, everyone)
             size_w = _size(miss_w)
             use = size_w < size
-            lam = np.where(use, warm, lam)
-            e = np.where(use[None, None], e_w, e)
-            free = np.where(use[None, None], free_w, free)
-            miss = np.where(use[None], miss_w, miss)
-            size = np.where(use, size_w, size)
+            lam, e = np.where(use, warm, lam), np.where(use, e_w, e)
+            free, miss, size = np.where(use, free_w, free), np.where(use, miss_w, miss), np.where(use, size_w, size)
         for _ in range(NEWTON_ITERATIONS):
-            if np.all(size < 1e-6):
+            todo = np.flatnonzero(size > NEWTON_TOLERANCE)  # only the spacecraft not yet converged
+            if todo.size == 0:
                 break
-            J = np.einsum("kab,bkn,kcb->nac", E, free, E / h[:, None, None])
-            step = -np.einsum("nab,bn->an", np.linalg.pinv(J, rcond=1e-12, hermitian=True), miss)
-            alpha = np.ones(n)
-            for _ in range(10):  # halve the step where it does not shrink the miss
-                e_try, free_try, miss_try = solve_for(lam + alpha * step)
-                size_try = _size(miss_try)
-                better = size_try < size
+            J = np.einsum("ai,in,bi->nab", E, free[:, todo] * weight, E, optimize=True)
+            step = -np.einsum("nab,bn->an", np.linalg.pinv(J, rcond=1e-12, hermitian=True), miss[:, todo])
+            alpha = np.ones(todo.size)
+            for _ in range(LINE_SEARCH_HALVINGS):  # halve the step where it does not shrink the miss
+                e_t, free_t, miss_t = solve_for(lam[:, todo] + alpha * step, todo)
+                size_t = _size(miss_t)
+                better = size_t < size[todo]
                 if better.all():
                     break
                 alpha = np.where(better, alpha, 0.5 * alpha)
             if not better.any():
                 break
-            lam = np.where(better, lam + alpha * step, lam)
-            e = np.where(better[None, None], e_try, e)
-            free = np.where(better[None, None], free_try, free)
-            miss = np.where(better[None], miss_try, miss)
-            size = np.where(better, size_try, size)
+            sel = todo[better]
+            lam[:, sel] = lam[:, sel] + alpha[better] * step[:, better]
+            e[:, sel], free[:, sel], miss[:, sel], size[sel] = e_t[:, better], free_t[:, better], miss_t[:, better], size_t[better]
+        e = e.reshape(k, 3, n).transpose(1, 0, 2)
         W = self.reference_commands[:, j:, None]
         w = self.project(W + np.einsum("kab,bkn->akn", self.frames[j:], e))
         new = d.copy()

@@ -156,7 +156,7 @@ def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record,
     for kwargs, differs in [({"runs": 2}, "runs 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v 40000.0 != 30000.0"),
                             ({"margin": 0.3}, "margin 0.4 != 0.3"), ({"seed": 4}, "seed 3 != 4"),
                             ({"mode": "passive"}, "mode 'active' != 'passive'"), ({"chunks": 1}, "chunks 2 != 1"),
-                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 1000.0 != 50000.0")]:
+                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 10000.0 != 50000.0")]:
         args = {"runs": 4, "mode": "active", "seed": 3, "chunks": 2, **kwargs}
         with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble .*{differs}.*{advice}"):
             run_ensemble(plan, wind_record, workers=1, checkpoint=tmp_path, **args)

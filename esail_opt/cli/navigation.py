@@ -25,7 +25,8 @@ MODE_HELP = ("passive: nominal voltage; active: T&J 2009 Eq. (8) voltage steps, 
              "orbit's; ...-extended: fly on past the arrival date, coasting, for 60 days while the closest "
              "approach is sought; replan: closed loop: daily position fixes and the accelerometer, the voltage servoed "
              "to the commanded thrust, the rest of the transfer re-solved from the estimated state to a rendezvous on the "
-             "plan's arrival date (weekly, when the predicted miss passes --replan-threshold-km, daily in the last 20 days)")
+             "plan's arrival date (every 14 days, when the predicted miss passes --replan-threshold-km or 2 m/s, at every "
+             "guidance boundary of the last 20 days)")
 
 
 def wind_source(spec: str, hours: int | None = None, seed: int = 0):
@@ -158,8 +159,8 @@ def register(sub) -> None:
                         "wind (default: 0.4, the paper's sizing; 1.0 for --mode replan, which commands up to 0.6 of that)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
     p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
-    p.add_argument("--replan-threshold-km", type=float, default=1e3,
-                   help="replan mode: re-solve when the predicted arrival miss passes this, km (besides weekly and, "
+    p.add_argument("--replan-threshold-km", type=float, default=1e4,
+                   help="replan mode: re-solve when the predicted arrival miss passes this, km (besides every 14 days and, "
                         "in the last 20 days, at every guidance boundary)")
     p.add_argument("--out", metavar="DIR", help="write ensemble.json, ensemble.csv and closest_approach.png here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -183,7 +183,7 @@ class Guidance:
             todo = np.flatnonzero(size > NEWTON_TOLERANCE)  # only the spacecraft not yet converged
             if todo.size == 0:
                 break
-            J = np.einsum("ai,in,bi->nab", E, free[:, todo] * weight, E, optimize=True)
+            J = (E[None] * (free[:, todo] * weight).T[:, None, :]) @ E.T  # (n, 6, 6): sum over the free components
             step = -np.einsum("nab,bn->an", np.linalg.pinv(J, rcond=1e-12, hermitian=True), miss[:, todo])
             alpha = np.ones(todo.size)
             for _ in range(LINE_SEARCH_HALVINGS):  # halve the step where it does not shrink the miss

@@ -68,7 +68,7 @@ at 10 kV the voltage sits at V0 73 % of the thrust time (no authority left) and 
 """
 
 
-def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e3,
+def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e4,
                seeds=None) -> dict:
     if mode == "replan":  # closed loop: every spacecraft its own navigation noise and commands
         from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop
@@ -152,7 +152,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
                  max_voltage_v: float = 40e3, margin: float = 0.4, chunks: int | None = None,
                  scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
                  body: TargetBody = TargetBody(), progress: bool = False,
-                 replan_threshold_km: float = 1e3) -> EnsembleResult:
+                 replan_threshold_km: float = 1e4) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged).
 
     Parameters
@@ -161,7 +161,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         A folder for the finished chunks, keyed by the ensemble's inputs (:mod:`esail_opt.nav.checkpoint`):
         a rerun with the same inputs resumes; a folder of another ensemble is refused.
     replan_threshold_km
-        ``mode="replan"``: re-solve when the predicted arrival miss passes this (besides a weekly cadence
+        ``mode="replan"``: re-solve when the predicted arrival miss passes this (besides a 14-day cadence
         and every boundary of the last 20 days; :class:`esail_opt.nav.closed_loop.GuidanceSettings`).
     scheduler
         A Dask scheduler address (reached within :data:`esail_opt.nav.parallel.SCHEDULER_TIMEOUT_S`), or "dask-local".

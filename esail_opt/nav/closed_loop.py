@@ -215,18 +215,22 @@ def _weighted(miss: np.ndarray) -> np.ndarray:
 
 
 def _use(sail, g, t, hour, commands_norm, saturated, density, speed, max_cone) -> dict:
-    """Voltage and attitude against their limits, per spacecraft, over the thrusting time."""
-    dt = np.diff(t)[:, None]
-    on = commands_norm > 1e-9
-    weight = dt * on
+    """Voltage and attitude against their limits, per spacecraft, over the plan's thrust arcs.
+
+    The thrust arcs are the guidance segments whose reference command is not zero (a coast of the
+    plan stays a coast); the voltage that gives the commanded thrust is found once a day.
+    """
+    segment = np.clip(np.searchsorted(g.grid_s, t[:-1], side="right") - 1, 0, g.n_segments - 1)
+    arcs = (np.linalg.norm(g.reference_commands, axis=0) > 1e-9)[segment][:, None]
+    weight = np.diff(t)[:, None] * arcs
     total = np.maximum(weight.sum(axis=0), 1e-300)
-    daily = np.arange(0, t.size - 1, 24)  # the voltage itself, sampled once a day
+    daily = np.arange(0, t.size - 1, 24)
     volts = voltage_for_ratio(sail, commands_norm[daily], density[hour[daily]], speed[hour[daily]])
-    on_daily = on[daily]
-    mean_v = np.sum(volts * on_daily, axis=0) / np.maximum(on_daily.sum(axis=0), 1) / sail.max_voltage_v
+    in_arcs = np.broadcast_to(arcs[daily], volts.shape)
+    mean_v = np.sum(volts * in_arcs, axis=0) / np.maximum(in_arcs.sum(axis=0), 1) / sail.max_voltage_v
     return {
         "fraction_at_max_voltage": np.sum(weight * saturated, axis=0) / total,
-        "fraction_at_zero_voltage": np.sum(dt * ~on, axis=0) / np.sum(dt),
+        "fraction_at_zero_voltage": np.sum(weight * (commands_norm <= 1e-9), axis=0) / total,
         "mean_voltage_fraction": mean_v,
         "mean_command_fraction_of_cap": np.sum(weight * commands_norm, axis=0) / total / g.cap,
         "max_cone_angle_deg": max_cone,

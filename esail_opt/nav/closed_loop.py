@@ -27,10 +27,11 @@ import numpy as np
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
 from esail_opt.errors import PhysicalRangeError, PlanError
 from esail_opt.nav.flight import EnsembleFlight
-from esail_opt.nav.guidance import Guidance, build_guidance
+from esail_opt.nav.guidance import Guidance, build_guidance, miss_size
 from esail_opt.nav.navigation_model import NavigationModel
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.physics.sail_thrust import SailThrust
 from esail_opt.units import DAY_S
 
@@ -127,7 +128,7 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape or len(seeds) != n_craft:
         raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} and {len(seeds)} seeds do not "
                         f"cover the plan's {n_hours} hours for every spacecraft")
-    ratio_v0 = float(sail.thrust_ratio(sail.max_voltage_v, sail.design.reference_density_m3, _design_speed()))
+    ratio_v0 = float(sail.thrust_ratio(sail.max_voltage_v, DESIGN_WIND.density_m3, DESIGN_WIND.speed_m_s))
     g = guidance or build_guidance(plan, settings.cap_fraction * ratio_v0)
     largest = float(np.max(np.linalg.norm(g.reference_commands, axis=0)))
     if largest > g.cap * (1 + 1e-9):
@@ -175,7 +176,7 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
                 idx = np.flatnonzero(due)
                 new, new_miss, lam = g.resolve(j, dx[:, idx], corrections[:, :, idx], multipliers[:, idx])
                 ok = g.acceptable(new_miss)
-                adopt = _weighted(new_miss) < _weighted(miss[:, idx])  # else the current commands are kept
+                adopt = miss_size(new_miss) < miss_size(miss[:, idx])  # else the current commands are kept
                 corrections[:, :, idx[adopt]] = new[:, :, adopt]
                 multipliers[:, idx[adopt]] = lam[:, adopt]
                 replans[idx] += 1
@@ -197,21 +198,6 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     flight = EnsembleFlight(t, states, np.zeros((t.size, n_craft)), np.zeros(n_craft) if start_hours is None else
                             np.asarray(start_hours), "replan", None, sail.max_voltage_v, plan.t_end_s)
     return ClosedLoopFlights(flight, replans, failures, use)
-
-
-def _design_speed() -> float:
-    from esail_opt.physics.baseline import DESIGN_WIND
-
-    return DESIGN_WIND.speed_m_s
-
-
-def _weighted(miss: np.ndarray) -> np.ndarray:
-    """A miss (6, n, canonical) as one number: km over the acceptance plus m/s over the acceptance."""
-    from esail_opt.nav.guidance import ACCEPT_KM, ACCEPT_M_S
-
-    km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
-    m_s = np.linalg.norm(miss[3:], axis=0) * CANONICAL.speed_m_s
-    return km / ACCEPT_KM + m_s / ACCEPT_M_S
 
 
 def _use(sail, g, t, hour, commands_norm, saturated, density, speed, max_cone) -> dict:

@@ -11,15 +11,16 @@ with CasADi and shared by every spacecraft.
 
 A re-solve at boundary j, from the estimated state x, is the fixed-arrival-date rendezvous
 linearized about the reference: the commands w_i = W_i + d_i (i >= j) of least sum h_i |d_i|^2
-whose predicted arrival P_j (x - X_j) + sum_i B_i d_i + (X_N - target) is the target, the commands
-kept within the law's limits (|w| <= cap, within the cone about the Sun line) by alternating the
-minimum-norm step with the projection on those limits (:func:`resolve`). It is one small linear
-solve per spacecraft (the 6 x 6 matrices M_j = sum_i B_i B_i^T / h_i are precomputed), vectorized
-over the ensemble, so it can be repeated every day; since the truth is re-measured at every
-decision, the linearization error of one re-solve is corrected by the next, and the horizon shrinks
-to the last hours. A re-solve whose limited commands still predict a miss above the acceptance
-(:data:`ACCEPT_KM`, :data:`ACCEPT_M_S`) has failed: the spacecraft keeps its current commands
-unless the new ones predict a smaller miss, and the failure is counted.
+whose predicted arrival P_j (x - X_j) + sum_i B_i d_i + (X_N - target) is the target, within the
+law's limits (|w| <= cap, within the cone about the Sun line; a coast of the plan stays a coast).
+Written in each command's own frame the limits are bounds, and the problem is solved through its
+dual, six multipliers per spacecraft, by a semi-smooth Newton method (:meth:`Guidance.resolve`),
+warm-started from the last re-solve's multipliers and vectorized over the ensemble: cheap enough
+to be repeated every day. Since the truth is re-measured at every decision, the linearization
+error of one re-solve is corrected by the next, and the horizon shrinks to the last hours. A
+re-solve whose commands still predict a miss above the acceptance (:data:`ACCEPT_KM`,
+:data:`ACCEPT_M_S`) has not reached it and is counted; the spacecraft keeps its current commands
+unless the new ones predict a smaller miss.
 """
 
 from __future__ import annotations
@@ -46,12 +47,11 @@ SUBSTEPS = 2
 NEWTON_ITERATIONS = 25
 NEWTON_TOLERANCE = 1e-4  # of the acceptance: 34 m and 0.05 mm/s
 LINE_SEARCH_HALVINGS = 10
-EDGE_RAD = math.radians(0.5)  # a command within this of the cone's edge is on it
 ACCEPT_KM = 339.0  # predicted arrival miss a re-solve must reach (position) ...
 ACCEPT_M_S = 0.5  # ... and velocity
 
 
-def _size(miss: np.ndarray) -> np.ndarray:
+def miss_size(miss: np.ndarray) -> np.ndarray:
     """A miss (6, n, canonical) as one number per spacecraft: each part over its acceptance."""
     km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
     m_s = np.linalg.norm(miss[3:], axis=0) * CANONICAL.speed_m_s
@@ -95,7 +95,7 @@ class Guidance:
     reference_states: np.ndarray  # (6, N + 1) canonical
     to_arrival_from_state: np.ndarray  # (N + 1, 6, 6) P_j
     to_arrival_from_command: np.ndarray  # (N, 6, 3) B_j
-    gram: np.ndarray  # (N + 1, 6, 6) M_j = sum_{i >= j} B_i B_i^T / h_i
+    gram: np.ndarray  # (N + 1, 6, 6) M_j = sum_{i >= j} E_i E_i^T / h_i over the allowed components
     reference_miss: np.ndarray  # (6,) X_N - target (canonical)
     target_si: np.ndarray  # (6,) the target at T_f
     cap: float  # |w| <= cap
@@ -172,10 +172,10 @@ class Guidance:
         lam = -np.linalg.pinv(self.gram[j], rcond=1e-12, hermitian=True) @ base
         everyone = np.arange(n)
         e, free, miss = solve_for(lam, everyone)
-        size = _size(miss)
+        size = miss_size(miss)
         if warm is not None:
             e_w, free_w, miss_w = solve_for(warm, everyone)
-            size_w = _size(miss_w)
+            size_w = miss_size(miss_w)
             use = size_w < size
             lam, e = np.where(use, warm, lam), np.where(use, e_w, e)
             free, miss, size = np.where(use, free_w, free), np.where(use, miss_w, miss), np.where(use, size_w, size)
@@ -188,7 +188,7 @@ class Guidance:
             alpha = np.ones(todo.size)
             for _ in range(LINE_SEARCH_HALVINGS):  # halve the step where it does not shrink the miss
                 e_t, free_t, miss_t = solve_for(lam[:, todo] + alpha * step, todo)
-                size_t = _size(miss_t)
+                size_t = miss_size(miss_t)
                 better = size_t < size[todo]
                 if better.all():
                     break
@@ -260,8 +260,7 @@ def command_frames(commands: np.ndarray, cap: float, cone_rad: float) -> tuple[n
 
     A command w = rho (cos a, sin a cos b, sin a sin b): a correction e in this frame changes rho
     by e_1, the cone angle by e_2 / rho, the azimuth freely (e_3); rho in [0, cap] and a in [0, the
-    cone's half-angle] give the bounds. A coast (rho = 0) stays a coast; a command on the cone's
-    edge (within :data:`EDGE_RAD`) does not tilt (see :meth:`Guidance.resolve`).
+    cone's half-angle] give the bounds (to first order). A coast (rho = 0) stays a coast.
     """
     n = commands.shape[1]
     rho = np.linalg.norm(commands, axis=0)
@@ -275,9 +274,8 @@ def command_frames(commands: np.ndarray, cap: float, cone_rad: float) -> tuple[n
     a = np.minimum(a, cone_rad)
     lower = np.stack([-rho, -rho * a, np.where(thrusting, -np.inf, 0.0)])
     upper = np.stack([cap - rho, rho * (cone_rad - a), np.where(thrusting, np.inf, 0.0)])
-    edge = a >= cone_rad - EDGE_RAD
-    allowed = np.stack([thrusting, thrusting, thrusting]).astype(float)
+    allowed = np.repeat(thrusting[None].astype(float), 3, axis=0)
     return frames, lower, upper, allowed
 
 
-__all__ = ["Guidance", "build_guidance", "command_frames", "guidance_grid"]
+__all__ = ["Guidance", "build_guidance", "command_frames", "guidance_grid", "miss_size"]

@@ -220,7 +220,7 @@ class EnsembleFlight:
 
 def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
                  mode: str = "active", reference_speed_m_s: np.ndarray | None = None,
-                 start_hours: np.ndarray | None = None) -> EnsembleFlight:
+                 start_hours: np.ndarray | None = None, threads: int | None = None) -> EnsembleFlight:
     """Fly ``plan`` with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
 
     The steps are the whole hours and the plan's switching times (:func:`flight_grid`); the extended
@@ -228,7 +228,8 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     :data:`EXTEND_DAYS` (the wind rows past the arrays' end are not needed: no thrust there).
     ``reference_speed_m_s`` is the plan's reference on the plan's grid, as the mode's reading wants it
     (:func:`reference_speed` of :func:`reference_flight`; for "active", the speed gain
-    ``ref.states[:, 6, 0]``).
+    ``ref.states[:, 6, 0]``). ``threads``: how many threads the compiled flight shares the
+    spacecraft among (default: the machine's cores; see :func:`esail_opt.nav.flight_kernel.fly_compiled`).
     """
     spec = mode_spec(mode)
     t_plan = flight_grid(plan)
@@ -270,7 +271,7 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     if kernel is not None:
         scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 4)  # velocity and the integrated speed gain
         out_x, out_v = fly_compiled(kernel, z0, u0, um, u1, np.vstack(per_step[3:]), hour_of_step,
-                                    density_m3, speed_m_s, scale)
+                                    density_m3, speed_m_s, scale, threads)
     else:
         traj = _integrate_per_step(step, z0, per_step, density_m3[hour_of_step], speed_m_s[hour_of_step])
         out_x = traj[:, :7].copy()

@@ -59,6 +59,7 @@ NO_COMPILE_ENV = "ESAIL_OPT_NO_COMPILE"
 CACHE_ENV = "ESAIL_OPT_CACHE_DIR"
 FLAGS = ("-O3", "-fPIC", "-shared", "-fno-math-errno", "-fvisibility=hidden")
 _ENTRY = "esail_fly"
+MIN_CRAFT_PER_THREAD = 16
 _loaded: dict[str, ctypes.CDLL] = {}  # per process: source hash -> library
 _lock = threading.Lock()
 
@@ -67,23 +68,23 @@ _DRIVER = r"""
 #include <stdlib.h>
 #include <string.h>
 __attribute__((visibility("default")))
-int esail_fly(long long n_steps, long long n_craft,
+int esail_fly(long long n_steps, long long n_craft, long long ld,      /* ld: spacecraft in the whole arrays */
               const double* u0, const double* um, const double* u1,  /* (n_steps, NU) */
               const double* per,                                      /* (n_steps, 4): on, h, hourly, ref */
               const long long* row,                                   /* (n_steps,): wind row of each step */
-              const double* dens, const double* spd,                  /* (rows, n_craft) */
-              const double* z0,                                       /* (8, n_craft) */
+              const double* dens, const double* spd,                  /* (rows, ld) */
+              const double* z0,                                       /* (8, ld) */
               const double* scale,                                    /* (7,): canonical -> SI */
-              double* states,                                         /* (n_steps + 1, 7, n_craft) */
-              double* volts) {                                        /* (n_steps + 1, n_craft) */
+              double* states,                                         /* (n_steps + 1, 7, ld) */
+              double* volts) {                                        /* (n_steps + 1, ld) */
   const casadi_real* arg[SZ_ARG + 1]; casadi_real* res[SZ_RES + 1];
   casadi_int iw[SZ_IW + 1]; casadi_real w[SZ_W + 1]; casadi_real zn[8];
   long long j, k; int i;
   double* z = (double*) malloc(sizeof(double) * 8 * (size_t) (n_craft > 0 ? n_craft : 1));
   if (!z) return -1;
   for (j = 0; j < n_craft; ++j) {
-    for (i = 0; i < 8; ++i) z[8 * j + i] = z0[i * n_craft + j];
-    for (i = 0; i < 7; ++i) states[i * n_craft + j] = z[8 * j + i] * scale[i];
+    for (i = 0; i < 8; ++i) z[8 * j + i] = z0[i * ld + j];
+    for (i = 0; i < 7; ++i) states[i * ld + j] = z[8 * j + i] * scale[i];
     volts[j] = z[8 * j + 7];
   }
   for (i = 0; i <= SZ_ARG; ++i) arg[i] = 0;
@@ -91,10 +92,10 @@ int esail_fly(long long n_steps, long long n_craft,
   res[0] = zn;
   for (k = 0; k < n_steps; ++k) {
     const double* p = per + 4 * k;
-    const double* dk = dens + row[k] * n_craft;
-    const double* sk = spd + row[k] * n_craft;
-    double* so = states + (k + 1) * 7 * n_craft;
-    double* vo = volts + (k + 1) * n_craft;
+    const double* dk = dens + row[k] * ld;
+    const double* sk = spd + row[k] * ld;
+    double* so = states + (k + 1) * 7 * ld;
+    double* vo = volts + (k + 1) * ld;
     arg[1] = u0 + NU * k; arg[2] = um + NU * k; arg[3] = u1 + NU * k;
     arg[6] = p; arg[7] = p + 1; arg[8] = p + 2; arg[9] = p + 3;
     for (j = 0; j < n_craft; ++j) {
@@ -102,7 +103,7 @@ int esail_fly(long long n_steps, long long n_craft,
       arg[0] = zj; arg[4] = dk + j; arg[5] = sk + j;
       if (STEP(arg, res, iw, w, 0)) { free(z); return 1; }
       for (i = 0; i < 8; ++i) zj[i] = zn[i];
-      for (i = 0; i < 7; ++i) so[i * n_craft + j] = zn[i] * scale[i];
+      for (i = 0; i < 7; ++i) so[i * ld + j] = zn[i] * scale[i];
       vo[j] = zn[7];
     }
   }
@@ -181,19 +182,24 @@ def load_kernel(step: ca.Function) -> ctypes.CDLL | None:
         lib = ctypes.CDLL(str(path))
         fn = getattr(lib, _ENTRY)
         fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_longlong, ctypes.c_longlong] + [ctypes.c_void_p] * 11
+        fn.argtypes = [ctypes.c_longlong] * 3 + [ctypes.c_void_p] * 11
         _loaded[key] = lib
         return lib
 
 
 def fly_compiled(lib: ctypes.CDLL, z0: np.ndarray, u0: np.ndarray, um: np.ndarray, u1: np.ndarray, per: np.ndarray,
-                 row: np.ndarray, density: np.ndarray, speed: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                 row: np.ndarray, density: np.ndarray, speed: np.ndarray, scale: np.ndarray,
+                 threads: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Fly every spacecraft over every step in one call.
 
     z0 (8, n_craft); u0, um, u1 (n_controls, n_steps); per (4, n_steps): thrust flag, step (TU),
     hourly flag, reference speed gain (m/s); row (n_steps,) the wind row of each step; density,
     speed (rows, n_craft); scale (7,) the SI factors of position, velocity, speed gain. Returns the
     states (n_steps + 1, 7, n_craft) in SI units and the voltages (n_steps + 1, n_craft).
+
+    The spacecraft are shared out among ``threads`` threads (default: the machine's cores, at least
+    :data:`MIN_CRAFT_PER_THREAD` spacecraft each), each flying its own columns of the same arrays;
+    every spacecraft is flown alone, so the numbers do not depend on the threads.
     """
     n_craft = z0.shape[1]
     n_steps = per.shape[1]
@@ -203,7 +209,25 @@ def fly_compiled(lib: ctypes.CDLL, z0: np.ndarray, u0: np.ndarray, um: np.ndarra
         raise IndexError("flight kernel: a step reads a wind row outside the arrays")
     states = np.empty((n_steps + 1, 7, n_craft))
     volts = np.empty((n_steps + 1, n_craft))
-    rc = getattr(lib, _ENTRY)(n_steps, n_craft, *(a.ctypes.data for a in args), states.ctypes.data, volts.ctypes.data)
-    if rc != 0:
-        raise RuntimeError(f"flight kernel failed (code {rc})")
+    u0c, umc, u1c, perc, rowc, dens, spd, z0c, scalec = args
+    shared = [a.ctypes.data for a in (u0c, umc, u1c, perc, rowc)]
+    size = np.dtype(np.float64).itemsize
+    fn = getattr(lib, _ENTRY)
+
+    def fly(j0: int, j1: int) -> int:  # spacecraft j0 .. j1 - 1: the same arrays, pointers moved to column j0
+        at = lambda a: int(a.ctypes.data + j0 * size)
+        return fn(n_steps, int(j1 - j0), n_craft, *shared, at(dens), at(spd), at(z0c), scalec.ctypes.data,
+                  at(states), at(volts))
+
+    n_threads = max(1, min(threads or os.cpu_count() or 1, n_craft // MIN_CRAFT_PER_THREAD))
+    bounds = np.linspace(0, n_craft, n_threads + 1).astype(int)
+    if n_threads == 1:
+        codes = [fly(0, n_craft)]
+    else:  # ctypes releases the GIL for the call: the threads fly their spacecraft side by side
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(n_threads) as pool:
+            codes = list(pool.map(fly, bounds[:-1], bounds[1:]))
+    if any(codes):
+        raise RuntimeError(f"flight kernel failed (codes {codes})")
     return states, volts

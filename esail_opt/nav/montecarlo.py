@@ -1,8 +1,10 @@
 """Monte Carlo ensembles: one plan flown from many start dates of a wind record, with arrival statistics.
 
 Start hours are drawn at random (seeded) from the record; the spacecraft are flown in chunks, each
-chunk vectorized (:func:`esail_opt.nav.flight.fly_ensemble`). Chunks run on the local cores (a
-process pool) by default, or unchanged on a Dask distributed cluster (``scheduler`` = an address,
+chunk vectorized (:func:`esail_opt.nav.flight.fly_ensemble`). Locally, a compiled flight runs in
+this process, its spacecraft shared out among threads on the cores (chunks of at most
+:data:`THREADED_CHUNK`); the closed loop and the interpreted flight run their chunks in a process
+pool. Chunks run unchanged on a Dask distributed cluster (``scheduler`` = an address,
 or "dask-local" to start a local cluster; an address that does not answer within
 :data:`esail_opt.nav.parallel.SCHEDULER_TIMEOUT_S` is an :class:`EsailError`). With a checkpoint directory every finished
 chunk is saved at once, and a rerun with the same inputs skips the chunks already there; the folder
@@ -34,12 +36,14 @@ from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
 from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import MODES, fly_ensemble, mode_spec, reference_flight, reference_speed
+from esail_opt.nav.flight_kernel import compiler
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.wind.omni import WindRecord
 
 REPLAN_SPARE_HOURS = 120 * 24
+THREADED_CHUNK = 500  # spacecraft per chunk of a local compiled ensemble (its state history: ~400 MB)
 VOLTAGE_KEYS = ("fraction_at_max_voltage", "fraction_at_zero_voltage", "mean_voltage_fraction")
 ACTIVE_DEFAULT = "active-speed-gain-extended"
 """What ``mode="active"`` flies: Eq. (8) read as the accelerometer-integrated propulsive speed gain
@@ -69,7 +73,7 @@ at 10 kV the voltage sits at V0 73 % of the thrust time (no authority left) and 
 
 
 def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, replan_threshold_km=1e4,
-               seeds=None) -> dict:
+               seeds=None, threads=None) -> dict:
     if mode == "replan":  # closed loop: every spacecraft its own navigation noise and commands
         from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop
 
@@ -81,7 +85,7 @@ def _run_chunk(plan, sail, mode, density, speed, reference, start_hours, body, r
         rows["replans"] = [int(x) for x in r.replans]
         rows["replan_failures"] = [int(x) for x in r.replan_failures]
         return rows
-    flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours)
+    flight = fly_ensemble(plan, sail, density, speed, mode, reference, start_hours, threads)
     ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
     ca_.update(flight.voltage_use())
     return {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
@@ -191,7 +195,11 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     spec = mode_spec(flight_mode) if flight_mode != "replan" else None
     reference = reference_speed(reference_flight(plan, sail), spec.reading if spec and spec.active else "speed-gain")
     workers = workers or os.cpu_count() or 1
-    chunks = chunks or max(1, min(runs, workers))
+    # the compiled flight shares its spacecraft out among threads itself: locally it runs in this
+    # process, in chunks of at most THREADED_CHUNK spacecraft (memory), with no process pool to start
+    threaded = scheduler is None and mode != "replan" and compiler() is not None
+    by_memory = math.ceil(runs / THREADED_CHUNK) if mode != "replan" else 1
+    chunks = chunks or (by_memory if threaded else max(by_memory, min(runs, workers)))
     if isinstance(chunks, bool) or not isinstance(chunks, (int, np.integer)) or not 1 <= chunks <= runs:
         raise PhysicalRangeError(f"chunks = {chunks!r}; allowed: a whole number from 1 to runs ({runs})")
     parts = np.array_split(np.arange(runs), chunks)
@@ -215,7 +223,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
         return (plan, sail, flight_mode, dens, spd, reference, s, body, replan_threshold_km,
-                [[int(seed), int(i)] for i in idx])
+                [[int(seed), int(i)] for i in idx], None if threaded else 1)  # a worker process or Dask worker: one thread
 
     def done(i, res):
         results[i] = res
@@ -228,7 +236,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         return a
 
     run_chunks(_run_chunk, [(i, args_of(idx)) for i, idx in todo], done,
-               workers=workers, scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
+               workers=1 if threaded else workers, scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
     members: dict[str, list] = {}
     for i in range(chunks):
         for k, v in results[i].items():

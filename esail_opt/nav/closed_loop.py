@@ -195,7 +195,8 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     states[:, :3] *= CANONICAL.length_m
     states[:, 3:] *= CANONICAL.speed_m_s
     use = _use(sail, g, t, hour, commands_norm, saturated, density_m3, speed_m_s, max_cone)
-    flight = EnsembleFlight(t, states, np.zeros((t.size, n_craft)), np.zeros(n_craft) if start_hours is None else
+    unrecorded = np.full((t.size, n_craft), np.nan)  # the voltage is found daily, in ``use``, not at every step
+    flight = EnsembleFlight(t, states, unrecorded, np.zeros(n_craft) if start_hours is None else
                             np.asarray(start_hours), "replan", None, sail.max_voltage_v, plan.t_end_s)
     return ClosedLoopFlights(flight, replans, failures, use)
 

@@ -134,8 +134,8 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     if largest > g.cap * (1 + 1e-9):
         raise PlanError(f"guidance: the plan commands up to {largest:.3f} of its a_c, above the cap {g.cap:.3f} "
                         f"(cap_fraction {settings.cap_fraction:g} x the thrust ratio {ratio_v0:.3f} at V0 in the design "
-                        f"wind); allowed: a sail margin of at least {largest / settings.cap_fraction - 1:.2f}, or a larger "
-                        f"cap_fraction")
+                        f"wind); allowed: a sail margin of at least {largest / settings.cap_fraction - 1:.2f} (--margin), or a "
+                        f"larger GuidanceSettings.cap_fraction")
     grid = g.grid_s
     t = np.unique(np.concatenate([np.arange(0.0, plan.t_end_s, HOUR_S), grid]))
     t = t[np.concatenate([[True], np.diff(t) > 1e-6])]

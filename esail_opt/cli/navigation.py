@@ -146,7 +146,7 @@ def register(sub) -> None:
     p = add_parser(sub, "navigate", "fly a plan through a solar wind with many spacecraft (Monte Carlo)", """
   esail-opt navigate out/earth_mars/plan.json --wind omni --runs 100 --out out/nav
   esail-opt navigate out/earth_mars/plan.json --mode passive --runs 100 --json
-  esail-opt navigate out/earth_mars/plan.json --mode replan --margin 0.6 --wind omni --runs 100
+  esail-opt navigate out/earth_mars/plan.json --mode replan --wind omni --runs 100 --voltage-kv 20
   esail-opt navigate out/earth_mars/plan.json --runs 1000 --scheduler dask-local --checkpoint out/ckpt""")
     p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
     p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)

@@ -223,7 +223,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
         spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
         return (plan, sail, flight_mode, dens, spd, reference, s, body, replan_threshold_km,
-                [[int(seed), int(i)] for i in idx], None if threaded else 1)  # a worker process or Dask worker: one thread
+                [[int(seed), int(i)] for i in idx], workers if threaded else 1)  # a pool or Dask worker: one thread
 
     def done(i, res):
         results[i] = res

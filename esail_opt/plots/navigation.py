@@ -134,12 +134,16 @@ def build_ensemble_figure(result) -> Figure:
     d = np.array(result.members["distance_km"]) / r_km
     v = np.array(result.members["relative_speed_m_s"])
     fig, ax = plt.subplots(figsize=(10, 5.6))
-    x = np.logspace(-0.5, 5, 100)
+    # the paper's span, widened to every spacecraft (closed-loop arrivals lie well inside 1 Mars radius)
+    positive = d[d > 0]
+    x_low = min(10 ** -0.5, 10 ** np.floor(np.log10(positive.min()) - 0.3)) if positive.size else 10 ** -0.5
+    x = np.logspace(np.log10(x_low), 5, 100)
 
     def v_esc(xx):
         return np.sqrt(2 * MARS_GM_M3_S2 / (np.asarray(xx) * MARS_RADIUS_M))
 
-    y_low, y_high = 3e-3, 3e4
+    slow = v[v > 0]
+    y_low, y_high = (min(3e-3, 10 ** np.floor(np.log10(slow.min()) - 0.3)) if slow.size else 3e-3), 3e4
     ax.axhspan(y_low, 1.0, facecolor="tab:green", alpha=0.07, zorder=0)
     for frac, style, between in CLASS_LINES:
         name = "v = v_esc" if frac == 1 else f"v = {frac:g} v_esc"
@@ -153,9 +157,9 @@ def build_ensemble_figure(result) -> Figure:
     box = dict(boxstyle="circle,pad=0.25", facecolor="white", edgecolor="0.4")
     for letter, frac in zip("ABCDE", (10 ** 0.5, 10 ** -0.5, 10 ** -1.5, 10 ** -2.5, 10 ** -3.5)):
         ax.text(xl, frac * v_esc(xl), letter, ha="center", va="center", fontsize=11, fontweight="bold", bbox=box)
-    ax.text(10 ** -0.25, 0.3, "F", ha="center", va="center", fontsize=11, fontweight="bold", color="tab:green",
+    ax.text(x_low * 10 ** 0.25, 0.3, "F", ha="center", va="center", fontsize=11, fontweight="bold", color="tab:green",
             bbox=dict(box, edgecolor="tab:green"))
-    ax.set_xlim(10 ** -0.5, 1e5)
+    ax.set_xlim(x_low, 1e5)
     ax.set_ylim(y_low, y_high)
     ax.set_xlabel("distance to Mars at closest approach (Mars radii)")
     ax.set_ylabel("speed relative to Mars (m/s)")

@@ -91,6 +91,21 @@ def cartesian_rhs(state, accel_rtn):
     return np.concatenate([vel, acc], axis=0)
 
 
+def rk4_step(rhs, y, h, rhs_mid=None, rhs_end=None):
+    """One classical Runge-Kutta step of dy/dt = rhs(y) over h (symbols or numbers).
+
+    ``rhs_mid`` and ``rhs_end`` evaluate the stages at the step's middle and end when the
+    right-hand side holds other inputs there (controls interpolated along the step); by default
+    every stage uses ``rhs``.
+    """
+    mid = rhs_mid or rhs
+    k1 = rhs(y)
+    k2 = mid(y + h / 2 * k1)
+    k3 = mid(y + h / 2 * k2)
+    k4 = (rhs_end or rhs)(y + h * k3)
+    return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def polar_to_cartesian(state):
     """Planar polar state (r, theta, v_r, v_theta) to a Cartesian 6-state in the ecliptic plane (numpy)."""
     import numpy as np

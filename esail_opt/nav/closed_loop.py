@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
 from esail_opt.errors import PhysicalRangeError, PlanError
 from esail_opt.nav.flight import EnsembleFlight
 from esail_opt.nav.guidance import Guidance, build_guidance, miss_size
@@ -90,11 +90,7 @@ def _truth_step(thrust: SailThrust, sail: SailInWind) -> ca.Function:
         acc = thrust.acceleration_rtn(w, r_m, thrust_ratio=factor) / CANONICAL.acceleration_m_s2
         return ca.vertcat(cartesian_rhs(y[0:6], acc), ca.norm_2(acc))
 
-    k1 = f(z)
-    k2 = f(z + h / 2 * k1)
-    k3 = f(z + h / 2 * k2)
-    k4 = f(z + h * k3)
-    z_next = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    z_next = rk4_step(f, z, h)
     saturated = ca.if_else(wanted > 1e-9, ca.if_else(available < wanted, 1.0, 0.0), 0.0)
     return ca.Function("closed_loop_step", [z, w, density, speed, h], [z_next, saturated])
 
@@ -161,7 +157,7 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     failures = np.zeros(n_craft, dtype=int)
     last_replan = np.full(n_craft, -np.inf)
     max_cone = np.zeros(n_craft)
-    w = np.zeros((3, n_craft))
+    w, w_norm = np.zeros((3, n_craft)), np.zeros(n_craft)
     for k in range(t.size - 1):
         j = decision_step.get(k)
         if j is not None:
@@ -184,13 +180,13 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
                 last_replan[idx] = t[k]
             w = g.reference_commands[:, j:j + 1] + corrections[:, j, :]
             w = g.project(w)
-            norm = np.linalg.norm(w, axis=0)
+            w_norm = np.linalg.norm(w, axis=0)  # held until the next boundary
             cone = np.degrees(np.arctan2(np.hypot(w[1], w[2]), np.maximum(w[0], 1e-300)))
-            max_cone = np.maximum(max_cone, np.where(norm > 1e-9, cone, 0.0))
+            max_cone = np.maximum(max_cone, np.where(w_norm > 1e-9, cone, 0.0))
         z_next, sat = step(z, w, density_m3[hour[k]][None, :], speed_m_s[hour[k]][None, :], h_tu[k])
         z = np.asarray(z_next)
         states[k + 1] = z
-        commands_norm[k] = np.linalg.norm(w, axis=0)
+        commands_norm[k] = w_norm
         saturated[k] = np.asarray(sat).ravel()
     states[:, :3] *= CANONICAL.length_m
     states[:, 3:] *= CANONICAL.speed_m_s

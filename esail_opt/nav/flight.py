@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
 from esail_opt.errors import PlanError
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.controls import controls_at, plan_thrust
@@ -118,12 +118,7 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool, reading
         acc = thrust.acceleration_rtn(thrust.admissible(uu), r_m, thrust_ratio=g) / CANONICAL.acceleration_m_s2
         return ca.vertcat(cartesian_rhs(zz[0:6], acc), ca.norm_2(acc))
 
-    y = z[0:7]
-    k1 = F(y, u0)
-    k2 = F(y + h / 2 * k1, um)
-    k3 = F(y + h / 2 * k2, um)
-    k4 = F(y + h * k3, u1)
-    y_next = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    y_next = rk4_step(lambda y: F(y, u0), z[0:7], h, lambda y: F(y, um), lambda y: F(y, u1))
     if active:  # Eq. (8): +-V0/12 once an hour on thrust arcs, kept in [0, V0]
         v0 = sail.max_voltage_v
         measured = y_next[6] if reading == "speed-gain" else ca.norm_2(y_next[3:6])

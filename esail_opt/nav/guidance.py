@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
 from esail_opt.errors import PlanError
 from esail_opt.nav.arrival import target_track
 from esail_opt.nav.controls import controls_at, law_from_plan
@@ -78,11 +78,7 @@ def _step(thrust: SailThrust, substeps: int) -> ca.Function:
 
     y, dt = x, h / substeps
     for _ in range(substeps):
-        k1 = f(y)
-        k2 = f(y + dt / 2 * k1)
-        k3 = f(y + dt / 2 * k2)
-        k4 = f(y + dt * k3)
-        y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        y = rk4_step(f, y, dt)
     return ca.Function("guidance_step", [x, w, h], [y, ca.jacobian(y, x), ca.jacobian(y, w)])
 
 
@@ -105,11 +101,7 @@ class Guidance:
     lower: np.ndarray  # (3, N) bounds of the correction in that frame
     upper: np.ndarray
     allowed: np.ndarray  # (3, N) the components each segment may use (1 or 0)
-
-    @property
-    def to_arrival_from_frame(self) -> np.ndarray:
-        """(N, 6, 3): B_i times the segment's frame."""
-        return np.einsum("kab,kbc->kac", self.to_arrival_from_command, self.frames)
+    to_arrival_from_frame: np.ndarray  # (N, 6, 3) E_i = B_i frame_i
 
     @property
     def n_segments(self) -> int:
@@ -248,11 +240,12 @@ def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None =
     target = target_track(plan, np.array([plan.t_end_s]))[:, 0]
     target_c = np.concatenate([target[:3] / CANONICAL.length_m, target[3:] / CANONICAL.speed_m_s])
     frames, lower, upper, allowed = command_frames(commands, float(cap), law.max_cone_angle_rad)
-    E = np.einsum("kab,kbc->kac", B, frames) * allowed.T[:, None, :]
+    E_all = np.einsum("kab,kbc->kac", B, frames)
+    E = E_all * allowed.T[:, None, :]
     per_segment = np.einsum("kab,kcb->kac", E, E) / h[:, None, None]
     gram = np.concatenate([np.cumsum(per_segment[::-1], axis=0)[::-1], np.zeros((1, 6, 6))], axis=0)
     return Guidance(grid, commands, states, P, B, gram, states[:, n] - target_c, target, float(cap),
-                    math.cos(law.max_cone_angle_rad), thrust, frames, lower, upper, allowed)
+                    math.cos(law.max_cone_angle_rad), thrust, frames, lower, upper, allowed, E_all)
 
 
 def command_frames(commands: np.ndarray, cap: float, cone_rad: float) -> tuple[np.ndarray, ...]:

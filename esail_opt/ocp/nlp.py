@@ -141,7 +141,8 @@ def solve_phases(
     lbg = built.lbg.copy()
     lbg[built.r_min_rows] = model.problem.path.min_sun_distance_au
     duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
-    mode = "dual" if (warm and duals) else (warm_mode if warm else "cold")
+    finding_structure = not warm and len(phases) == 1 and phases[0].coasting_relaxed
+    mode = "dual" if (warm and duals) else (warm_mode if warm else ("structure" if finding_structure else "cold"))
     options = ipopt_options(model, mode)
     if max_iter is not None:
         options["max_iter"] = min(options["max_iter"], max_iter)
@@ -256,13 +257,18 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
 # defaults from that point; the small barrier made refinement rounds of hard transfers 4 times
 # slower (earth_mars at 0.3 mm/s^2: 0.82 s instead of 0.20 s for 46 segments), while continuation
 # by factors of 2 needs it (the flat-sail continuation did not converge in 3000 iterations without).
-# "dual" (the multipliers of the same structure too): a monotone barrier from 1e-8, which re-solves
-# a 1 % change of a_c in 10 iterations instead of 12.
+# "dual" (the multipliers of the same structure too): a monotone barrier from 1e-9, which re-solves
+# a 1-25 % change of a_c of the planar problems in 7-8 iterations (from 1e-8: 9-12, primal only: 12).
+# "structure" is not a warm start: the cold relaxed-throttle solve that only finds the thrust/coast
+# structure. A monotone barrier from 1e-2 reaches the same optimum of every shipped problem as
+# IPOPT's adaptive default in fewer iterations (earth_mars 155 -> 62, earth_mars_3d 234 -> 124,
+# earth_jupiter 229 -> 154, earth_mercury_3d 290 -> 225; asteroid_rendezvous 150 -> 152).
 WARM_OPTIONS = {
+    "structure": {"mu_strategy": "monotone", "mu_init": 1e-2},
     "warm": {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
              "warm_start_mult_bound_push": 1e-9},
     "plain": {},
-    "dual": {"mu_strategy": "monotone", "mu_init": 1e-8, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+    "dual": {"mu_strategy": "monotone", "mu_init": 1e-9, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
              "warm_start_mult_bound_push": 1e-9},
 }
 

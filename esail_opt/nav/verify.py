@@ -6,8 +6,9 @@ integrator independent of the collocation. :func:`solve_verified` solves, turns 
 plan, replays it, and while the replayed arrival misses the target by more than the tolerance
 re-solves on a finer mesh, warm-started from the previous round, within a bound on rounds and
 segments. The next mesh is sized from the convergence order of the collocation: a miss m at N
-segments asks for N (m / tol)^(1/4) segments (times a margin of 1.15, and at least 1.2 N), so that
-one refinement round is usually enough. The tolerance depends on the target:
+segments asks for N (m / tol)^(1/q) segments, q the order of the transcription (:func:`convergence_order`:
+Hermite-Simpson 4, Radau 2d - 1 for d points, at most 5), times a margin of 1.15 and at least 1.2 N,
+so that one refinement round is usually enough. The tolerance depends on the target:
 
 * a body, a state or a circular orbit: position miss <= ``solver.replay_tol_km`` (default 100 km)
   and velocity miss <= ``solver.replay_tol_m_s`` (default 0.1 m/s);
@@ -34,7 +35,7 @@ from esail_opt.ocp.solve import solve
 
 MAX_ROUNDS = 6
 MAX_SEGMENTS = 400
-ORDER = 4.0  # the replay miss falls at least as N^-4 with the segments N (HS: 4, Radau-3: 5; tests/test_transcription.py)
+MAX_ORDER = 5.0  # the highest order measured for a replay miss (Radau-3; tests/test_transcription.py)
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 
 
@@ -171,13 +172,25 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     return outcome
 
 
-def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResult) -> int:
-    """The mesh size that should meet the tolerance, from the miss at ``segments`` and the order ``ORDER``."""
+def convergence_order(problem: Problem) -> float:
+    """The order q at which the replay miss falls with the segments N (as N^-q) for the problem's transcription.
+
+    Hermite-Simpson is of order 4; Radau collocation with d points of order 2d - 1 at the mesh points
+    (tests/test_transcription.py measures 4 and 5), taken at most :data:`MAX_ORDER`, since the plan's
+    control interpolant, not only the collocation, sets the replayed error.
+    """
+    if problem.solver.transcription == "radau":
+        return min(MAX_ORDER, 2.0 * problem.solver.radau_degree - 1.0)
+    return 4.0
+
+
+def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResult, order: float = 4.0) -> int:
+    """The mesh size that should meet the tolerance, from the miss at ``segments`` and the convergence ``order``."""
     if result.arrival_time_error_days is not None:
         ratio = abs(result.arrival_time_error_days) / tolerance.arrival_days
     else:
         ratio = max(result.miss_position_km / tolerance.position_km, result.miss_velocity_m_s / tolerance.velocity_m_s)
-    growth = min(3.0, max(1.2, MARGIN * ratio ** (1.0 / ORDER)))
+    growth = min(3.0, max(1.2, MARGIN * ratio ** (1.0 / order)))
     return int(round(segments * growth))
 
 
@@ -213,7 +226,7 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -
         ok = tolerance.met_by(result)
         if ok or len(rounds) >= MAX_ROUNDS or segments >= MAX_SEGMENTS:
             break
-        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result))}"])
+        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"])
         try:
             solution = solve(problem, warm_start=solution, warm_mode="plain")  # the same numbers on a finer mesh
         except SolveError as exc:

@@ -83,8 +83,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         automatic one; for example the rest of a plan that is being re-planned.
     warm_duals
         Also start IPOPT's multipliers from the warm start's (same structure only): fewer iterations
-        for a small change of the numbers (a_c by 1 %: 10 instead of 12), more for a large one (a_c
-        0.4 -> 0.5 mm/s^2: 71 instead of 11), so it is for re-solves close to the last solution.
+        for a small change of the numbers (earth_mars, a_c by 1 %: 8 instead of 12), more for a large
+        one (a_c 0.4 -> 0.5 mm/s^2: 68 instead of 11), so it is for re-solves close to the last solution.
     max_iter
         A cap on IPOPT's iterations in each NLP, below the problem's ``solver.max_iter`` (for warm
         starts that should fail fast when they do not help).

@@ -8,11 +8,14 @@ OUT    ?= out
 
 .PHONY: demo test test-all bench clean
 
-# (setuptools' notice that an editable install was made is the one warning silenced here)
+# (setuptools' notice that an editable install was made is the one warning silenced here; the package
+# is byte-compiled as pip does for a regular install: an editable one is not, and where
+# PYTHONDONTWRITEBYTECODE is set every command would compile its modules again, 0.07 s each)
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m compileall -q esail_opt > /dev/null
 	touch $@
 
 demo: $(BIN)/.installed

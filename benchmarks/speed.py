@@ -45,7 +45,22 @@ def _process_seconds(cmd: list[str], repeat: int) -> tuple[float, str]:
     return best, out
 
 
+def _versions() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = []
+    for name in ("casadi", "numpy", "rockit-meco"):
+        try:
+            found.append(f"{name} {version(name)}")
+        except PackageNotFoundError:
+            pass
+    return ", ".join(found)
+
+
 def processes(repeat: int) -> None:
+    compiled = any((ROOT / "esail_opt" / "__pycache__").glob("*.pyc"))
+    print(f"{_versions()}; esail_opt byte-compiled: {'yes' if compiled else 'no (run make, or python -m compileall esail_opt)'}; "
+          f"PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', 'unset')}")
     floor, _ = _process_seconds([PY, "-c", "import casadi, numpy"], repeat)
     ours, out = _process_seconds([CLI, "solve", "problems/earth_mars.toml", "--replay-tol-km", "1", "--json"], repeat)
     s = json.loads(out)

@@ -194,7 +194,9 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
         # the commands hold until the next decision: the truth flies that block of steps in one call
         end = block_end[k]
         n = end - k
-        fly = flights_of.get(n) or flights_of.setdefault(n, step.mapaccum(n))
+        fly = flights_of.get(n)
+        if fly is None:
+            fly = flights_of[n] = step.mapaccum(n)
         hours = hour[k:end]
         # every input step-major, (1 or 3, n steps x n_craft): the step length too, per spacecraft
         z_all, sat = fly(z, np.tile(w, (1, n)), density_m3[hours].reshape(1, -1), speed_m_s[hours].reshape(1, -1),

@@ -1,6 +1,6 @@
 """Speed of esail_opt against its peers, in one run, with the machine's core count (issue "Speed").
 
-    python benchmarks/speed.py [--repeat 3]
+    python benchmarks/speed.py [--repeat 3] [--jit]
 
 Tables:
 1. whole processes, the `import casadi, numpy` floor subtracted: the verified 1 km earth_mars solve of
@@ -11,7 +11,9 @@ Tables:
    fresh build and solve in the same process (primal, and primal + dual warm starts);
 4. time per IPOPT iteration against the mesh, and the share of it spent in function evaluations
    (CasADi) against IPOPT itself (its linear algebra, MUMPS);
-5. an 18-point acceleration sweep against one verified solve (whole processes).
+5. an 18-point acceleration sweep against one verified solve (whole processes);
+6. with ``--jit``: the build of the last round's NLP with its functions compiled (CasADi jit), against
+   its interpreted build.
 The ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`. ASSET runs
 from ``$ESAIL_ASSET_PYTHON`` (a virtual environment with asset-asrl), or this interpreter if it has it.
 """
@@ -168,6 +170,29 @@ def iteration_costs() -> None:
               f"{1 - funcs / w.solve_seconds:6.0%}")
 
 
+def jit_cost() -> None:
+    """What compiling the NLP (CasADi jit, gcc -O1) costs against building it interpreted, earth_mars 1 km."""
+    import casadi as ca
+
+    from esail_opt.nav.verify import solve_verified
+    from esail_opt.ocp import nlp
+    from esail_opt.ocp.problem import Problem
+
+    nlp.clear_solver_cache()
+    solve_verified(Problem.from_file(ROOT / "problems" / "earth_mars.toml", ["solver.replay_tol_km=1"]))
+    built = list(nlp._STRUCTURES.values())[-1]  # the last round's NLP
+    problem = {"x": built.x, "f": built.f, "g": built.g, "p": built.p}
+    opts = {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False}
+    t = time.perf_counter()
+    ca.nlpsol("interpreted", "ipopt", problem, opts)
+    interpreted = time.perf_counter() - t
+    t = time.perf_counter()
+    ca.nlpsol("compiled", "ipopt", problem, {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}})
+    compiled = time.perf_counter() - t
+    print(f"\nthe NLP of the last 1 km round ({built.x.numel()} variables): built {interpreted:.3f} s interpreted, "
+          f"{compiled:.1f} s with its functions compiled (gcc -O1)")
+
+
 def sweep_vs_solve(repeat: int) -> None:
     one, _ = _process_seconds([CLI, "solve", "earth_mars", "--json"], repeat)
     grid, out = _process_seconds([CLI, "sweep", "earth_mars", "--grid",
@@ -180,6 +205,7 @@ def sweep_vs_solve(repeat: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--jit", action="store_true", help="also time compiling the NLP (about 20 s of gcc)")
     args = parser.parse_args()
     print(f"esail_opt speed benchmarks, {os.cpu_count()} cores, best of {args.repeat}")
     processes(args.repeat)
@@ -187,6 +213,8 @@ def main() -> None:
     warm_resolve(args.repeat)
     iteration_costs()
     sweep_vs_solve(args.repeat)
+    if args.jit:
+        jit_cost()
 
 
 if __name__ == "__main__":

@@ -94,3 +94,20 @@ def test_a_warm_start_folder_with_a_key_missing_is_a_clear_error(tmp_path):
         (tmp_path / "solution.json").write_text(json.dumps(broken))
         with pytest.raises(EsailError, match=f"lacks '{key}'"):
             Solution.load(tmp_path)
+
+
+def test_a_pitch_flip_inside_a_segment_is_verified_by_local_refinement():
+    # a flat sail to 2 au with a 15 deg pitch limit: uniformly refined, the solve lands on an optimum
+    # (1614.7 d) whose pitch flips from one bound to the other inside a thrust arc, where refinement
+    # converges at first order only (78,590 km at 400 segments: a SolveError before); solved with
+    # refinement where the local error is, it verifies, at a better optimum (1563.6 d)
+    problem = Problem.from_file(PROBLEMS / "earth_mars_flat.toml", [
+        "arrival.radius_au=2.0", "sail.characteristic_acceleration_mm_s2=1.0", "sail.max_cone_angle_deg=15",
+        'solver.transcription="hermite_simpson"', "solver.segments=20"])
+    outcome = solve_verified(problem)
+    assert outcome.verified
+    assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1
+    assert outcome.kept.startswith("local refinement")
+    uniform = [st for st in outcome.starts if not st["start"].startswith("local")]
+    assert uniform and not any(st["verified"] for st in uniform)
+    assert all(outcome.solution.tf_days < st["tf_days"] for st in uniform)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.propagate import ReplayResult, replay
@@ -37,6 +38,8 @@ MAX_ROUNDS = 6
 MAX_SEGMENTS = 400
 MAX_ORDER = 5.0  # the highest order measured for a replay miss (Radau-3; tests/test_transcription.py)
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
+LOCAL_ERROR_SHARE = 0.1  # local refinement: each segment's state error at most this share of the tolerance
+MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not tried (the mesh would explode)
 
 
 @dataclass(frozen=True)
@@ -118,7 +121,11 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
     from the automatic guess, and a solve whose first mesh missed by more than ``HOPELESS``
     tolerances against a cold start on the final mesh: the better verified optimum is kept, and
-    ``starts`` in the summary says what each start gave.
+    ``starts`` in the summary says what each start gave. When uniform refinement does not verify
+    (and the problem sets no ``solver.mesh_tol``), the problem is solved again with local mesh
+    refinement: every segment's local state error below ``LOCAL_ERROR_SHARE`` of the position
+    tolerance. Uniform refinement converges at first order only where a control jumps inside a
+    segment, such as the pitch of a flat sail that flips from one bound to the other.
 
     Parameters
     ----------
@@ -156,6 +163,19 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
         except SolveError as exc:
             starts.append((f"cold on {final} segments", str(exc)))
         outcome = _keep_best(starts)
+    local_tol = LOCAL_ERROR_SHARE * tolerance.position_km * 1e3 / CANONICAL.length_m
+    if not outcome.verified and problem.solver.mesh_tol == 0.0 and local_tol >= MIN_LOCAL_TOL:
+        # uniform refinement converges slowly where a control jumps inside a segment (a flat sail
+        # whose pitch flips from one bound to the other): refine where the local error is, instead
+        local = problem.with_overrides([f"solver.mesh_tol={local_tol!r}"])
+        label, earlier = f"local refinement (solver.mesh_tol = {local_tol:.3g})", outcome.starts
+        starts = [(outcome.kept or "uniform refinement", outcome)]
+        try:
+            starts.append((label, _refined(local, tolerance, solve(local))))
+        except SolveError as exc:
+            starts.append((label, str(exc)))
+        outcome = _keep_best(starts)
+        outcome.starts = [s for s in earlier if s["start"] != starts[0][0]] + outcome.starts  # every start tried
     if problem.solver.continuation_steps > 0 and warm_start is None:
         starts = [("continuation", outcome)]
         direct = problem.with_overrides(["solver.continuation_steps=0"])

@@ -35,6 +35,9 @@ def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settin
             and all(p.kind == q.kind and abs(len(p.mesh) - len(q.mesh)) <= 1 for p, q in zip(phases, specs)))
 
 
+MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
+
+
 def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
     """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
     tol = model.problem.solver.mesh_tol
@@ -46,6 +49,8 @@ def refine_phases(model, transcription, result: NlpResult, departure, arrival, w
         if worst <= tol:
             break
         specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
+        if sum(len(p.mesh) for p in specs) > MAX_REFINED_SEGMENTS:
+            break  # the finest mesh allowed: keep this solution
         result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window)
         totals["iterations"] += result.iterations
         totals["build_seconds"] += result.build_seconds

@@ -156,34 +156,19 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
         # the structure found on a mesh far too coarse can be a worse local optimum: solve the final
         # mesh from a cold start too, and keep the better verified optimum
         final = outcome.rounds[-1]["segments"]
-        fresh = problem.with_overrides([f"solver.segments={final}"])
-        starts = [(f"refined from {problem.solver.segments} segments", outcome)]
-        try:
-            starts.append((f"cold on {final} segments", _refined(fresh, tolerance, solve(fresh))))
-        except SolveError as exc:
-            starts.append((f"cold on {final} segments", str(exc)))
-        outcome = _keep_best(starts)
+        outcome = _also_try(outcome, f"refined from {problem.solver.segments} segments", f"cold on {final} segments",
+                            problem.with_overrides([f"solver.segments={final}"]), tolerance)
     local_tol = LOCAL_ERROR_SHARE * tolerance.position_km * 1e3 / CANONICAL.length_m
     if not outcome.verified and problem.solver.mesh_tol == 0.0 and local_tol >= MIN_LOCAL_TOL:
         # uniform refinement converges slowly where a control jumps inside a segment (a flat sail
         # whose pitch flips from one bound to the other): refine where the local error is, instead
-        local = problem.with_overrides([f"solver.mesh_tol={local_tol!r}"])
-        label, earlier = f"local refinement (solver.mesh_tol = {local_tol:.3g})", outcome.starts
-        starts = [(outcome.kept or "uniform refinement", outcome)]
-        try:
-            starts.append((label, _refined(local, tolerance, solve(local))))
-        except SolveError as exc:
-            starts.append((label, str(exc)))
-        outcome = _keep_best(starts)
-        outcome.starts = [s for s in earlier if s["start"] != starts[0][0]] + outcome.starts  # every start tried
+        earlier, name = outcome.starts, outcome.kept or "uniform refinement"
+        outcome = _also_try(outcome, name, f"local refinement (solver.mesh_tol = {local_tol:.3g})",
+                            problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]), tolerance)
+        outcome.starts = [s for s in earlier if s["start"] != name] + outcome.starts  # the uniform starts too
     if problem.solver.continuation_steps > 0 and warm_start is None:
-        starts = [("continuation", outcome)]
-        direct = problem.with_overrides(["solver.continuation_steps=0"])
-        try:
-            starts.append(("direct", _refined(direct, tolerance, solve(direct))))
-        except SolveError as exc:
-            starts.append(("direct", str(exc)))
-        outcome = _keep_best(starts)
+        outcome = _also_try(outcome, "continuation", "direct", problem.with_overrides(["solver.continuation_steps=0"]),
+                            tolerance)
     outcome.seconds = time.perf_counter() - t_start
     if not outcome.verified and require:
         raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
@@ -220,6 +205,17 @@ HOPELESS = 100.0  # a first mesh whose replay misses by this many tolerances say
 def _first_mesh_was_hopeless(outcome: VerifiedSolve) -> bool:
     first = outcome.rounds[0]
     return len(outcome.rounds) > 1 and first["miss_position_km"] > HOPELESS * outcome.tolerance.position_km
+
+
+def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, tolerance: ReplayTolerance) -> VerifiedSolve:
+    """``outcome`` (called ``name``) against a cold solve of ``problem`` (called ``other``), refined
+    until verified: the better verified optimum, with both in ``starts``."""
+    starts = [(name, outcome)]
+    try:
+        starts.append((other, _refined(problem, tolerance, solve(problem))))
+    except SolveError as exc:
+        starts.append((other, str(exc)))
+    return _keep_best(starts)
 
 
 def _keep_best(starts: list) -> VerifiedSolve:

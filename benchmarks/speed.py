@@ -100,7 +100,7 @@ def processes(repeat: int) -> None:
 def verified_vs_unverified(repeat: int) -> None:
     from esail_opt.nav.verify import solve_verified
     from esail_opt.ocp.catalog import shipped_problems
-    from esail_opt.ocp.nlp import clear_solver_cache
+    from esail_opt.ocp.nlp_cache import PROCESS_CACHE
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solve import solve
 
@@ -111,11 +111,11 @@ def verified_vs_unverified(repeat: int) -> None:
             continue
         t_u = t_v = None
         for _ in range(repeat):
-            clear_solver_cache()
+            PROCESS_CACHE.clear()
             t = time.perf_counter()
             solve(p)
             t_u = min(t_u or 1e9, time.perf_counter() - t)
-            clear_solver_cache()
+            PROCESS_CACHE.clear()
             t = time.perf_counter()
             o = solve_verified(p)
             t_v = min(t_v or 1e9, time.perf_counter() - t)
@@ -123,14 +123,14 @@ def verified_vs_unverified(repeat: int) -> None:
 
 
 def warm_resolve(repeat: int) -> None:
-    from esail_opt.ocp.nlp import clear_solver_cache
+    from esail_opt.ocp.nlp_cache import PROCESS_CACHE
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solve import solve
 
     p = Problem.from_file(ROOT / "problems" / "earth_mars.toml")
     fresh = None
     for _ in range(repeat):
-        clear_solver_cache()
+        PROCESS_CACHE.clear()
         t = time.perf_counter()
         s = solve(p)
         fresh = min(fresh or 1e9, time.perf_counter() - t)
@@ -150,17 +150,17 @@ def warm_resolve(repeat: int) -> None:
 
 def iteration_costs() -> None:
     """A warm re-solve of the linked-phase NLP on each mesh: its IPOPT call, and the evaluations in it."""
-    from esail_opt.ocp import nlp
+    from esail_opt.ocp.nlp_cache import PROCESS_CACHE
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solve import solve
 
     print(f"\n{'segments':>8s} {'variables':>9s} {'iterations':>10s} {'ms/iter':>8s} {'functions':>9s} {'ipopt':>6s}")
     for n in (15, 30, 60, 120):
-        nlp.clear_solver_cache()
+        PROCESS_CACHE.clear()
         p = Problem.from_file(ROOT / "problems" / "earth_mars.toml", [f"solver.segments={n}", "solver.tol=1e-10"])
         s = solve(p)
         w = solve(p, warm_start=s, warm_mode="plain")  # only the linked-phase NLP, from its own solution's neighbourhood
-        built = list(nlp._STRUCTURES.values())[-1]
+        built = PROCESS_CACHE.latest()
         solver = built.solvers[next(k for k in built.solvers if k[0] == "plain")]
         st = solver.stats()
         funcs = sum(st.get(k, 0.0) for k in ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g",
@@ -175,13 +175,13 @@ def jit_cost() -> None:
     import casadi as ca
 
     from esail_opt.nav.verify import solve_verified
-    from esail_opt.ocp import nlp
+    from esail_opt.ocp.nlp_cache import PROCESS_CACHE
     from esail_opt.ocp.problem import Problem
 
-    nlp.clear_solver_cache()
+    PROCESS_CACHE.clear()
     solve_verified(Problem.from_file(ROOT / "problems" / "earth_mars.toml", ["solver.replay_tol_km=1"]))
-    built = list(nlp._STRUCTURES.values())[-1]  # the last round's NLP
-    problem = {"x": built.x, "f": built.f, "g": built.g, "p": built.p}
+    built = PROCESS_CACHE.latest()  # the last round's NLP
+    problem = {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr}
     opts = {"ipopt": {"print_level": 0, "sb": "yes"}, "print_time": False}
     t = time.perf_counter()
     ca.nlpsol("interpreted", "ipopt", problem, opts)

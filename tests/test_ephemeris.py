@@ -137,7 +137,6 @@ def test_earth_mars_3d_with_de421_solves_and_its_plan_replays_on_de421():
     from esail_opt.astro.ephemeris import iso_from_jd
     from esail_opt.nav.plan import plan_from_solution
     from esail_opt.nav.propagate import replay
-    from esail_opt.ocp.boundary import resolve_endpoint
     from esail_opt.ocp.solve import solve
 
     std = solve(Problem.from_file(PROBLEMS / "earth_mars_3d.toml"))
@@ -153,7 +152,7 @@ def test_earth_mars_3d_with_de421_solves_and_its_plan_replays_on_de421():
     assert jpl.tf_days == pytest.approx(std.tf_days, abs=2.0)
     assert jpl.departure_offset_days == pytest.approx(std.departure_offset_days, abs=5.0)
     assert iso_from_jd(plan.epoch_jd)[:7] == "2031-03"
-    arrival = resolve_endpoint(problem.arrival, problem)
+    arrival = problem.endpoint("arrival")
     t_arr = (jpl.departure_offset_days + jpl.tf_days) / CANONICAL.time_days
     final = jpl.cartesian(jpl.phases[-1].states[:, -1:])[:, 0]
     from esail_opt.astro import jpl as de421

@@ -7,7 +7,7 @@ import pytest
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PhysicalRangeError, PlanError
-from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, closest_approach, target_track
+from esail_opt.nav.arrival import MARS, MARS_RADIUS_M, closest_approach, target_track
 from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop, voltage_for_ratio
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.guidance import build_guidance
@@ -114,7 +114,7 @@ def test_guidance_of_a_sail_law_plan_is_refused(plan):
     a_c = plan.sail["characteristic_acceleration_m_s2"]
     flat = dataclasses.replace(plan, sail={"law": "flat", "characteristic_acceleration_m_s2": a_c, "radial_exponent": 1.0},
                                control_layout=("n_R", "n_T"))
-    with pytest.raises(PlanError, match=r"closed-loop guidance flies cone-model plans; this plan's law is 'flat'"):
+    with pytest.raises(PlanError, match=r"closed-loop guidance cannot re-solve the controls of law 'flat'; it flies plans of: cone"):
         build_guidance(flat, 1.4)
 
 
@@ -142,9 +142,9 @@ def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidanc
     dens = np.stack([record.density_m3[h:h + n_hours] for h in starts], axis=1)
     spd = np.stack([record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
     r = fly_closed_loop(plan, sail, dens, spd, [[1, i] for i in range(6)], guidance=guidance)
-    closed = closest_approach(r.flight, target_track(plan, r.flight.times_s), TargetBody())
+    closed = closest_approach(r.flight, target_track(plan, r.flight.times_s), MARS)
     active = fly_ensemble(plan, sail, dens, spd, "active-speed-gain-extended", reference_flight(plan, sail).states[:, 6, 0])
-    rule = closest_approach(active, target_track(plan, active.times_s), TargetBody())
+    rule = closest_approach(active, target_track(plan, active.times_s), MARS)
     assert np.median(closed["distance_km"]) < 0.1 * np.median(rule["distance_km"])
     within = (closed["distance_km"] < MARS_RADIUS_M / 1e3) & (closed["relative_speed_m_s"] < 5.0)
     assert within.sum() >= 4

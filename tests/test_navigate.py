@@ -265,7 +265,7 @@ def test_unknown_mode_is_refused(plan, wind_record):
 
 @pytest.mark.parametrize("reading", ["speed-gain", "orbital-speed"])
 def test_extended_flight_goes_past_arrival_and_is_never_worse(plan, sail, wind_record, reading):
-    from esail_opt.nav.arrival import TargetBody, closest_approach, target_track
+    from esail_opt.nav.arrival import MARS, closest_approach, target_track
     from esail_opt.nav.flight import EXTEND_DAYS, reference_speed
 
     n_hours = int(np.ceil(plan.t_end_s / 3600)) + 2000
@@ -283,7 +283,7 @@ def test_extended_flight_goes_past_arrival_and_is_never_worse(plan, sail, wind_r
     assert np.all(ext.voltage_v[n - 1:] == ext.voltage_v[n - 1])  # coasting: no voltage steps
     speed_after = np.linalg.norm(ext.states[n:, 6] - ext.states[n - 1, 6], axis=0)  # no propulsive speed gain
     assert np.all(speed_after == 0.0) and after.size == EXTEND_DAYS * 24 + 1
-    body = TargetBody()
+    body = MARS
     a = closest_approach(stop, target_track(plan, stop.times_s), body)
     b = closest_approach(ext, target_track(plan, ext.times_s), body)
     assert np.all(b["escape_ratio"] <= a["escape_ratio"])  # a superset of times searched

@@ -111,17 +111,15 @@ def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
     s = solve(problem)
     assert s.status == "solved" and s.max_violation < 1e-6
     assert tf_range[0] < s.tf_days < tf_range[1]
-    if problem.frame == "3d" and problem.arrival.kind in ("body", "elements"):
+    target = problem.endpoint("arrival")
+    if target.moving:
         # the arrival state is the target's state at the arrival date (rendezvous)
-        from esail_opt.ocp.boundary import resolve_endpoint
-
-        target = resolve_endpoint(problem.arrival, problem)
         t_arr = (s.departure_offset_days + s.tf_days) / CANONICAL.time_days
         final = s.cartesian(s.phases[-1].states[:, -1:])[:, 0]
         miss_km = np.linalg.norm(final[:3] - target.state_at(t_arr)[:3]) * CANONICAL.length_m / 1e3
         assert miss_km < 1.0
     if problem.has_free_departure_date:
-        assert 0.0 <= s.departure_offset_days <= problem.departure.window_days
+        assert 0.0 <= s.departure_offset_days <= problem.departure_window_days
     if name == "outbound_100au":
         # the solar dive: the way out first brakes toward the Sun, down to the limit or near it (which
         # of the local optima 7656-7862 d the multistart reaches depends on the CasADi version: the

@@ -33,8 +33,25 @@ _STANDISH_TABLE1 = {
                 (-0.00011607, -0.00013253, -0.00183714, 3034.74612775, 0.21252668, 0.20469106)),
     "saturn": ((9.53667594, 0.05386179, 2.48599187, 49.95424423, 92.59887831, 113.66242448),
                (-0.00125060, -0.00050991, 0.00193609, 1222.49362201, -0.41897216, -0.28867794)),
+    "uranus": ((19.18916464, 0.04725744, 0.77263783, 313.23810451, 170.95427630, 74.01692503),
+               (-0.00196176, -0.00004397, -0.00242939, 428.48202785, 0.40805281, 0.04240589)),
+    "neptune": ((30.06992276, 0.00859048, 1.77004347, -55.12002969, 44.96476227, 131.78422574),
+                (0.00026291, 0.00005105, 0.00035372, 218.45945325, -0.32241464, -0.00508664)),
 }
 PLANETS = tuple(_STANDISH_TABLE1)
+# Gravitational parameter (m^3/s^2) and mean radius (m) of each planet (JPL's planetary physical parameters,
+# ssd.jpl.nasa.gov; GM of the planet's system, radius the volumetric mean): for closest approaches and
+# the arrival statistics in the target body's own units. "earth" is the Earth (its Moon's GM not included).
+PLANET_PHYSICAL = {
+    "mercury": (2.2031868551e13, 2439.4e3),
+    "venus": (3.24858592e14, 6051.8e3),
+    "earth": (3.986004418e14, 6371.0084e3),
+    "mars": (4.282837362e13, 3389.50e3),
+    "jupiter": (1.266865349e17, 69911e3),
+    "saturn": (3.79311879e16, 58232e3),
+    "uranus": (5.7939399e15, 25362e3),
+    "neptune": (6.8365299e15, 24622e3),
+}
 # the sources of planet states: these mean elements, or JPL's DE421 (esail_opt.astro.jpl, optional packages)
 EPHEMERIDES = ("standish", "de421")
 
@@ -91,6 +108,11 @@ def _check_planet(name: str) -> str:
     if key not in _STANDISH_TABLE1:
         raise ProblemError(f"body = {name!r} is not an embedded planet; allowed: {', '.join(PLANETS)}")
     return key
+
+
+def planet_body(name: str) -> tuple[float, float]:
+    """(GM in m^3/s^2, mean radius in m) of a planet (:data:`PLANET_PHYSICAL`)."""
+    return PLANET_PHYSICAL[_check_planet(name)]
 
 
 def planet_mean_elements(name: str, jd):

@@ -40,9 +40,10 @@ COVERAGE_JD = (2414992.5, 2524624.5)  # DE421, TDB
 OBLIQUITY_J2000_RAD = math.radians(84381.448 / 3600.0)
 INSTALL_HINT = "install esail_opt[jpl] (jplephem, de421)"
 _SERIES = {"mercury": "mercury", "venus": "venus", "earth": "earthmoon", "mars": "mars", "jupiter": "jupiter",
-           "saturn": "saturn"}
+           "saturn": "saturn", "uranus": "uranus", "neptune": "neptune"}
 PLANETS = tuple(_SERIES)
-SPACING_DAYS = {"mercury": 0.5, "venus": 1.0, "earth": 2.0, "mars": 4.0, "jupiter": 4.0, "saturn": 4.0}
+SPACING_DAYS = {"mercury": 0.5, "venus": 1.0, "earth": 2.0, "mars": 4.0, "jupiter": 4.0, "saturn": 4.0, "uranus": 4.0,
+                "neptune": 4.0}
 SPLINE_DEGREE = 5
 _SPAN_MARGIN_DAYS = 40.0  # table margin beyond the requested span (a few spline intervals and guesses' slack)
 

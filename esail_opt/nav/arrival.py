@@ -9,52 +9,16 @@ E (< 0.001) by that ratio, and F: relative speed under 1 m/s. Used by the ensemb
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
-from esail_opt.errors import EsailError
+from esail_opt.astro.ephemeris import planet_body
 from esail_opt.nav.flight import EnsembleFlight
-from esail_opt.nav.plan import NavigationPlan
-from esail_opt.nav.target import target_state
-from esail_opt.units import MU_SUN_M3_S2
+from esail_opt.nav.target import target_track  # noqa: F401 -- the track a closest approach is measured on
+from esail_opt.ocp.endpoints.base import TargetBody
 
-MARS_GM_M3_S2 = 4.282837e13
-MARS_RADIUS_M = 3389.5e3
+MARS_GM_M3_S2, MARS_RADIUS_M = planet_body("mars")
 CLASS_EDGES = (1.0, 0.1, 0.01, 0.001)
-
-
-@dataclass(frozen=True)
-class TargetBody:
-    """Gravity and size of the body a plan aims at (Mars by default)."""
-
-    name: str = "Mars"
-    gm_m3_s2: float = MARS_GM_M3_S2
-    radius_m: float = MARS_RADIUS_M
-
-
-def target_track(plan: NavigationPlan, times_s: np.ndarray) -> np.ndarray:
-    """Target states (6, n) at times after the plan epoch.
-
-    A circular-orbit target is a body on that circle at the plan's arrival point at arrival (the
-    reading of the circle-to-circle plan as a rendezvous); planets and small bodies come from the
-    plan's target.
-    """
-    kind = plan.target["kind"]
-    if kind in ("planet", "elements", "state"):
-        return np.column_stack([target_state(plan.target, plan.epoch_jd, t) for t in times_s])
-    if kind != "circular":
-        raise EsailError(f"plan target kind {kind!r} has no body to approach; Monte Carlo needs a rendezvous target")
-    _, nominal = plan.nominal()
-    arrival = nominal[:, -1]
-    radius = plan.target["radius_m"]
-    lon0 = math.atan2(arrival[1], arrival[0])
-    n = math.sqrt(MU_SUN_M3_S2 / radius**3)
-    lon = lon0 + n * (np.asarray(times_s) - plan.t_end_s)
-    v = math.sqrt(MU_SUN_M3_S2 / radius)
-    zero = np.zeros_like(lon)
-    return np.vstack([radius * np.cos(lon), radius * np.sin(lon), zero, -v * np.sin(lon), v * np.cos(lon), zero])
+MARS = TargetBody("Mars", MARS_GM_M3_S2, MARS_RADIUS_M)
 
 
 def closest_approach(flight: EnsembleFlight, track: np.ndarray, body: TargetBody) -> dict:

@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
+from esail_opt.astro.dynamics import CANONICAL, rk4_step
+from esail_opt.astro.sail_dynamics import sail_rhs
 from esail_opt.errors import PhysicalRangeError, PlanError
 from esail_opt.nav.flight import EnsembleFlight
 from esail_opt.nav.guidance import Guidance, build_guidance, miss_size
@@ -91,9 +92,8 @@ def _truth_step(thrust: SailThrust, sail: SailInWind) -> ca.Function:
     factor = ca.fmin(1.0, available / wanted)  # the servo reaches |w|, or V0 falls short
 
     def f(y):
-        r_m = ca.norm_2(y[0:3]) * CANONICAL.length_m
-        acc = thrust.acceleration_rtn(w, r_m, thrust_ratio=factor) / CANONICAL.acceleration_m_s2
-        return ca.vertcat(cartesian_rhs(y[0:6], acc), ca.norm_2(acc))
+        rhs, acc = sail_rhs(thrust, y[0:6], w, thrust_ratio=factor)
+        return ca.vertcat(rhs, ca.norm_2(acc))
 
     z_next = rk4_step(f, z, h)
     saturated = ca.if_else(wanted > 1e-9, ca.if_else(available < wanted, 1.0, 0.0), 0.0)

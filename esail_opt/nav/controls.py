@@ -1,12 +1,12 @@
 """A plan's controls in one place: the interpolation rule of its transcription and its thrust mapping.
 
 The replay (:mod:`esail_opt.nav.propagate`), the ensemble flights (:mod:`esail_opt.nav.flight`), the
-re-planner and the figures all read a plan's commands through this module:
+guidance and the figures all read a plan's commands through this module:
 
-* :func:`interpolation_weights` and :func:`mesh_point_slice`: the control interpolant of one mesh
-  segment, exactly as the transcription defines it (Hermite-Simpson: the quadratic through the
-  segment's three points; Radau: the Lagrange polynomial through its collocation points), on
-  numbers or CasADi symbols;
+* :func:`segment_grid`: the transcription's :class:`~esail_opt.ocp.transcription.Grid` of a thrust
+  segment (its mesh nodes, control points, which control points each mesh segment interpolates and
+  the weights, exactly as the transcription defines them, on numbers or CasADi symbols);
+* :func:`interpolation_weights` and :func:`mesh_point_slice`: one mesh segment's weights and columns;
 * :func:`controls_at`: the interpolated control vectors at given times (numeric);
 * :func:`plan_thrust`: the physics layer's :class:`~esail_opt.physics.sail_thrust.SailThrust` of the
   plan's sail and control layout; :meth:`SailThrust.admissible` turns an interpolated control into
@@ -19,17 +19,17 @@ import numpy as np
 
 from esail_opt.errors import PlanError
 from esail_opt.nav.plan import NavigationPlan, PlanSegment
-from esail_opt.ocp.transcription import Radau
+from esail_opt.ocp.transcription import Grid, make_transcription
+from esail_opt.physics.laws import law_info
 from esail_opt.physics.sail_thrust import SailThrust
-from esail_opt.physics.vectoring import LAWS
 
 
 def law_from_plan(plan: NavigationPlan):
     """The thrust-vector law object described by ``plan.sail``."""
     params = {k: v for k, v in plan.sail.items() if k != "law"}
     try:
-        return LAWS[plan.sail["law"]](**params)
-    except TypeError as exc:
+        return law_info(plan.sail["law"]).law_class(**params)
+    except (KeyError, TypeError) as exc:
         raise PlanError(f"plan: field 'sail' has parameters {sorted(params)} that do not fit law {plan.sail['law']!r}: {exc}") from exc
 
 
@@ -38,28 +38,24 @@ def plan_thrust(plan: NavigationPlan) -> SailThrust:
     return SailThrust(law_from_plan(plan), 2 if plan.planar else 3, "throttle" in plan.control_layout)
 
 
+def segment_transcription(segment: PlanSegment):
+    """The transcription whose interpolation rule a thrust segment names."""
+    return make_transcription(segment.interpolation, segment.radau_degree or 3)
+
+
+def segment_grid(segment: PlanSegment) -> Grid:
+    """The grid of a thrust segment: its mesh with the control points of its transcription."""
+    return segment_transcription(segment).grid(np.asarray(segment.mesh, dtype=float))
+
+
 def interpolation_weights(segment: PlanSegment, s):
     """Weights of one mesh segment's control points at local time s in [0, 1] (numbers or symbols)."""
-    if segment.interpolation == "hermite_simpson":
-        return [(2 * s - 1) * (s - 1), 4 * s * (1 - s), s * (2 * s - 1)]
-    pts = Radau(segment.radau_degree).tau
-    d = len(pts)
-    out = []
-    for j in range(d):
-        w = 1.0
-        for m in range(d):
-            if m != j:
-                w = w * (s - pts[m]) / (pts[j] - pts[m])
-        out.append(w)
-    return out
+    return segment_transcription(segment).control_weights(s)
 
 
 def mesh_point_slice(segment: PlanSegment, k: int) -> slice:
     """The columns of ``segment.controls`` that belong to mesh segment k."""
-    if segment.interpolation == "hermite_simpson":
-        return slice(2 * k, 2 * k + 3)
-    d = segment.radau_degree
-    return slice(k * d, (k + 1) * d)
+    return segment_transcription(segment).control_slice(k)
 
 
 def controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -78,16 +74,7 @@ def controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.n
         if seg.kind != "thrust" or not mask.any():
             continue
         on |= mask
-        mesh = np.asarray(seg.mesh)
-        nodes = np.concatenate([[0.0], np.cumsum(mesh)])
-        nodes[-1] = 1.0
         idx = np.flatnonzero(mask)
         tau = (t_s[idx] - seg.t_start_s) / seg.duration_s
-        side = "right" if seg.interpolation == "hermite_simpson" else "left"
-        k = np.clip(np.searchsorted(nodes, tau, side=side) - 1, 0, len(mesh) - 1)
-        c = np.asarray(seg.controls, dtype=float)
-        for kk in np.unique(k):
-            sel = k == kk
-            s = (tau[sel] - nodes[kk]) / mesh[kk]
-            u[:, idx[sel]] = c[:, mesh_point_slice(seg, int(kk))] @ np.vstack(interpolation_weights(seg, s))
+        u[:, idx] = segment_grid(seg).interpolate_controls(np.asarray(seg.controls, dtype=float), tau)
     return u, on

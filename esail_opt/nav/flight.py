@@ -39,7 +39,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
+from esail_opt.astro.dynamics import CANONICAL, rk4_step
+from esail_opt.astro.sail_dynamics import sail_rhs
 from esail_opt.errors import PlanError
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.controls import controls_at, plan_thrust
@@ -114,9 +115,8 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool, reading
     g = on * sail.thrust_ratio(volts, density, speed)
 
     def F(zz, uu):
-        r_m = ca.norm_2(zz[0:3]) * CANONICAL.length_m
-        acc = thrust.acceleration_rtn(thrust.admissible(uu), r_m, thrust_ratio=g) / CANONICAL.acceleration_m_s2
-        return ca.vertcat(cartesian_rhs(zz[0:6], acc), ca.norm_2(acc))
+        rhs, acc = sail_rhs(thrust, zz[0:6], thrust.admissible(uu), thrust_ratio=g)
+        return ca.vertcat(rhs, ca.norm_2(acc))
 
     y_next = rk4_step(lambda y: F(y, u0), z[0:7], h, lambda y: F(y, um), lambda y: F(y, u1))
     if active:  # Eq. (8): +-V0/12 once an hour on thrust arcs, kept in [0, V0]

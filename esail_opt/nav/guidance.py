@@ -31,13 +31,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, rk4_step
+from esail_opt.astro.dynamics import CANONICAL, rk4_step
+from esail_opt.astro.sail_dynamics import sail_rhs
 from esail_opt.errors import PlanError
-from esail_opt.nav.arrival import target_track
 from esail_opt.nav.controls import controls_at, law_from_plan
 from esail_opt.nav.plan import NavigationPlan
+from esail_opt.nav.target import target_track
+from esail_opt.physics.laws import info_of
 from esail_opt.physics.sail_thrust import SailThrust
-from esail_opt.physics.vectoring import ConeModel
 from esail_opt.units import DAY_S
 
 SEGMENT_DAYS = 1.0
@@ -73,8 +74,7 @@ def _step(thrust: SailThrust, substeps: int) -> ca.Function:
     x, w, h = ca.SX.sym("x", 6), ca.SX.sym("w", 3), ca.SX.sym("h")
 
     def f(y):
-        r_m = ca.norm_2(y[0:3]) * CANONICAL.length_m
-        return cartesian_rhs(y, thrust.acceleration_rtn(w, r_m) / CANONICAL.acceleration_m_s2)
+        return sail_rhs(thrust, y, w)[0]
 
     y, dt = x, h / substeps
     for _ in range(substeps):
@@ -207,8 +207,12 @@ class Guidance:
 def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None = None, substeps: int = SUBSTEPS) -> Guidance:
     """Reference commands, trajectory and sensitivities of ``plan`` (a cone-model plan) for commands |w| <= ``cap``."""
     law = law_from_plan(plan)
-    if not isinstance(law, ConeModel):
-        raise PlanError(f"closed-loop guidance flies cone-model plans; this plan's law is {plan.sail['law']!r}")
+    if not info_of(law).guidance:
+        from esail_opt.physics.laws import LAWS
+
+        able = ", ".join(name for name, info in LAWS.items() if info.guidance)
+        raise PlanError(f"closed-loop guidance cannot re-solve the controls of law {plan.sail['law']!r}; it flies plans "
+                        f"of: {able}")
     if not (math.isfinite(cap) and cap > 0):
         raise PlanError(f"guidance command cap = {cap!r}; allowed: a positive number (the thrust ratio at V0)")
     thrust = SailThrust(law, 3)

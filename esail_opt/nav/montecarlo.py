@@ -33,7 +33,7 @@ import numpy as np
 
 from esail_opt.errors import EsailError, PhysicalRangeError
 from esail_opt.io_atomic import write_text_atomic
-from esail_opt.nav.arrival import MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
+from esail_opt.nav.arrival import MARS, MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
 from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import MODES, fly_ensemble, mode_spec, reference_flight, reference_speed
 from esail_opt.nav.flight_kernel import compiler
@@ -155,7 +155,7 @@ class EnsembleResult:
 def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode: str = "active", seed: int = 0,
                  max_voltage_v: float = 40e3, margin: float = 0.4, chunks: int | None = None,
                  scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
-                 body: TargetBody = TargetBody(), progress: bool = False,
+                 body: TargetBody = MARS, progress: bool = False,
                  replan_threshold_km: float = 1e4) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged).
 

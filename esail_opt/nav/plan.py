@@ -24,10 +24,10 @@ PlanError names the field, the value and what is allowed. Besides types (real nu
 or booleans; lists of the right shape; objects where objects belong), the plan is held to:
 
 * ``epoch_jd`` between JD 2086308 and 2816788 (about the years 1000 to 3000);
-* ``sail``: a law of :data:`LAWS` with only that law's parameters (absent ones take the law's
-  defaults and are written out), in the law's own ranges;
-* ``control_layout`` the layout of the law: ``w_R, w_T[, w_N]`` for the cone model,
-  ``n_R, n_T[, n_N][, throttle]`` for the sails (3 attitude rows unless ``planar``);
+* ``sail``: a registered law (:data:`esail_opt.physics.laws.LAWS`) with only that law's parameters
+  (absent ones take the law's defaults and are written out), in the law's own ranges;
+* ``control_layout`` the layout of the law: ``w_R, w_T[, w_N]`` for a thrust-vector law (the cone
+  model), ``n_R, n_T[, n_N][, throttle]`` for the sails (3 attitude rows unless ``planar``);
 * ``segments``: 1 to ``MAX_SEGMENTS`` (10 000), contiguous from t = 0 (within 1e-9 relative), each
   of positive duration, the whole plan at most ``MAX_SPAN_S`` (200 years of 365.25 days); coasts
   carry no controls; thrust segments carry a mesh of positive fractions (each at least ``MIN_MESH_FRACTION``, 1e-12)
@@ -35,14 +35,15 @@ or booleans; lists of the right shape; objects where objects belong), the plan i
   transcription on that mesh (``control_tau`` within 1e-9), and controls of shape
   (rows of the layout, control points);
 * controls in the law's admissible set at every control point, within ``CONTROL_TOL`` (1e-6): a
-  sail normal of unit length, a throttle in [0, 1]; a cone-model fraction with |w| <= 1 inside the
+  sail normal of unit length, a throttle in [0, 1]; a thrust-vector fraction with |w| <= 1 inside the
   cone of half-angle ``max_cone_angle_rad`` about R (w_T^2 + w_N^2 <= tan^2(angle) w_R^2, w_R >= 0);
 * at most ``MAX_CONTROL_POINTS`` (1 000 000) control points in all and ``MAX_NODES`` (1 000 000)
   nominal nodes;
 * ``departure_state`` six finite numbers with a Sun distance between ``MIN_RADIUS_M`` (0.01 au) and
   ``MAX_RADIUS_M`` (10 000 au) and a speed of at most ``MAX_SPEED_M_S`` (1000 km/s);
-* ``target``: a kind of :data:`TARGET_FIELDS` with exactly its fields (radius_m > 0; a state of six
-  finite numbers; elements with a > 0 and 0 <= e < 1; a planet of the ephemeris);
+* ``target``: a target kind of a registered endpoint kind (:data:`esail_opt.ocp.endpoints.TARGETS`)
+  with exactly its fields, checked by that kind (radius_m > 0; a state of six finite numbers;
+  elements with a > 0 and 0 <= e < 1; a planet of the ephemeris);
 * ``nominal_times_s`` 1 to ``MAX_NODES`` finite non-decreasing times within the plan,
   ``nominal_states`` six finite rows of as many values.
 """
@@ -58,13 +59,14 @@ import numpy as np
 from esail_opt import __version__
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PlanError
-from esail_opt.physics.vectoring import LAWS as THRUST_LAWS
+from esail_opt.frozen import frozen
+from esail_opt.ocp.endpoints import TARGETS
+from esail_opt.physics.laws import LAWS as THRUST_LAWS
+from esail_opt.physics.laws import info_of
 
 PLAN_SCHEMA_VERSION = 1
 FRAME = "heliocentric_ecliptic_j2000"
 ATTITUDE_FRAME = "rtn"
-INTERPOLATIONS = ("hermite_simpson", "radau")
-LAWS = tuple(THRUST_LAWS)  # the names of the thrust-vector laws, as the physics layer registers them
 
 # Caps and tolerances of a plan (see the module docstring).
 MAX_SPAN_S = 200 * 365.25 * 86400.0  # 200 years
@@ -77,17 +79,6 @@ MIN_RADIUS_M = 0.01 * 149597870700.0  # 0.01 au
 MAX_RADIUS_M = 1e4 * 149597870700.0  # 10 000 au
 MAX_SPEED_M_S = 1e6
 EPOCH_RANGE_JD = (2086308.0, 2816788.0)  # about the years 1000 to 3000
-_ELEMENTS = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_rad", "argument_of_perihelion_rad",
-             "mean_anomaly_rad", "elements_epoch_jd")
-TARGET_FIELDS = {  # kind: (required fields, optional fields)
-    "circular": (("radius_m",), ()),
-    "distance": (("radius_m",), ()),
-    "state": (("state",), ()),
-    "elements": (_ELEMENTS, ("name",)),
-    "planet": (("name",), ("ephemeris",)),
-}
-
-
 @dataclass(frozen=True)
 class PlanSegment:
     """One thrust or coast segment of a plan."""
@@ -128,7 +119,9 @@ class NavigationPlan:
 
     def __post_init__(self) -> None:
         sail = validate_plan(self)
-        object.__setattr__(self, "sail", sail)  # every parameter of the law written out
+        object.__setattr__(self, "sail", frozen(sail))  # every parameter of the law written out
+        object.__setattr__(self, "target", frozen(self.target))  # nothing changes a validated plan
+        object.__setattr__(self, "metadata", frozen(self.metadata))
 
     @property
     def t_end_s(self) -> float:
@@ -221,9 +214,8 @@ class _Checker:
 
 
 def expected_layout(law: str, planar: bool, with_throttle: bool) -> tuple:
-    """The control rows of a plan of ``law`` (cone: w; sails: n, optionally followed by the throttle)."""
-    rows = tuple(f"{'w' if law == 'cone' else 'n'}_{c}" for c in ("RT" if planar else "RTN"))
-    return rows + (("throttle",) if with_throttle and law != "cone" else ())
+    """The control rows of a plan of ``law`` (thrust vector: w; sail normal: n, optionally followed by the throttle)."""
+    return THRUST_LAWS[law].control_rows(planar, with_throttle)
 
 
 def normalized_sail(sail, check: _Checker) -> dict:
@@ -231,9 +223,9 @@ def normalized_sail(sail, check: _Checker) -> dict:
     if not isinstance(sail, dict):
         check.bad("sail", sail, "an object {law, parameters}")
     law = sail.get("law")
-    if not isinstance(law, str) or law not in LAWS:
-        check.bad("sail.law", law, f"allowed: {', '.join(LAWS)}")
-    cls = THRUST_LAWS[law]
+    if not isinstance(law, str) or law not in THRUST_LAWS:
+        check.bad("sail.law", law, f"allowed: {', '.join(THRUST_LAWS)}")
+    cls = THRUST_LAWS[law].law_class
     allowed = {f.name: f for f in dataclasses.fields(cls)}
     params = {}
     for key, value in sail.items():
@@ -253,12 +245,14 @@ def normalized_sail(sail, check: _Checker) -> dict:
 
 
 def _check_target(target, epoch_jd: float, check: _Checker) -> None:
+    """The target's kind, its fields (required and optional, nothing else) and what its endpoint kind checks."""
     if not isinstance(target, dict):
         check.bad("target", target, "an object {kind, ...}")
     kind = target.get("kind")
-    if not isinstance(kind, str) or kind not in TARGET_FIELDS:
-        check.bad("target.kind", kind, f"allowed: {', '.join(TARGET_FIELDS)}")
-    required, optional = TARGET_FIELDS[kind]
+    if not isinstance(kind, str) or kind not in TARGETS:
+        check.bad("target.kind", kind, f"allowed: {', '.join(TARGETS)}")
+    cls = TARGETS[kind]
+    required, optional = cls.target_fields
     for key in target:
         if key != "kind" and key not in required and key not in optional:
             check.bad(f"target.{key}", target[key], f"an unknown field of a '{kind}' target; allowed: "
@@ -266,34 +260,7 @@ def _check_target(target, epoch_jd: float, check: _Checker) -> None:
     for key in required:
         if key not in target:
             check.bad(f"target.{key}", None, f"a '{kind}' target requires: {', '.join(required)}")
-    if kind in ("circular", "distance"):
-        if check.real("target.radius_m", target["radius_m"]) <= 0:
-            check.bad("target.radius_m", target["radius_m"], "a positive Sun distance (m)")
-    elif kind == "state":
-        x = check.vector("target.state", target["state"], "six finite numbers (m, m/s)", max_size=6)
-        if x.size != 6:
-            check.bad("target.state", target["state"], "six finite numbers (m, m/s)")
-    elif kind == "planet":
-        from esail_opt.astro.ephemeris import PLANETS
-
-        if not isinstance(target["name"], str) or target["name"] not in PLANETS:
-            check.bad("target.name", target["name"], f"allowed: {', '.join(PLANETS)}")
-        if "ephemeris" in target:
-            from esail_opt.astro.ephemeris import EPHEMERIDES
-
-            if not isinstance(target["ephemeris"], str) or target["ephemeris"] not in EPHEMERIDES:
-                check.bad("target.ephemeris", target["ephemeris"], f"allowed: {', '.join(EPHEMERIDES)} (absent: standish)")
-    else:  # elements
-        if "name" in target:
-            check.text("target.name", target["name"])
-        values = {key: check.real(f"target.{key}", target[key]) for key in required}
-        if values["semi_major_axis_m"] <= 0:
-            check.bad("target.semi_major_axis_m", target["semi_major_axis_m"], "a positive length (m)")
-        if not 0 <= values["eccentricity"] < 1:
-            check.bad("target.eccentricity", target["eccentricity"], "0 <= e < 1 (an elliptic orbit)")
-        if not EPOCH_RANGE_JD[0] <= values["elements_epoch_jd"] <= EPOCH_RANGE_JD[1]:
-            check.bad("target.elements_epoch_jd", target["elements_epoch_jd"],
-                      f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}]")
+    cls.check_target(target, check)
 
 
 def _check_controls(name: str, u: np.ndarray, sail: dict, layout: tuple, check: _Checker) -> None:
@@ -301,7 +268,7 @@ def _check_controls(name: str, u: np.ndarray, sail: dict, layout: tuple, check: 
     n_att = len(layout) - (1 if layout[-1] == "throttle" else 0)
     a = u[:n_att]
     norm = np.sqrt(np.sum(a * a, axis=0))
-    if sail["law"] == "cone":
+    if THRUST_LAWS[sail["law"]].is_thrust_vector:
         j = int(np.argmax(norm))
         if norm[j] > 1 + CONTROL_TOL:
             check.bad(f"{name}.controls[:, {j}]", a[:, j].tolist(), f"a cone-model fraction with |w| <= 1 (tolerance {CONTROL_TOL:g})")
@@ -320,9 +287,9 @@ def _check_controls(name: str, u: np.ndarray, sail: dict, layout: tuple, check: 
 
 
 def _control_points(interpolation: str, degree: int, mesh: np.ndarray) -> np.ndarray:
-    from esail_opt.ocp.transcription import HermiteSimpson, Radau
+    from esail_opt.ocp.transcription import make_transcription
 
-    return (HermiteSimpson() if interpolation == "hermite_simpson" else Radau(degree)).points(mesh)[1]
+    return make_transcription(interpolation, degree).grid(mesh).control_tau
 
 
 def _check_segment(i: int, s, sail: dict, layout: tuple, t_prev: float, check: _Checker) -> int:
@@ -352,8 +319,10 @@ def _check_segment(i: int, s, sail: dict, layout: tuple, t_prev: float, check: _
         if s.interpolation != "":
             check.bad(f"{name}.interpolation", s.interpolation, "'' for a coast segment")
         return 0
-    if s.interpolation not in INTERPOLATIONS:
-        check.bad(f"{name}.interpolation", s.interpolation, f"allowed: {', '.join(INTERPOLATIONS)}")
+    from esail_opt.ocp.transcription import TRANSCRIPTIONS
+
+    if s.interpolation not in TRANSCRIPTIONS:
+        check.bad(f"{name}.interpolation", s.interpolation, f"allowed: {', '.join(TRANSCRIPTIONS)}")
     if s.interpolation == "radau" and not 1 <= s.radau_degree <= 9:
         check.bad(f"{name}.radau_degree", s.radau_degree, "an integer from 1 to 9")
     mesh_text = f"positive fractions (each >= {MIN_MESH_FRACTION:g}) summing to 1 within 1e-9"
@@ -412,7 +381,7 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     if not isinstance(layout, (list, tuple)) or not all(isinstance(v, str) for v in layout):
         check.bad("control_layout", layout, "a list of control names")
     allowed_layouts = [expected_layout(sail["law"], bool(plan.planar), False)]
-    if sail["law"] != "cone":
+    if not THRUST_LAWS[sail["law"]].is_thrust_vector:
         allowed_layouts.append(expected_layout(sail["law"], bool(plan.planar), True))
     if tuple(layout) not in allowed_layouts:
         check.bad("control_layout", list(layout), f"for law '{sail['law']}' and planar = {bool(plan.planar)}: "
@@ -446,7 +415,7 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     return sail
 
 def _sail_parameters(law) -> dict:
-    out = {"law": {"ConeModel": "cone", "FlatSail": "flat", "ShapedSail": "shaped", "ConedSail": "coned"}[type(law).__name__]}
+    out = {"law": info_of(law).name}
     for f in dataclasses.fields(law):
         out[f.name] = float(getattr(law, f.name))
     return out
@@ -464,9 +433,7 @@ def plan_from_solution(solution) -> NavigationPlan:
     day = 86400.0
     offset_s = solution.departure_offset_days * day
     n_att = model.n_attitude
-    layout = [f"{'w' if model.is_cone else 'n'}_{c}" for c in "RTN"[:n_att]]
-    if model.has_throttle_control:
-        layout.append("throttle")
+    layout = list(model.law_info.control_rows(model.planar, model.has_throttle_control))
     segments = []
     for p in solution.phases:
         t0, t1 = p.t_start_days * day, p.t_end_days * day

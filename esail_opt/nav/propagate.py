@@ -23,10 +23,12 @@ import casadi as ca
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs
+from esail_opt.astro.sail_dynamics import sail_rhs
 from esail_opt.errors import PlanError
 from esail_opt.nav.controls import interpolation_weights, mesh_point_slice, plan_thrust
 from esail_opt.nav.plan import MIN_RADIUS_M, NavigationPlan
-from esail_opt.nav.target import arrival_miss
+from esail_opt.nav.target import measure_miss
+from esail_opt.ocp.transcription import mesh_nodes
 from esail_opt.physics.sail_thrust import SailThrust
 
 TOL = 1e-12  # scipy DOP853
@@ -65,9 +67,7 @@ def _build_integrators(plan: NavigationPlan) -> _Integrators:
         basis = interpolation_weights(seg, span * s)
         c = ca.SX.sym("c", nu, len(basis))
         u = sail_thrust.admissible(sum(c[:, j] * basis[j] for j in range(len(basis))))
-        r_m = ca.norm_2(x[0:3]) * CANONICAL.length_m
-        acc = sail_thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2
-        dae = {"x": x, "p": ca.vertcat(h, span, ca.vec(c)), "t": s, "ode": span * h * cartesian_rhs(x, acc)}
+        dae = {"x": x, "p": ca.vertcat(h, span, ca.vec(c)), "t": s, "ode": span * h * sail_rhs(sail_thrust, x, u)[0]}
         thrust[key] = ca.integrator("thrust", "cvodes", dae, 0.0, DENSE_GRID, opts)
     return _Integrators(thrust, coast)
 
@@ -91,6 +91,7 @@ class ReplayResult:
         return float(self.times_s[-1] / 86400.0)
 
     arrival_time_error_days: float | None = None
+    miss: object = None  # the ArrivalMiss of the target's endpoint kind (esail_opt.ocp.endpoints.base)
 
     def summary(self) -> dict:
         out = {
@@ -140,7 +141,7 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
         else:
             pieces = max(1, int(np.ceil(seg.duration_s / COAST_PIECE_S)))
             mesh = np.full(pieces, 1.0 / pieces)
-        nodes = seg.t_start_s + seg.duration_s * np.concatenate([[0.0], np.cumsum(mesh)])
+        nodes = seg.t_start_s + seg.duration_s * mesh_nodes(mesh)
         nodes[-1] = seg.t_end_s
         for k in range(len(mesh)):
             a, b = nodes[k], min(nodes[k + 1], t_stop)
@@ -165,15 +166,10 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
                 break
     times_s = np.array(times)
     states_si = np.column_stack([_to_si(s) for s in states])
-    miss_p, miss_v = arrival_miss(plan.target, plan.epoch_jd, times_s[-1], states_si[:, -1])
+    miss = measure_miss(plan.target, plan.epoch_jd, times_s[-1], states_si[:, -1])
     dense = np.column_stack([_to_si(v) for v in dense_x])
-    late = None
-    if plan.target["kind"] == "distance":  # a Sun distance to reach: the miss is a matter of timing
-        pos, vel = states_si[:3, -1], states_si[3:, -1]
-        radial_speed = float(np.dot(pos, vel) / np.linalg.norm(pos))
-        late = (plan.target["radius_m"] - float(np.linalg.norm(pos))) / radial_speed / 86400.0
-    return ReplayResult(times_s, states_si, miss_p / 1e3, miss_v, _deviation_km(plan, times_s, states_si),
-                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense, late)
+    return ReplayResult(times_s, states_si, miss.position_m / 1e3, miss.velocity_m_s, _deviation_km(plan, times_s, states_si),
+                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense, miss.time_days, miss)
 
 
 def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
@@ -190,8 +186,7 @@ def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
     else:
         def rhs(s, y):
             u = thrust.admissible(c @ np.array(interpolation_weights(seg, s)))
-            r_m = np.linalg.norm(y[:3]) * CANONICAL.length_m
-            return h * cartesian_rhs(y, thrust.acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2)
+            return h * sail_rhs(thrust, y, u)[0]
 
     from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
     sol = solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL)

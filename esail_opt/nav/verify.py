@@ -30,13 +30,13 @@ from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.propagate import ReplayResult, replay
+from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.solve import solve
 
 MAX_ROUNDS = 6
 MAX_SEGMENTS = 400
-MAX_ORDER = 5.0  # the highest order measured for a replay miss (Radau-3; tests/test_transcription.py)
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 LOCAL_ERROR_SHARE = 0.1  # local refinement: each segment's state error at most this share of the tolerance
 MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not tried (the mesh would explode)
@@ -44,27 +44,28 @@ MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not trie
 
 @dataclass(frozen=True)
 class ReplayTolerance:
-    """What a replayed arrival must meet: position and velocity misses, or (distance targets) time."""
+    """What a replayed arrival must meet: position and velocity misses, or (a Sun distance) the arrival time.
+
+    Which of them counts is the target's endpoint kind's rule (:meth:`EndpointKind.meets`).
+    """
 
     position_km: float
     velocity_m_s: float
     arrival_days: float
+    target: type = None  # the endpoint kind of the arrival, which judges a miss
 
     @classmethod
     def of(cls, problem: Problem, position_km: float | None = None, velocity_m_s: float | None = None) -> "ReplayTolerance":
         s = problem.solver
         return cls(s.replay_tol_km if position_km is None else position_km,
-                   s.replay_tol_m_s if velocity_m_s is None else velocity_m_s, s.replay_tol_days)
+                   s.replay_tol_m_s if velocity_m_s is None else velocity_m_s, s.replay_tol_days,
+                   problem.endpoint_class("arrival"))
 
     def met_by(self, result: ReplayResult) -> bool:
-        if result.arrival_time_error_days is not None:  # a Sun distance to reach: a matter of timing
-            return abs(result.arrival_time_error_days) <= self.arrival_days
-        return result.miss_position_km <= self.position_km and result.miss_velocity_m_s <= self.velocity_m_s
+        return bool(self.target.meets(result.miss, self))
 
     def describe(self, result: ReplayResult | None = None) -> str:
-        if result is not None and result.arrival_time_error_days is not None:
-            return f"{self.arrival_days:g} days of the planned arrival"
-        return f"{self.position_km:g} km and {self.velocity_m_s:g} m/s"
+        return self.target.tolerance_text(self)
 
 
 @dataclass
@@ -115,7 +116,8 @@ class VerifiedSolve:
 
 def solve_verified(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
                    warm_start: Solution | None = None, require: bool = True,
-                   first_max_iter: int | None = None, warm_mode: str = "warm") -> VerifiedSolve:
+                   first_max_iter: int | None = None, warm_mode: str = "warm",
+                   cache: NlpCache | None = None) -> VerifiedSolve:
     """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
 
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
@@ -142,6 +144,8 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
         A cap on IPOPT's iterations in the first solve (not in the refinement rounds).
     warm_mode
         IPOPT's options of the first solve from ``warm_start`` (see :func:`esail_opt.ocp.solve.solve`).
+    cache
+        Where built NLPs are kept (:class:`~esail_opt.ocp.nlp_cache.NlpCache`; default: the process's).
 
     Raises
     ------
@@ -151,24 +155,24 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     t_start = time.perf_counter()
     tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
     outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, max_iter=first_max_iter,
-                                                  warm_mode=warm_mode))
+                                                  warm_mode=warm_mode, cache=cache), cache)
     if warm_start is None and _first_mesh_was_hopeless(outcome):
         # the structure found on a mesh far too coarse can be a worse local optimum: solve the final
         # mesh from a cold start too, and keep the better verified optimum
         final = outcome.rounds[-1]["segments"]
         outcome = _also_try(outcome, f"refined from {problem.solver.segments} segments", f"cold on {final} segments",
-                            problem.with_overrides([f"solver.segments={final}"]), tolerance)
+                            problem.with_overrides([f"solver.segments={final}"]), tolerance, cache)
     local_tol = LOCAL_ERROR_SHARE * tolerance.position_km * 1e3 / CANONICAL.length_m
     if not outcome.verified and problem.solver.mesh_tol == 0.0 and local_tol >= MIN_LOCAL_TOL:
         # uniform refinement converges slowly where a control jumps inside a segment (a flat sail
         # whose pitch flips from one bound to the other): refine where the local error is, instead
         earlier, name = outcome.starts, outcome.kept or "uniform refinement"
         outcome = _also_try(outcome, name, f"local refinement (solver.mesh_tol = {local_tol:.3g})",
-                            problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]), tolerance)
+                            problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]), tolerance, cache)
         outcome.starts = [s for s in earlier if s["start"] != name] + outcome.starts  # the uniform starts too
     if problem.solver.continuation_steps > 0 and warm_start is None:
         outcome = _also_try(outcome, "continuation", "direct", problem.with_overrides(["solver.continuation_steps=0"]),
-                            tolerance)
+                            tolerance, cache)
     outcome.seconds = time.perf_counter() - t_start
     if not outcome.verified and require:
         raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
@@ -184,9 +188,9 @@ def convergence_order(problem: Problem) -> float:
     (tests/test_transcription.py measures 4 and 5), taken at most :data:`MAX_ORDER`, since the plan's
     control interpolant, not only the collocation, sets the replayed error.
     """
-    if problem.solver.transcription == "radau":
-        return min(MAX_ORDER, 2.0 * problem.solver.radau_degree - 1.0)
-    return 4.0
+    from esail_opt.ocp.transcription import make_transcription
+
+    return make_transcription(problem.solver.transcription, problem.solver.radau_degree).order
 
 
 def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResult, order: float = 4.0) -> int:
@@ -207,12 +211,13 @@ def _first_mesh_was_hopeless(outcome: VerifiedSolve) -> bool:
     return len(outcome.rounds) > 1 and first["miss_position_km"] > HOPELESS * outcome.tolerance.position_km
 
 
-def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, tolerance: ReplayTolerance) -> VerifiedSolve:
+def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, tolerance: ReplayTolerance,
+              cache: NlpCache | None = None) -> VerifiedSolve:
     """``outcome`` (called ``name``) against a cold solve of ``problem`` (called ``other``), refined
     until verified: the better verified optimum, with both in ``starts``."""
     starts = [(name, outcome)]
     try:
-        starts.append((other, _refined(problem, tolerance, solve(problem))))
+        starts.append((other, _refined(problem, tolerance, solve(problem, cache=cache), cache)))
     except SolveError as exc:
         starts.append((other, str(exc)))
     return _keep_best(starts)
@@ -228,7 +233,7 @@ def _keep_best(starts: list) -> VerifiedSolve:
     return outcome
 
 
-def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -> VerifiedSolve:
+def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution, cache: NlpCache | None = None) -> VerifiedSolve:
     """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
     rounds = []
     while True:
@@ -244,7 +249,7 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution) -
             break
         problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"])
         try:
-            solution = solve(problem, warm_start=solution, warm_mode="plain")  # the same numbers on a finer mesh
+            solution = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
         except SolveError as exc:
             rounds[-1]["refinement_error"] = str(exc)
             break

@@ -15,8 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
-from esail_opt.ocp.boundary import Endpoint, circular_start, fixed_state
+from esail_opt.ocp.endpoints.base import EndpointKind
 from esail_opt.ocp.model import TransferModel
+
+OUTBOUND = "outbound"  # the guess family of arrivals that reach a Sun distance (EndpointKind.guess)
 
 
 @dataclass
@@ -69,7 +71,7 @@ def best_transverse_attitude(model: TransferModel, sign: float) -> tuple[np.ndar
     """Attitude (RTN) of the largest transverse acceleration at 1 au, and that acceleration / a_c."""
     law = model.law
     a_c = law.characteristic_acceleration_m_s2
-    if model.is_cone:
+    if model.is_thrust_vector:
         ang = model.max_angle_rad
         return np.array([math.cos(ang), sign * math.sin(ang), 0.0]), math.sin(ang)
     pitch = np.linspace(0.0, model.max_angle_rad, 400)
@@ -81,7 +83,7 @@ def best_transverse_attitude(model: TransferModel, sign: float) -> tuple[np.ndar
 
 def _control_vector(model: TransferModel, attitude: np.ndarray, coasting_relaxed: bool) -> np.ndarray:
     u = list(attitude[: model.n_attitude])
-    if coasting_relaxed and not model.is_cone:
+    if coasting_relaxed and not model.is_thrust_vector:
         u.append(1.0)
     return np.array(u)
 
@@ -90,25 +92,16 @@ def _cyl(state6: np.ndarray) -> tuple[float, float, float]:
     return math.hypot(state6[0], state6[1]), math.atan2(state6[1], state6[0]), state6[2]
 
 
-def endpoint_state_guess(ep: Endpoint, t: float, planar: bool, radius_hint: float) -> np.ndarray:
-    kind = ep.spec.kind
-    if kind in ("circular", "distance"):
-        return circular_start(ep.spec.radius_au if kind == "circular" else radius_hint, planar)
-    if kind == "state":
-        return fixed_state(ep.spec)
-    return ep.state_at(t)
-
-
-def initial_guess(model: TransferModel, departure: Endpoint, arrival: Endpoint, coasting_relaxed: bool,
+def initial_guess(model: TransferModel, departure: EndpointKind, arrival: EndpointKind, coasting_relaxed: bool,
                   t_dep: float = 0.0, n: int = 200) -> Guess:
     """A guess for the whole transfer (see the module docstring)."""
     planar = model.planar
-    x0 = endpoint_state_guess(departure, t_dep, planar, 1.0)
+    x0 = departure.guess_state(t_dep, 1.0)
     r0 = x0[0] if planar else float(np.linalg.norm(x0[:3]))
     a_c = model.law.characteristic_acceleration_m_s2 / CANONICAL.acceleration_m_s2
-    if arrival.spec.kind == "distance":
-        return outbound_guesses(model, departure, arrival.spec.radius_au, coasting_relaxed)[0]
-    xt = endpoint_state_guess(arrival, t_dep, planar, r0)
+    if arrival.guess == OUTBOUND:
+        return outbound_guesses(model, departure, arrival.mean_radius_au(), coasting_relaxed)[0]
+    xt = arrival.guess_state(t_dep, r0)
     r1 = xt[0] if planar else float(np.linalg.norm(xt[:3]))
     sign = 1.0 if r1 >= r0 else -1.0
     attitude, transverse = best_transverse_attitude(model, sign)
@@ -124,7 +117,7 @@ def initial_guess(model: TransferModel, departure: Endpoint, arrival: Endpoint, 
     if planar:
         states = np.vstack([r, dtheta, np.full(n, (r1 - r0) / tf), 1.0 / np.sqrt(r)])
     else:
-        xt = endpoint_state_guess(arrival, t_dep + tf, planar, r0)
+        xt = arrival.guess_state(t_dep + tf, r0)
         _, th0, z0 = _cyl(x0)
         _, th1, z1 = _cyl(xt)
         sweep = dtheta[-1]
@@ -145,7 +138,7 @@ def _inclination(x6: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, h[2] / np.linalg.norm(h))))
 
 
-def outbound_guesses(model: TransferModel, departure: Endpoint, radius: float, coasting_relaxed: bool,
+def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: float, coasting_relaxed: bool,
                      n: int = 400) -> list[Guess]:
     """Guesses for reaching a Sun distance, by forward integration of simple steering laws.
 
@@ -154,7 +147,7 @@ def outbound_guesses(model: TransferModel, departure: Endpoint, radius: float, c
     dive" optimum. With ``solver.multistart`` = m there are m dive radii spread between the
     minimum Sun distance and the start. All are flown with the problem's own dynamics.
     """
-    x0 = endpoint_state_guess(departure, 0.0, model.planar, 1.0)
+    x0 = departure.guess_state(0.0, 1.0)
     if not model.planar:
         x0 = model.from_cartesian(x0[:, None])[:, 0]
     f = model.dynamics(coasting_relaxed)
@@ -211,21 +204,14 @@ def _longitude(state6: np.ndarray) -> float:
     return math.atan2(state6[1], state6[0])
 
 
-def template_radii(model: TransferModel, departure: Endpoint, arrival: Endpoint) -> tuple[float, float]:
-    """Departure and arrival radii (canonical) of the planar template of a 3-D transfer."""
-    x_dep0 = endpoint_state_guess(departure, 0.0, False, 1.0)
-    x_arr0 = endpoint_state_guess(arrival, 0.0, False, float(np.linalg.norm(x_dep0[:3])))
-    r_dep = float(np.linalg.norm(x_dep0[:3]))
-    r_arr = float(np.linalg.norm(x_arr0[:3]))
-    if arrival.state_function is not None:
-        from esail_opt.ocp.boundary import endpoint_elements, epoch_jd
-
-        el = endpoint_elements(arrival.spec, epoch_jd(model.problem))
-        r_arr = el.semi_major_axis_m / CANONICAL.length_m
-    return r_dep, r_arr
+def template_radii(model: TransferModel, departure: EndpointKind, arrival: EndpointKind) -> tuple[float, float]:
+    """Departure and arrival radii (canonical) of the planar template of a 3-D transfer: the departure's
+    Sun distance at the epoch, the arrival's representative distance (a body's semi-major axis)."""
+    r_dep = float(np.linalg.norm(departure.guess_state(0.0, 1.0)[:3]))
+    return r_dep, arrival.mean_radius_au()
 
 
-def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoint, window: float,
+def template_guesses(model: TransferModel, departure: EndpointKind, arrival: EndpointKind, window: float,
                      count: int, template) -> list[Guess]:
     """3-D guesses built on ``template``, the solved planar minimum-time transfer between the radii.
 
@@ -247,8 +233,8 @@ def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoin
     candidates = np.linspace(0.0, window, max(2, int(window * tu) + 1)) if window > 0 else np.array([0.0])
     mismatch = []
     for td in candidates:
-        lon_dep = _longitude(endpoint_state_guess(departure, td, False, r_dep))
-        if arrival.state_function is not None:
+        lon_dep = _longitude(departure.guess_state(td, r_dep))
+        if arrival.moving:
             lon_arr = _longitude(arrival.state_at(td + tf))
             mismatch.append(abs(math.remainder(lon_arr - lon_dep - sweep, 2 * math.pi)))
         else:
@@ -262,9 +248,9 @@ def template_guesses(model: TransferModel, departure: Endpoint, arrival: Endpoin
             break
     guesses = []
     for td in chosen:
-        x0 = endpoint_state_guess(departure, td, False, r_dep)
+        x0 = departure.guess_state(td, r_dep)
         lon0 = _longitude(x0)
-        xt = endpoint_state_guess(arrival, td + tf, False, r_arr)
+        xt = arrival.guess_state(td + tf, r_arr)
         s = t_tpl / tf
         r, th, vr, vt = x_tpl
         lon = lon0 + th

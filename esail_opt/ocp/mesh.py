@@ -13,28 +13,24 @@ import math
 
 import numpy as np
 
-from esail_opt.ocp.transcription import interpolate_controls
 
 
 def segment_errors(model, transcription, phase) -> np.ndarray:
     """Local state error of each segment of a solved phase (canonical units)."""
     coast = phase.kind == "coast"
     f = model.dynamics(phase.kind == "relaxed", coast=coast)
-    nodes = np.concatenate([[0.0], np.cumsum(phase.mesh)])
-    nodes[-1] = 1.0
-    # state index of each segment boundary
-    d = getattr(transcription, "degree", 1)
-    errors = np.zeros(len(phase.mesh))
-    for k in range(len(phase.mesh)):
-        i0, i1 = k * d, (k + 1) * d
+    grid = transcription.grid(phase.mesh)
+    errors = np.zeros(grid.segments)
+    for k in range(grid.segments):
+        i0, i1 = grid.state_columns(k)
         x0, x1 = phase.states[:, i0], phase.states[:, i1]
 
         def rhs(tau, x):
-            u = np.zeros(0) if coast else interpolate_controls(transcription, phase.mesh, phase.controls, np.array([tau]))[:, 0]
+            u = np.zeros(0) if coast else grid.interpolate_controls(phase.controls, np.array([tau]))[:, 0]
             return phase.duration * np.array(f(x, u)).ravel()
 
         from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
-        sol = solve_ivp(rhs, (nodes[k], nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
+        sol = solve_ivp(rhs, (grid.nodes[k], grid.nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
         errors[k] = float(np.max(np.abs(sol.y[:, -1] - x1)))
     return errors
 

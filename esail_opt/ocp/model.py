@@ -1,16 +1,19 @@
 """From a Problem to the pieces of an optimal control problem: dynamics, controls and their limits.
 
-Controls, per thrust-vector law (d = 2 in the planar frame, 3 in 3-D; components in R, T(, N)):
+Controls, by the control layout the law declares (:mod:`esail_opt.physics.laws`; d = 2 in the
+planar frame, 3 in 3-D; components in R, T(, N)):
 
-* cone model: the *thrust vector fraction* w (d components): acceleration a_c (r0/r)^k w with
-  |w| <= 1 and w inside the cone of half-angle ``max_cone_angle`` about R. This convex set holds
-  both thrusting (|w| = 1) and coasting (w = 0), which lets the relaxed solve find the structure.
-* sail laws (flat, shaped, coned): the unit sail normal n (d components, |n| = 1, pitch at most
-  ``max_cone_angle``), followed by the throttle in [0, 1] when coasting is allowed.
+* thrust vector (the cone model): the *thrust vector fraction* w (d components): acceleration
+  a_c (r0/r)^k w with |w| <= 1 and w inside the cone of half-angle ``max_cone_angle`` about R. This
+  convex set holds both thrusting (|w| = 1) and coasting (w = 0), which lets the relaxed solve find
+  the structure.
+* sail normal (flat, shaped, coned sails): the unit sail normal n (d components, |n| = 1, pitch at
+  most ``max_cone_angle``), followed by the throttle in [0, 1] when coasting is allowed.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -19,23 +22,18 @@ import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
 from esail_opt.astro.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
+from esail_opt.astro.sail_dynamics import sail_acceleration_rtn
 from esail_opt.ocp.problem import Problem, SailSpec
+from esail_opt.physics.laws import LawInfo, info_of, law_info
 from esail_opt.physics.sail_thrust import SailThrust
-from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail, ThrustLaw
 
 
-def build_law(spec: SailSpec) -> ThrustLaw:
-    """The thrust-vector law of a [sail] section (a physical design becomes a flat sail)."""
-    a_c = spec.characteristic_acceleration_mm_s2 * 1e-3
-    if spec.max_voltage_kv:
-        a_c = design_characteristic_acceleration(spec)
-    if spec.law == "cone":
-        return ConeModel(a_c, spec.radial_exponent, math.radians(spec.max_cone_angle_deg))
-    if spec.law == "flat":
-        return FlatSail(a_c, radial_exponent=spec.radial_exponent)
-    if spec.law == "shaped":
-        return ShapedSail(a_c, spec.p_coefficient, spec.m_coefficient, spec.radial_exponent)
-    return ConedSail(a_c, spec.force_ratio_k, spec.radial_exponent)
+def build_law(spec: SailSpec):
+    """The thrust-vector law of a validated [sail] section (its registered law, with a physical design's a_c)."""
+    a_c = design_characteristic_acceleration(spec) if spec.max_voltage_kv is not None else spec.characteristic_acceleration_mm_s2 * 1e-3
+    info = law_info(spec.law)
+    return info.build(a_c, spec.radial_exponent, math.radians(spec.max_cone_angle_deg),
+                      {p.key: spec.get(p.key, p.default) for p in info.parameters})
 
 
 def design_characteristic_acceleration(spec: SailSpec) -> float:
@@ -61,8 +59,13 @@ class TransferModel:
     has_throttle_control: bool
 
     @property
-    def is_cone(self) -> bool:
-        return isinstance(self.law, ConeModel)
+    def law_info(self) -> LawInfo:
+        return info_of(self.law)
+
+    @property
+    def is_thrust_vector(self) -> bool:
+        """Whether the control is the law's thrust-vector fraction w (|w| is the throttle: coasting is w = 0)."""
+        return self.law_info.is_thrust_vector
 
     @property
     def max_angle_rad(self) -> float:
@@ -74,7 +77,7 @@ class TransferModel:
 
     def thrust(self, coasting_relaxed: bool) -> SailThrust:
         """The control-to-acceleration mapping of a thrust (or relaxed) phase (the physics layer's one)."""
-        return SailThrust(self.law, self.n_attitude, coasting_relaxed and not self.is_cone)
+        return SailThrust(self.law, self.n_attitude, coasting_relaxed and not self.is_thrust_vector)
 
     # --- symbolic pieces --------------------------------------------------------------------------
     def sun_distance(self, x):
@@ -86,8 +89,7 @@ class TransferModel:
 
     def acceleration_rtn(self, x, u, coasting_relaxed: bool):
         """Propulsive acceleration in RTN, canonical units."""
-        r_m = self.sun_distance(x) * CANONICAL.length_m
-        return self.thrust(coasting_relaxed).acceleration_rtn(u, r_m) / CANONICAL.acceleration_m_s2
+        return sail_acceleration_rtn(self.thrust(coasting_relaxed), u, self.sun_distance(x))
 
     def rhs(self, x, accel_rtn):
         if self.coordinates == "polar":
@@ -148,7 +150,7 @@ class TransferModel:
         c = ca.SX.sym("c", 2)
         a = u[: self.n_attitude]
         lateral = ca.sumsqr(a[1:])
-        if self.is_cone:
+        if self.is_thrust_vector:
             g = [ca.sumsqr(a), lateral - c[0] * a[0] ** 2]
             lb = [1.0 if thrusting and not coasting_relaxed else 0.0, -ca.inf]
             ub = [1.0, 0.0]
@@ -162,10 +164,18 @@ class TransferModel:
         n = self.n_attitude
         lb = [0.0] + [-1.0] * (n - 1)
         ub = [1.0] * n
-        if coasting_relaxed and not self.is_cone:
+        if coasting_relaxed and not self.is_thrust_vector:
             lb.append(0.0)
             ub.append(1.0)
         return lb, ub
+
+
+    def cache_key(self) -> tuple:
+        """What of the model shapes a built NLP: coordinates, layout, the law and its fields that are not parameters."""
+        parameters = ("characteristic_acceleration_m_s2", "max_cone_angle_rad")  # parameters of the NLP, not structure
+        law = (self.law_info.name,) + tuple((f.name, getattr(self.law, f.name)) for f in dataclasses.fields(self.law)
+                                            if f.name not in parameters)
+        return (self.coordinates, self.nx, self.n_attitude, repr(law))
 
 
 def build_model(problem: Problem) -> TransferModel:
@@ -173,7 +183,6 @@ def build_model(problem: Problem) -> TransferModel:
     planar = problem.frame == "planar"
     coordinates = "polar" if planar else ("cartesian" if problem.solver.coordinates == "cartesian" else "mee")
     law = build_law(problem.sail)
-    cone = isinstance(law, ConeModel)
     return TransferModel(
         problem=problem,
         law=law,
@@ -181,8 +190,8 @@ def build_model(problem: Problem) -> TransferModel:
         coordinates=coordinates,
         nx=4 if planar else 6,
         n_attitude=2 if planar else 3,
-        has_throttle_control=problem.coasting.allowed and not cone,
+        has_throttle_control=problem.coasting.allowed and not info_of(law).is_thrust_vector,
     )
 
 
-__all__ = ["TransferModel", "build_model", "build_law", "ConeModel", "FlatSail", "ShapedSail", "ConedSail"]
+__all__ = ["TransferModel", "build_model", "build_law"]

@@ -1,21 +1,23 @@
 """Assemble the multi-phase collocation NLP, build its IPOPT solver once per structure, and solve it.
 
-Decision vector: [phase durations (P), departure time (when free), then per phase vec(X), vec(U)].
-Phases are linked by state continuity; a phase is "relaxed" (throttle free in [0, 1], used to find
-the thrust/coast structure), "thrust" (full throttle) or "coast" (no thrust: a Kepler arc).
+The NLP's decision variables, parameters and constraints are laid out by name (:mod:`esail_opt.ocp.layout`):
+variables ``durations`` (one per phase), ``t_dep`` (when the departure date is free), then per phase
+``x{i}`` (states) and ``u{i}`` (controls); parameters ``thrust_scale`` (the problem's a_c over the built
+law's), ``t_dep0`` (a fixed departure time), ``epoch_shift`` (TU from the built ephemeris epoch),
+``departure`` and ``arrival`` (the endpoints' numbers), ``cone`` ((tan^2, cos) of the cone limit)
+and each phase's ``mesh{i}``; constraint blocks ``u{i}.path``, ``x{i}.defects``, ``x{i}.sun_distance``,
+``link{i}``, ``departure``, ``arrival``, ``flight_time``. Phases are linked by state continuity; a
+phase is "relaxed" (throttle free in [0, 1], used to find the thrust/coast structure), "thrust" (full
+throttle) or "coast" (no thrust: a Kepler arc). The endpoints (:mod:`esail_opt.ocp.endpoints`) give
+their constraints and numbers, the objective (:mod:`esail_opt.ocp.objectives`) its cost.
 
-Parameter vector: [thrust scale (the problem's a_c over the built law's), fixed departure time,
-epoch shift (TU from the built ephemeris epoch), departure data, arrival data, (tan^2, cos) of the
-cone limit, then each phase's mesh fractions]. Solvers are kept by :func:`structure_key` (phase
-kinds and segment counts, law, transcription, endpoint kinds and bodies, options), so refinement
-rounds, continuation, re-planning and sweeps re-solve a built solver with new numbers.
+Built NLPs are kept in an :class:`~esail_opt.ocp.nlp_cache.NlpCache` by :func:`structure_key`, so
+refinement rounds, continuation, re-planning and sweeps re-solve a built solver with new numbers.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -23,10 +25,13 @@ import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
-from esail_opt.ocp.boundary import Endpoint, arrival_constraint, departure_constraint
+from esail_opt.ocp.endpoints.base import BoundaryContext, EndpointKind
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
+from esail_opt.ocp.layout import NlpLayout
 from esail_opt.ocp.model import TransferModel
+from esail_opt.ocp.nlp_cache import PROCESS_CACHE, NlpCache
+from esail_opt.ocp.objectives import ObjectiveContext, OBJECTIVES
 
 
 @dataclass
@@ -107,14 +112,15 @@ def solve_phases(
     model: TransferModel,
     transcription,
     phases: list[PhaseSpec],
-    departure: Endpoint,
-    arrival: Endpoint,
+    departure: EndpointKind,
+    arrival: EndpointKind,
     guess: Guess,
     free_departure_window: float = 0.0,
     warm: bool = False,
     multipliers: tuple[np.ndarray, np.ndarray] | None = None,
     max_iter: int | None = None,
     warm_mode: str = "warm",
+    cache: NlpCache | None = None,
 ) -> NlpResult:
     """Solve the NLP of ``phases``, built once per structure; raises SolveError when IPOPT does not converge.
 
@@ -127,19 +133,16 @@ def solve_phases(
     ``multipliers`` (lam_x, lam_g) of that solution, when they fit, warm-start the duals too.
     ``warm_mode`` picks the options of a warm start (:data:`WARM_OPTIONS`: "warm" or "plain").
     ``max_iter`` caps IPOPT's iterations below the problem's (a warm start that does not converge
-    quickly is no use to a caller that can start cold instead).
+    quickly is no use to a caller that can start cold instead). ``cache``: where built NLPs are kept
+    (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`).
     """
     t_build = time.perf_counter()
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
-    built = _STRUCTURES.get(shape_key)
-    if built is None:
-        built = _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window)
-        _remember(shape_key, built)
-    else:
-        _STRUCTURES.move_to_end(shape_key)
-    w0, lbw, ubw, taus = _initial_values(model, transcription, phases, guess, free_departure_window, built.shapes)
+    built = (PROCESS_CACHE if cache is None else cache).get(
+        shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window))
+    w0, lbw, ubw, grids = _initial_values(model, transcription, phases, guess, free_departure_window, built.w)
     lbg = built.lbg.copy()
-    lbg[built.r_min_rows] = model.problem.path.min_sun_distance_au
+    lbg[built.g.rows("sun_distance.")] = model.problem.path.min_sun_distance_au
     duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
     finding_structure = not warm and len(phases) == 1 and phases[0].coasting_relaxed
     mode = "dual" if (warm and duals) else (warm_mode if warm else ("structure" if finding_structure else "cold"))
@@ -149,10 +152,10 @@ def solve_phases(
     solver_key = (mode, repr(sorted(options.items())))
     solver = built.solvers.get(solver_key)
     if solver is None:
-        solver = ca.nlpsol("transfer", "ipopt", {"x": built.x, "f": built.f, "g": built.g, "p": built.p},
+        solver = ca.nlpsol("transfer", "ipopt", {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr},
                            {"ipopt": options, "print_time": False})
         built.solvers[solver_key] = solver
-    p_value = _parameter_values(model, phases, departure, arrival, guess, built.reference)
+    p_value = _parameter_values(model, phases, departure, arrival, guess, built)
     build_seconds = time.perf_counter() - t_build
     args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": built.ubg, "p": p_value}
     if mode == "dual":
@@ -174,9 +177,10 @@ def solve_phases(
             f"{model.problem.source}: IPOPT did not converge (status {status}, {stats.get('iter_count', 0)} "
             f"iterations, constraint violation {violation:.2e}); hint: {hint}",
         )
+    values = built.w.unpack(z)
     return NlpResult(
-        phases=_unpack(z, phases, built.shapes, taus, free_departure_window > 0),
-        t_dep=float(z[len(phases)]) if free_departure_window > 0 else guess.t_dep,
+        phases=_unpack(values, phases, grids),
+        t_dep=float(values["t_dep"]) if free_departure_window > 0 else guess.t_dep,
         status=status,
         success=True,
         iterations=int(stats.get("iter_count", 0)),
@@ -188,10 +192,7 @@ def solve_phases(
     )
 
 
-# --- the built solvers: one per structure, in this process ----------------------------------------
-
-CACHE_SIZE = 64  # structures kept per process (least recently used dropped first)
-
+# --- the built NLPs: one per structure ----------------------------------------------------------
 
 @dataclass(frozen=True)
 class Reference:
@@ -203,51 +204,51 @@ class Reference:
 
 @dataclass
 class _SymbolicNlp:
-    """The expressions of one structure's NLP in its parameters, and the IPOPT solvers built on them."""
+    """The expressions of one structure's NLP in its named variables and parameters, and its IPOPT solvers."""
 
-    x: ca.SX
+    w: NlpLayout  # decision variables
+    p: NlpLayout  # parameters
+    g: NlpLayout  # constraint blocks
     f: ca.SX
-    g: ca.SX
-    p: ca.SX
-    lbg: np.ndarray
-    ubg: np.ndarray
-    r_min_rows: np.ndarray  # constraint rows whose lower bound is the minimum Sun distance
-    shapes: list  # per phase: (state shape, control shape)
     reference: Reference
     solvers: dict = field(default_factory=dict)  # (warm-start mode, options) -> nlpsol
 
+    @property
+    def x(self) -> ca.SX:
+        return self.w.vector()
 
-_STRUCTURES: "OrderedDict[tuple, _SymbolicNlp]" = OrderedDict()
+    @property
+    def p_expr(self) -> ca.SX:
+        return self.p.vector()
+
+    @property
+    def g_expr(self) -> ca.SX:
+        return self.g.vector()
+
+    @property
+    def lbg(self) -> np.ndarray:
+        return self.g.bounds()[0]
+
+    @property
+    def ubg(self) -> np.ndarray:
+        return self.g.bounds()[1]
 
 
-def _remember(key: tuple, built: _SymbolicNlp) -> None:
-    _STRUCTURES[key] = built
-    while len(_STRUCTURES) > CACHE_SIZE:
-        _STRUCTURES.popitem(last=False)
-
-
-def clear_solver_cache() -> None:
-    """Forget every built NLP and solver (the next solve of each structure builds it afresh)."""
-    _STRUCTURES.clear()
-
-
-def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], departure: Endpoint,
-                  arrival: Endpoint, free_departure_window: float) -> tuple:
-    """Everything that shapes the NLP's expressions and options, and nothing that is a parameter."""
-    def endpoint(ep: Endpoint):
-        spec = ep.spec
-        moving = spec.kind in ("body", "elements")
-        detail = dataclasses.replace(spec, date="", window_days=0.0, radius_au=0.0, position_au=(), velocity_km_s=())
-        return (spec.kind, repr(detail) if moving else "", ep.planar, ep.ephemeris)
-
-    parameters = ("characteristic_acceleration_m_s2", "max_cone_angle_rad")  # parameters of the NLP, not structure
-    law = (type(model.law).__name__,) + tuple((f.name, getattr(model.law, f.name)) for f in dataclasses.fields(model.law)
-                                              if f.name not in parameters)
+def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], departure: EndpointKind,
+                  arrival: EndpointKind, free_departure_window: float) -> tuple:
+    """Everything that shapes the NLP's expressions and options, and nothing that is a parameter: each part's own key."""
+    problem = model.problem
+    objective = OBJECTIVES[problem.objective.kind](problem.objective.values())
     return (
-        model.coordinates, model.nx, model.n_attitude, repr(law), type(transcription).__name__,
-        getattr(transcription, "degree", 0), tuple((p.kind, len(p.mesh)) for p in phases), endpoint(departure),
-        endpoint(arrival), free_departure_window > 0, model.problem.path.min_sun_distance_au > 0 and not model.planar,
-        model.problem.solver.max_tf_days,
+        ("model",) + model.cache_key(),
+        ("transcription",) + transcription.cache_key(),
+        ("phases",) + tuple((p.kind, len(p.mesh)) for p in phases),
+        ("departure",) + departure.cache_key(),
+        ("arrival",) + arrival.cache_key(),
+        ("objective",) + objective.cache_key(),
+        ("free_departure", free_departure_window > 0),
+        ("sun_distance_limit", problem.path.min_sun_distance_au > 0 and not model.planar),
+        ("max_tf_days", problem.solver.max_tf_days),
     )
 
 
@@ -274,119 +275,98 @@ WARM_OPTIONS = {
 
 
 def reference_of(model: TransferModel) -> Reference:
-    from esail_opt.ocp.boundary import epoch_jd
-
-    return Reference(model.law.characteristic_acceleration_m_s2, epoch_jd(model.problem))
+    return Reference(model.law.characteristic_acceleration_m_s2, model.problem.epoch_jd)
 
 
-def _parameter_values(model, phases, departure, arrival, guess, reference: Reference) -> np.ndarray:
-    """The NLP's parameter vector (module docstring) for this problem, against a built solver's reference."""
-    from esail_opt.ocp.boundary import arrival_data, departure_data, epoch_jd
-
-    values = [[model.law.characteristic_acceleration_m_s2 / reference.characteristic_acceleration_m_s2], [guess.t_dep],
-              [(epoch_jd(model.problem) - reference.epoch_jd) / CANONICAL.time_days], departure_data(departure),
-              arrival_data(arrival), model.cone_constants()]
-    values += [np.asarray(p.mesh, dtype=float) for p in phases]
-    return np.concatenate([np.ravel(v) for v in values]).astype(float)
+def _parameter_values(model, phases, departure, arrival, guess, built: _SymbolicNlp) -> np.ndarray:
+    """The NLP's parameters (module docstring) for this problem, against a built NLP's reference."""
+    ref = built.reference
+    values = {
+        "thrust_scale": model.law.characteristic_acceleration_m_s2 / ref.characteristic_acceleration_m_s2,
+        "t_dep0": guess.t_dep,
+        "epoch_shift": (model.problem.epoch_jd - ref.epoch_jd) / CANONICAL.time_days,
+        "departure": departure.data(), "arrival": arrival.data(), "cone": model.cone_constants(),
+    }
+    values.update({f"mesh{i}": np.asarray(p.mesh, dtype=float) for i, p in enumerate(phases)})
+    return built.p.pack(values)
 
 
 def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window) -> _SymbolicNlp:
-    """The NLP's expressions in its decision variables and parameters, and the bounds of its constraints.
-
-    The layout of the decision vector is the module docstring's, the same as :func:`_initial_values`.
-    """
-    from esail_opt.ocp.boundary import arrival_data, departure_data
-
+    """The NLP's expressions in its named decision variables and parameters, and its constraint blocks."""
     nx = model.nx
     tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
-    durations = ca.SX.sym("T", len(phases))
-    t_dep = ca.SX.sym("t_dep", 1 if free_departure_window > 0 else 0)
-    # parameters: thrust scale, departure time (fixed departures), epoch shift, boundary data, cone, meshes
-    p_scale, p_tdep, p_shift, p_cone = (ca.SX.sym(n, k) for n, k in (("scale", 1), ("t_dep0", 1), ("shift", 1), ("cone", 2)))
-    p_dep, p_arr = ca.SX.sym("dep", departure_data(departure).size), ca.SX.sym("arr", arrival_data(arrival).size)
-    p_mesh = [ca.SX.sym(f"mesh{i}", len(p.mesh)) for i, p in enumerate(phases)]
-    params = [p_scale, p_tdep, p_shift, p_dep, p_arr, p_cone] + p_mesh
-    t_dep_expr = t_dep[0] if free_departure_window > 0 else p_tdep
+    w, p, g = NlpLayout("w"), NlpLayout("p"), NlpLayout("g")
+    durations = w.symbol("durations", len(phases))
+    t_dep = w.symbol("t_dep", 1) if free_departure_window > 0 else None
+    scale, t_dep0, shift = p.symbol("thrust_scale", 1), p.symbol("t_dep0", 1), p.symbol("epoch_shift", 1)
+    p_dep, p_arr = p.symbol("departure", departure.data().size), p.symbol("arrival", arrival.data().size)
+    cone = p.symbol("cone", 2)
+    meshes = [p.symbol(f"mesh{i}", len(ph.mesh)) for i, ph in enumerate(phases)]
+    t_dep_expr = t_dep if t_dep is not None else t_dep0
 
-    w = [durations, t_dep] if free_departure_window > 0 else [durations]
-    g, lbg, ubg, r_min_rows = [], [], [], []
-    shapes = []
-    prev_end = None
+    prev_end, first_state = None, None
     path_limit = model.problem.path.min_sun_distance_au > 0 and not model.planar
-    for i, p in enumerate(phases):
-        coast = p.kind == "coast"
-        f = model.dynamics(p.coasting_relaxed, coast=coast, scaled=True)
-        nu = 0 if coast else model.nu(p.coasting_relaxed)
-        pv = transcription.transcribe(f, nx, nu, durations[i], p.mesh, f"p{i}", mesh_symbols=p_mesh[i], extra=(p_scale,))
-        shapes.append((pv.states.shape, pv.controls.shape))
-        if i == 0:
-            first_state = pv.states[:, 0]
-        w.append(ca.vec(pv.states))
+    for i, ph in enumerate(phases):
+        coast = ph.kind == "coast"
+        f = model.dynamics(ph.coasting_relaxed, coast=coast, scaled=True)
+        nu = 0 if coast else model.nu(ph.coasting_relaxed)
+        pv = transcription.transcribe(f, nx, nu, durations[i], ph.mesh, f"p{i}", mesh_symbols=meshes[i], extra=(scale,))
+        w.adopt(f"x{i}", pv.states)
         if nu:
-            w.append(ca.vec(pv.controls))
-            path, plb, pub = model.control_constraints(p.coasting_relaxed, thrusting=True)
+            w.adopt(f"u{i}", pv.controls)
+            path, plb, pub = model.control_constraints(ph.coasting_relaxed, thrusting=True)
             m = pv.controls.shape[1]
-            g.append(ca.vec(path.map(m)(pv.controls, p_cone)))
-            lbg.extend(np.tile(plb, m))
-            ubg.extend(np.tile(pub, m))
-        g.append(pv.defects)
-        lbg.extend([0.0] * pv.defects.shape[0])
-        ubg.extend([0.0] * pv.defects.shape[0])
+            g.constraint(f"u{i}.path", path.map(m)(pv.controls, cone), np.tile(plb, m), np.tile(pub, m))
+        g.constraint(f"x{i}.defects", pv.defects, 0.0, 0.0)
         if path_limit:
             xs = ca.SX.sym("xs", nx)
             dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(pv.states.shape[1])
-            g.append(dist(pv.states).T)
-            r_min_rows.extend(range(len(lbg), len(lbg) + pv.states.shape[1]))
-            lbg.extend([0.0] * pv.states.shape[1])  # the minimum Sun distance, set at each solve
-            ubg.extend([ca.inf] * pv.states.shape[1])
+            g.constraint(f"sun_distance.{i}", dist(pv.states).T, 0.0, ca.inf)  # its lower bound is set at each solve
         if prev_end is not None:
-            g.append(pv.states[:, 0] - prev_end)
-            lbg.extend([0.0] * nx)
-            ubg.extend([0.0] * nx)
+            g.constraint(f"link{i}", pv.states[:, 0] - prev_end, 0.0, 0.0)
+        else:
+            first_state = pv.states[:, 0]
         prev_end = pv.states[:, -1]
     tf = ca.sum1(durations)
-    dep = departure_constraint(departure, first_state, t_dep_expr + p_shift, model.to_cartesian, p_dep)
-    arr = arrival_constraint(arrival, prev_end, t_dep_expr + p_shift + tf, model.to_cartesian, p_arr)
-    for c in (dep, arr):
-        g.append(c)
-        lbg.extend([0.0] * c.shape[0])
-        ubg.extend([0.0] * c.shape[0])
-    g.append(tf)
-    lbg.append(1e-3)
-    ubg.append(tf_max)
-    rows = np.zeros(len(lbg), dtype=bool)
-    rows[r_min_rows] = True
-    return _SymbolicNlp(ca.vertcat(*w), tf, ca.vertcat(*g), ca.vertcat(*params), np.asarray(lbg, dtype=float),
-                        np.asarray(ubg, dtype=float), rows, shapes, reference_of(model))
+    contexts = {
+        "departure": BoundaryContext(first_state, model.to_cartesian(first_state), t_dep_expr, t_dep_expr + shift, p_dep,
+                                     model.planar),
+        "arrival": BoundaryContext(prev_end, model.to_cartesian(prev_end), t_dep_expr + tf, t_dep_expr + shift + tf, p_arr,
+                                   model.planar),
+    }
+    for name, ep in (("departure", departure), ("arrival", arrival)):
+        b = ep.constraint(contexts[name])
+        g.constraint(name, b.g, b.lower, b.upper)
+    g.constraint("flight_time", tf, 1e-3, tf_max)
+    objective = OBJECTIVES[model.problem.objective.kind](model.problem.objective.values())
+    cost = objective.cost(ObjectiveContext(tf, scale, arrival.quantities(contexts["arrival"])))
+    return _SymbolicNlp(w, p, g, cost, reference_of(model))
 
 
-def _initial_values(model, transcription, phases, guess, free_departure_window, shapes):
-    """Initial point and simple bounds of the decision vector (the layout of :func:`_symbolic_nlp`), and
-    each phase's normalized state and control times."""
+def _initial_values(model, transcription, phases, guess, free_departure_window, layout: NlpLayout):
+    """Initial point and simple bounds of the decision variables (by name), and each phase's grid."""
     tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
-    w0 = [p.duration_guess for p in phases]
-    lbw = [0.0 if p.kind != "relaxed" else 1e-3 for p in phases]
-    ubw = [tf_max] * len(phases)
+    w0 = {"durations": [p.duration_guess for p in phases]}
+    lb = {"durations": [0.0 if p.kind != "relaxed" else 1e-3 for p in phases]}
+    ub = {"durations": [tf_max] * len(phases)}
     if free_departure_window > 0:
-        w0.append(guess.t_dep)
-        lbw.append(0.0)
-        ubw.append(free_departure_window)
+        w0["t_dep"], lb["t_dep"], ub["t_dep"] = guess.t_dep, 0.0, free_departure_window
     x_lb, x_ub = _state_bounds(model)
-    taus, t_start = [], 0.0
-    for p, (x_shape, u_shape) in zip(phases, shapes):
-        state_tau, control_tau = transcription.points(p.mesh)
-        taus.append((state_tau, control_tau))
-        w0.extend(np.asarray(guess.at(t_start + p.duration_guess * state_tau, "x")).ravel(order="F"))
-        lbw.extend(np.tile(x_lb, x_shape[1]))
-        ubw.extend(np.tile(x_ub, x_shape[1]))
-        if u_shape[0]:
-            u_guess = _controls_for(model, p, guess.at(t_start + p.duration_guess * control_tau, "u"))
+    grids, t_start = [], 0.0
+    for i, p in enumerate(phases):
+        grid = transcription.grid(p.mesh)
+        grids.append(grid)
+        n_states = layout.blocks[f"x{i}"].shape[1]
+        w0[f"x{i}"] = guess.at(t_start + p.duration_guess * grid.state_tau, "x")
+        lb[f"x{i}"], ub[f"x{i}"] = np.tile(x_lb[:, None], n_states), np.tile(x_ub[:, None], n_states)
+        if f"u{i}" in layout:
+            n_controls = layout.blocks[f"u{i}"].shape[1]
+            w0[f"u{i}"] = _controls_for(model, p, guess.at(t_start + p.duration_guess * grid.control_tau, "u"))
             u_lb, u_ub = model.control_bounds(p.coasting_relaxed)
-            w0.extend(u_guess.ravel(order="F"))
-            lbw.extend(np.tile(u_lb, u_shape[1]))
-            ubw.extend(np.tile(u_ub, u_shape[1]))
+            lb[f"u{i}"] = np.tile(np.asarray(u_lb, dtype=float)[:, None], n_controls)
+            ub[f"u{i}"] = np.tile(np.asarray(u_ub, dtype=float)[:, None], n_controls)
         t_start += p.duration_guess
-    return (np.asarray(w0, dtype=float), np.asarray(lbw, dtype=float), np.asarray(ubw, dtype=float), taus)
+    return layout.pack(w0), layout.pack(lb), layout.pack(ub), grids
 
 
 def _state_bounds(model: TransferModel) -> tuple[np.ndarray, np.ndarray]:
@@ -403,28 +383,21 @@ def _controls_for(model: TransferModel, p: PhaseSpec, u_guess: np.ndarray) -> np
     """Adapt a control guess to a phase's control layout (normalize for full-throttle phases)."""
     n = model.n_attitude
     att = u_guess[:n]
-    if p.kind == "thrust" or not model.is_cone:
+    if p.kind == "thrust" or not model.is_thrust_vector:
         norm = np.linalg.norm(att, axis=0)
         att = att / np.where(norm > 1e-9, norm, 1.0)
         att[0, norm <= 1e-9] = 1.0
-    if p.coasting_relaxed and not model.is_cone:
+    if p.coasting_relaxed and not model.is_thrust_vector:
         thr = u_guess[n] if u_guess.shape[0] > n else np.ones(att.shape[1])
         return np.vstack([att, thr])
     return att
 
 
-def _unpack(z, phases, shapes, taus, has_t_dep) -> list[PhaseResult]:
-    out = []
-    k = len(phases) + (1 if has_t_dep else 0)
-    t = 0.0
-    for i, (p, (x_shape, u_shape), (state_tau, control_tau)) in enumerate(zip(phases, shapes, taus)):
-        nxs = x_shape[0] * x_shape[1]
-        xs = z[k:k + nxs].reshape(x_shape, order="F")
-        k += nxs
-        nus = u_shape[0] * u_shape[1]
-        us = z[k:k + nus].reshape(u_shape, order="F") if nus else np.zeros((0, len(control_tau)))
-        k += nus
-        dur = float(z[i])
-        out.append(PhaseResult(p.kind, p.mesh, t, dur, state_tau, control_tau, xs, us))
+def _unpack(values: dict, phases, grids) -> list[PhaseResult]:
+    out, t = [], 0.0
+    for i, (p, grid) in enumerate(zip(phases, grids)):
+        dur = float(np.atleast_1d(values["durations"]).ravel()[i])
+        us = values.get(f"u{i}", np.zeros((0, len(grid.control_tau))))
+        out.append(PhaseResult(p.kind, p.mesh, t, dur, grid.state_tau, grid.control_tau, values[f"x{i}"], us))
         t += dur
     return out

@@ -21,7 +21,7 @@ def throttle_of(model, phase) -> np.ndarray:
     """Throttle at a phase's control points."""
     if phase.kind == "coast":
         return np.zeros(len(phase.control_tau))
-    if model.is_cone:
+    if model.is_thrust_vector:
         return np.linalg.norm(phase.controls[: model.n_attitude], axis=0)
     if phase.kind == "relaxed" and phase.controls.shape[0] > model.n_attitude:
         return phase.controls[model.n_attitude]

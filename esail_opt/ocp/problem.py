@@ -1,88 +1,151 @@
-"""Transfer problems: one documented schema, read from TOML files or built in Python.
+"""Transfer problems: one documented schema, read from TOML files or built in Python, validated either way.
 
-A problem file has the sections below; every key is optional except where marked. Units are in
-the key names. ``esail-opt solve FILE --set section.key=value`` overrides any key.
+A problem file has the sections below. Every key is described by a
+:class:`~esail_opt.ocp.schema.Key` (type, unit in the name, default, allowed range, meaning);
+:func:`problem_keys` lists them all, and the documentation's reference page is generated from them.
+``esail-opt solve FILE --set section.key=value`` overrides any key.
 
-``name``, ``description``, ``frame`` ("planar": polar coordinates in the ecliptic; "3d": Cartesian
-heliocentric ecliptic J2000), ``ephemeris``: where the planets of "body" endpoints come from,
-"standish" (default: Standish's mean elements, embedded) or "de421" (JPL DE421 through the optional
-packages jplephem and de421, ``pip install esail_opt[jpl]``; dates 1899-12-04 .. 2200-02-01); it
-applies to the whole problem (departure, arrival, and the plan's target in the replay).
+* top level: ``name``, ``description``, ``frame`` ("planar": polar coordinates in the ecliptic;
+  "3d": Cartesian heliocentric ecliptic J2000) and ``ephemeris`` (where planets come from:
+  "standish", Standish's mean elements, embedded; or "de421", JPL DE421 through the optional
+  packages jplephem and de421, ``pip install esail_opt[jpl]``, dates 1899-12-04 .. 2200-02-01);
+* ``[departure]`` and ``[arrival]`` (required): ``kind`` names an endpoint kind of
+  :mod:`esail_opt.ocp.endpoints` (circular orbit, planet, small body by elements, fixed state, Sun
+  distance, ...), which says which further keys apply;
+* ``[sail]`` (required): ``law`` names a thrust-vector law of :mod:`esail_opt.physics.laws` (cone,
+  flat, shaped, coned, ...); the sail is given by ``characteristic_acceleration_mm_s2`` (at 1 au) or
+  by a physical design, ``max_voltage_kv`` with ``payload_fraction`` (T&J 2009 Eqs. 2-7 in the
+  design wind), never both; ``radial_exponent``, ``max_cone_angle_deg`` and the law's own parameters;
+* ``[path]``, ``[coasting]``, ``[objective]`` (``kind`` names an objective of
+  :mod:`esail_opt.ocp.objectives`), ``[solver]`` (see :class:`SolverSpec`).
 
-``[departure]`` and ``[arrival]``: ``kind`` is one of
-  * "circular": a circular ecliptic orbit of ``radius_au`` (phase free);
-  * "body": a planet of the embedded ephemeris (``body``), at ``date`` (ISO) for the departure, with
-    ``window_days`` > 0 making the departure date free in [date, date + window]; on arrival the
-    spacecraft meets the body at the arrival date (rendezvous);
-  * "elements": a small body given by ``semi_major_axis_au``, ``eccentricity``, ``inclination_deg``,
-    ``raan_deg``, ``argument_of_perihelion_deg``, ``mean_anomaly_deg`` at ``epoch`` (ISO); rendezvous;
-  * "state": fixed ``position_au`` and ``velocity_km_s`` (3-vectors);
-  * "distance" (arrival only): reach Sun distance ``radius_au``, any velocity.
-
-``[sail]``: ``law`` in "cone", "flat", "shaped", "coned" (see :mod:`esail_opt.physics.vectoring`),
-``characteristic_acceleration_mm_s2`` (at 1 au), ``radial_exponent``, ``max_cone_angle_deg`` (cone:
-thrust direction from the Sun line; sail laws: pitch of the sail normal), ``p_coefficient``,
-``m_coefficient``, ``force_ratio_k``; or a physical design: ``max_voltage_kv`` with
-``payload_fraction`` and the wind of :class:`esail_opt.physics.thrust_law.SailDesign` (then the
-characteristic acceleration follows from T&J 2009 Eqs. 2-7 in the design wind).
-
-``[path]``: ``min_sun_distance_au``. ``[coasting]``: ``allowed``. ``[objective]``: ``kind`` =
-"minimum_time". ``[solver]``: see :class:`SolverSpec`.
+A key that does not apply to the chosen kind or law is refused, naming the keys that do; changing
+``kind`` (or ``law``) by an override clears the keys of the old kind that the new one does not have.
+Built in Python (``Problem(departure=EndpointSpec(kind="circular", radius_au=1.0), ...)``), a problem
+is validated the same way when it is made; its sections are immutable.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from esail_opt.errors import ProblemError
+from esail_opt.frozen import FrozenDict, frozen, thawed
+from esail_opt.ocp import endpoints as endpoint_registry
+from esail_opt.ocp import objectives as objective_registry
+from esail_opt.ocp import transcription as transcription_registry
 from esail_opt.ocp.ipopt_options import LINEAR_SOLVERS, validate_ipopt_options
-from esail_opt.physics.vectoring import LAWS as THRUST_LAWS
+from esail_opt.ocp.schema import BOOL, FLOAT, INT, TABLE, TEXT, Key, Section
+from esail_opt.physics import laws as law_registry
 
 FRAMES = ("planar", "3d")
-DEPARTURE_KINDS = ("circular", "body", "elements", "state")
-ARRIVAL_KINDS = ("circular", "body", "elements", "state", "distance")
-LAWS = tuple(THRUST_LAWS)  # the names of the thrust-vector laws, as the physics layer registers them
-TRANSCRIPTIONS = ("hermite_simpson", "radau")
+J2000_JD = 2451545.0
 
 
-@dataclass(frozen=True)
-class EndpointSpec:
-    """Departure or arrival condition."""
+def _ephemerides() -> tuple:
+    from esail_opt.astro.ephemeris import EPHEMERIDES
 
-    kind: str = "circular"
-    radius_au: float = 1.0
-    body: str = ""
-    date: str = ""
-    window_days: float = 0.0
-    position_au: tuple = ()
-    velocity_km_s: tuple = ()
-    semi_major_axis_au: float = 0.0
-    eccentricity: float = 0.0
-    inclination_deg: float = 0.0
-    raan_deg: float = 0.0
-    argument_of_perihelion_deg: float = 0.0
-    mean_anomaly_deg: float = 0.0
-    epoch: str = ""
+    return EPHEMERIDES
 
 
-@dataclass(frozen=True)
-class SailSpec:
-    """The sail: a thrust-vector law and its parameters, or a physical design."""
+TOP_KEYS = (
+    Key("name", TEXT, "a short name (at most 100 printable characters)", default="unnamed"),
+    Key("description", TEXT, "one line on what the problem is (at most 1000 printable characters)", default=""),
+    Key("frame", TEXT, "planar: polar coordinates in the ecliptic; 3d: heliocentric ecliptic J2000", default="planar",
+        choices=FRAMES),
+    Key("ephemeris", TEXT, "where planet states come from: standish (embedded mean elements) or de421 (JPL, optional "
+        "packages)", default="standish", choices=_ephemerides),
+)
+SAIL_KEYS = (
+    Key("law", TEXT, "the thrust-vector law (esail_opt.physics.laws)", default="cone", choices=lambda: tuple(law_registry.LAWS)),
+    Key("characteristic_acceleration_mm_s2", FLOAT, "acceleration of the Sun-facing sail at full voltage at 1 au "
+        "(or give max_voltage_kv)", low=1e-3, high=100.0, low_open=True),
+    Key("radial_exponent", FLOAT, "the acceleration falls as (1 au / r)^radial_exponent", default=7.0 / 6.0, low=0.0,
+        high=3.0),
+    Key("max_cone_angle_deg", FLOAT, "cone model: largest angle of the thrust from the Sun line; sails: largest pitch "
+        "of the sail normal", default=35.0, low=0.0, high=89.0, low_open=True),
+    Key("max_voltage_kv", FLOAT, "a physical design instead of an acceleration: the tether voltage V0 (T&J 2009 "
+        "Eqs. 2-7 in the design wind)", low=1.0, high=100.0),
+    Key("payload_fraction", FLOAT, "with max_voltage_kv: the payload's share of the mass", low=0.0, high=0.99),
+)
+PATH_KEYS = (Key("min_sun_distance_au", FLOAT, "the flight stays at least this far from the Sun (0: no limit)",
+                 default=0.0, low=0.0, high=10.0),)
+COASTING_KEYS = (Key("allowed", BOOL, "whether the sail may be switched off (coast arcs)", default=True),)
+SOLVER_KEYS = (
+    Key("transcription", TEXT, "the collocation: hermite_simpson or radau (Legendre-Gauss-Radau)",
+        default="hermite_simpson", choices=lambda: tuple(transcription_registry.TRANSCRIPTIONS)),
+    Key("segments", INT, "collocation segments of the relaxed solve (the phases share them by duration)", default=40,
+        low=4, high=2000),
+    Key("radau_degree", INT, "Radau collocation points per segment", default=3, low=1, high=9),
+    Key("tol", FLOAT, "IPOPT's convergence tolerance", default=1e-8, low=1e-14, high=1e-2),
+    Key("max_iter", INT, "IPOPT's iteration limit of each NLP", default=3000, low=1, high=100000),
+    Key("linear_solver", TEXT, "IPOPT's linear solver (mumps ships with CasADi)", default="mumps", choices=LINEAR_SOLVERS),
+    Key("max_tf_days", FLOAT, "upper bound of the flight time (a problem that needs more is infeasible)",
+        default=5000.0, low=1.0, high=1e6),
+    Key("mesh_tol", FLOAT, "largest local state error (canonical) of mesh refinement; 0: off", default=0.0, low=0.0,
+        high=1.0),
+    Key("mesh_iterations", INT, "rounds of mesh refinement by the local error", default=3, low=0, high=20),
+    Key("multistart", INT, "departure dates tried when the date is free (and dive depths of outbound problems)",
+        default=1, low=1, high=50),
+    Key("print_level", INT, "IPOPT's printing (to standard error)", default=0, low=0, high=12),
+    Key("coordinates", TEXT, "the state collocated in 3-D: auto (modified equinoctial) or cartesian", default="auto",
+        choices=("auto", "cartesian", "mee")),
+    Key("mesh_spacing", TEXT, "uniform in time, or sundman: evenly spaced in dt / r (dives toward the Sun)",
+        default="uniform", choices=("uniform", "sundman")),
+    Key("continuation_steps", INT, "n > 0: solve with 2^n, ..., 2 times the acceleration first, each warm-starting the "
+        "next", default=0, low=0, high=6),
+    Key("replay_tol_km", FLOAT, "position miss the replayed plan may have at a body, state or orbit", default=100.0,
+        low=1e-3, high=1e7),
+    Key("replay_tol_m_s", FLOAT, "velocity miss the replayed plan may have", default=0.1, low=1e-6, high=1e4),
+    Key("replay_tol_days", FLOAT, "arrival-time error the replayed plan may have at a Sun distance", default=5.0,
+        low=1e-3, high=1e3),
+    Key("ipopt", TABLE, "further IPOPT options, among those esail_opt.ocp.ipopt_options allows", default=FrozenDict()),
+)
 
-    law: str = "cone"
-    characteristic_acceleration_mm_s2: float = 1.0
-    radial_exponent: float = 7.0 / 6.0
-    max_cone_angle_deg: float = 35.0
-    p_coefficient: float = 1.0
-    m_coefficient: float = 0.0
-    force_ratio_k: float = 0.1
-    max_voltage_kv: float = 0.0
-    payload_fraction: float = 0.0
+
+class EndpointSpec(Section):
+    """A departure or arrival condition: ``kind`` and the keys that kind takes (:mod:`esail_opt.ocp.endpoints`)."""
+
+    __slots__ = ()
+
+    @staticmethod
+    def known():
+        return ("kind",) + tuple(_union(k for c in endpoint_registry.ENDPOINTS.values() for role in c.roles
+                                        for k in c.keys(role)))
+
+
+class SailSpec(Section):
+    """The sail: a thrust-vector law and its parameters, and an acceleration or a physical design."""
+
+    __slots__ = ()
+
+    @staticmethod
+    def known():
+        return tuple(k.name for k in SAIL_KEYS) + tuple(_union(k for i in law_registry.LAWS.values() for k in _law_keys(i)))
+
+
+class ObjectiveSpec(Section):
+    """What the transfer optimizes: ``kind`` and that objective's keys (:mod:`esail_opt.ocp.objectives`)."""
+
+    __slots__ = ()
+
+    @staticmethod
+    def known():
+        return ("kind",) + tuple(_union(k for c in objective_registry.OBJECTIVES.values() for k in c.keys()))
+
+
+def _union(keys) -> dict:
+    out: dict[str, Key] = {}
+    for k in keys:
+        out.setdefault(k.name, k)
+    return out
+
+
+def _law_keys(info) -> tuple[Key, ...]:
+    return tuple(Key(p.key, FLOAT, p.doc, default=p.default, low=p.low, high=p.high) for p in info.parameters)
 
 
 @dataclass(frozen=True)
@@ -96,30 +159,16 @@ class CoastingSpec:
 
 
 @dataclass(frozen=True)
-class ObjectiveSpec:
-    kind: str = "minimum_time"
-
-
-@dataclass(frozen=True)
 class SolverSpec:
-    """Transcription and IPOPT settings.
+    """Transcription and IPOPT settings (every key: :data:`SOLVER_KEYS`).
 
     ``segments``: collocation segments of the relaxed solve (the phased re-solve splits them over
-    the phases in proportion to their durations); ``radau_degree``: LGR points per segment;
-    ``max_tf_days``: upper bound of the final time (a problem that needs more is infeasible);
-    ``mesh_tol``: largest allowed local state error (canonical units) for mesh refinement, 0 = off;
-    ``multistart``: number of departure dates tried when the date is free; ``ipopt``: IPOPT options,
-    among those :mod:`esail_opt.ocp.ipopt_options` allows, each checked for type and range (for
-    example ``linear_solver = "ma57"`` with HSL); ``coordinates``: the
-    state the transcription collocates, "auto" (planar: polar; 3-D: modified equinoctial elements,
-    smooth under low thrust), or "cartesian" for 3-D; ``mesh_spacing``: "uniform" in time, or
-    "sundman": segments evenly spaced in the regularized time dt / r^(3/2) of the guess (dense where
-    the orbit is fast, for transfers that dive toward the Sun and then go far out);
-    ``continuation_steps`` = n > 0: solve first with 2^n, 2^(n-1), ... times the characteristic
-    acceleration (easier, shorter transfers), each warm-starting the next, down to the real sail.
-    ``replay_tol_km``, ``replay_tol_m_s``: the position and velocity misses a replayed plan may have
-    at a body, state or circular-orbit target to count as verified; ``replay_tol_days``: the arrival
-    time error allowed at a Sun-distance target (see :mod:`esail_opt.nav.verify`).
+    the phases in proportion to their durations); ``mesh_spacing`` "sundman" spaces them evenly in
+    dt / r^(3/2) of the guess, for transfers that dive toward the Sun and then go far out;
+    ``continuation_steps`` = n > 0 solves first with 2^n, 2^(n-1), ... times the characteristic
+    acceleration; ``replay_tol_km``, ``replay_tol_m_s``, ``replay_tol_days``: what a replayed plan
+    must meet to count as verified (:mod:`esail_opt.nav.verify`). ``ipopt``: IPOPT options among
+    those :mod:`esail_opt.ocp.ipopt_options` allows (an immutable table).
     """
 
     transcription: str = "hermite_simpson"
@@ -139,37 +188,48 @@ class SolverSpec:
     replay_tol_km: float = 100.0
     replay_tol_m_s: float = 0.1
     replay_tol_days: float = 5.0
-    ipopt: dict = field(default_factory=dict)
+    ipopt: FrozenDict = field(default_factory=FrozenDict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.ipopt, FrozenDict):
+            object.__setattr__(self, "ipopt", frozen(self.ipopt) if isinstance(self.ipopt, dict) else self.ipopt)
 
 
-_SECTIONS = {
-    "departure": EndpointSpec,
-    "arrival": EndpointSpec,
-    "sail": SailSpec,
-    "path": PathSpec,
-    "coasting": CoastingSpec,
-    "objective": ObjectiveSpec,
-    "solver": SolverSpec,
+_DATACLASS_SECTIONS = {"path": (PathSpec, PATH_KEYS), "coasting": (CoastingSpec, COASTING_KEYS),
+                       "solver": (SolverSpec, SOLVER_KEYS)}
+_GENERIC_SECTIONS = {"departure": EndpointSpec, "arrival": EndpointSpec, "sail": SailSpec, "objective": ObjectiveSpec}
+SECTIONS = ("departure", "arrival", "sail", "path", "coasting", "objective", "solver")
+REQUIRED_SECTIONS = ("departure", "arrival", "sail")
+_REQUIRED_TEXT = {
+    "departure": "where the transfer starts, e.g. [departure] kind = \"circular\", radius_au = 1.0",
+    "arrival": "where it ends, e.g. [arrival] kind = \"circular\", radius_au = 1.524",
+    "sail": "the sail, e.g. [sail] law = \"cone\", characteristic_acceleration_mm_s2 = 0.5",
 }
-_TOP_KEYS = ("name", "description", "frame", "ephemeris")
 
 
 @dataclass(frozen=True)
 class Problem:
-    """A minimum-time E-sail transfer. Build it with :meth:`from_file`, :meth:`from_dict` or directly."""
+    """An E-sail transfer. Build it with :meth:`from_file`, :meth:`from_dict` or directly; it validates itself.
+
+    ``departure``, ``arrival`` and ``sail`` are required. After validation every section holds its
+    kind's (or law's) keys with their defaults filled in.
+    """
 
     name: str = "unnamed"
     description: str = ""
     frame: str = "planar"
     ephemeris: str = "standish"
-    departure: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.0)
-    arrival: EndpointSpec = EndpointSpec(kind="circular", radius_au=1.524)
-    sail: SailSpec = SailSpec()
+    departure: EndpointSpec | None = None
+    arrival: EndpointSpec | None = None
+    sail: SailSpec | None = None
     path: PathSpec = PathSpec()
     coasting: CoastingSpec = CoastingSpec()
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     source: str = "<python>"
+
+    def __post_init__(self) -> None:
+        self.validate()
 
     # --- construction -----------------------------------------------------------------------------
     @classmethod
@@ -187,6 +247,8 @@ class Problem:
                                "a problem is a TOML file") from exc
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML: {exc}") from exc
+        except RecursionError as exc:
+            raise ProblemError(f"{path}: not a problem file: its tables or arrays are nested too deeply") from exc
         except OSError as exc:
             raise ProblemError(f"{path}: cannot be read ({exc.strerror or exc})") from exc
         for item in overrides or []:
@@ -196,141 +258,148 @@ class Problem:
     @classmethod
     def from_dict(cls, data: dict, source: str = "<dict>") -> "Problem":
         """Build and validate a problem from nested dictionaries (the TOML layout)."""
+        if not isinstance(data, dict):
+            raise ProblemError(f"{source}: a problem is a table of sections, got {type(data).__name__}")
         kwargs: dict[str, Any] = {"source": source}
+        top = {k.name: k for k in TOP_KEYS}
         for key, value in data.items():
-            if key in _TOP_KEYS:
-                if not isinstance(value, str):
-                    raise ProblemError(f"{source}: key '{key}' = {value!r} must be a string")
-                kwargs[key] = value
-            elif key in _SECTIONS:
+            if key in top:
+                kwargs[key] = top[key].coerce(value, key, source)
+            elif key in _DATACLASS_SECTIONS or key in _GENERIC_SECTIONS:
                 if not isinstance(value, dict):
-                    raise ProblemError(f"{source}: '{key}' must be a table [{key}], got {value!r}")
-                kwargs[key] = _build_section(_SECTIONS[key], value, key, source)
+                    raise ProblemError(f"{source}: '{key}' must be a table [{key}], got {value!r:.60}")
+                kwargs[key] = _build_section(key, value, source)
             else:
-                allowed = ", ".join(_TOP_KEYS + tuple(_SECTIONS))
+                allowed = ", ".join([k.name for k in TOP_KEYS] + list(SECTIONS))
                 raise ProblemError(f"{source}: unknown key '{key}'; allowed top-level keys: {allowed}")
-        problem = cls(**kwargs)
-        problem.validate()
-        return problem
+        return cls(**kwargs)
 
     def with_overrides(self, overrides: list[str]) -> "Problem":
-        """A copy with ``section.key=value`` overrides applied."""
+        """A copy with ``section.key=value`` overrides applied (validated)."""
         data = self.to_dict()
         for item in overrides:
             apply_override(data, item, self.source)
         return Problem.from_dict(data, source=self.source)
 
     def to_dict(self) -> dict:
-        """The problem in the TOML layout."""
-        out: dict[str, Any] = {k: getattr(self, k) for k in _TOP_KEYS}
-        for key in _SECTIONS:
-            out[key] = dataclasses.asdict(getattr(self, key))
+        """The problem in the TOML layout (only the keys that are set)."""
+        out: dict[str, Any] = {k.name: getattr(self, k.name) for k in TOP_KEYS}
+        for key in SECTIONS:
+            section = getattr(self, key)
+            if section is None:
+                continue
+            if isinstance(section, Section):
+                out[key] = thawed(section.values())
+            else:
+                out[key] = {f.name: thawed(getattr(section, f.name)) for f in fields(section)}
         return out
 
     # --- validation -------------------------------------------------------------------------------
     def validate(self) -> None:
-        """Raise :class:`ProblemError` naming the key, value and what is allowed."""
+        """Raise :class:`ProblemError` naming the key, value and what is allowed; fill in defaults."""
         src = self.source
-        for key in ("name", "description"):
+        for key in TOP_KEYS:
+            value = getattr(self, key.name)
+            key.coerce(value, key.name, src)
+            key.check(value, key.name, src)
+        for key, limit in (("name", 100), ("description", 1000)):
             text = getattr(self, key)
-            limit = 100 if key == "name" else 1000
             if len(text) > limit or any(not c.isprintable() for c in text):
                 raise ProblemError(f"{src}: {key} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
                                    f"of at most {limit} characters (no newlines or control characters)")
-        _choice(src, "frame", self.frame, FRAMES)
-        _choice(src, "departure.kind", self.departure.kind, DEPARTURE_KINDS)
-        _choice(src, "arrival.kind", self.arrival.kind, ARRIVAL_KINDS)
-        _choice(src, "sail.law", self.sail.law, LAWS)
-        _choice(src, "objective.kind", self.objective.kind, ("minimum_time",))
-        _choice(src, "solver.transcription", self.solver.transcription, TRANSCRIPTIONS)
-        _choice(src, "solver.coordinates", self.solver.coordinates, ("auto", "cartesian", "mee"))
-        _choice(src, "solver.mesh_spacing", self.solver.mesh_spacing, ("uniform", "sundman"))
-        if self.frame == "planar" and self.solver.coordinates not in ("auto",):
-            raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar problems use polar coordinates ('auto')")
-        for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
-            self._validate_endpoint(name, spec)
-        self._validate_ephemeris()
-        if self.frame == "planar":
-            for name, spec in (("departure", self.departure), ("arrival", self.arrival)):
-                if spec.kind not in ("circular", "distance"):
-                    raise ProblemError(
-                        f"{src}: {name}.kind = '{spec.kind}' needs frame = '3d'; planar problems allow "
-                        "'circular' and (arrival) 'distance'"
-                    )
-        s = self.sail
-        if s.max_voltage_kv:
-            _range(src, "sail.max_voltage_kv", s.max_voltage_kv, 1.0, 100.0)
-            _range(src, "sail.payload_fraction", s.payload_fraction, 0.0, 0.99)
-        else:
-            _range(src, "sail.characteristic_acceleration_mm_s2", s.characteristic_acceleration_mm_s2, 1e-3, 100.0, low_open=True)
-        _range(src, "sail.radial_exponent", s.radial_exponent, 0.0, 3.0)
-        _range(src, "sail.max_cone_angle_deg", s.max_cone_angle_deg, 0.0, 89.0, low_open=True)
-        _range(src, "sail.p_coefficient", s.p_coefficient, 0.0, 1.0)
-        _range(src, "sail.m_coefficient", s.m_coefficient, 0.0, 1.0)
-        _range(src, "sail.force_ratio_k", s.force_ratio_k, 0.0, 1.0)
-        _range(src, "path.min_sun_distance_au", self.path.min_sun_distance_au, 0.0, 10.0)
-        v = self.solver
-        _range(src, "solver.segments", v.segments, 4, 2000)
-        _range(src, "solver.radau_degree", v.radau_degree, 1, 9)
-        _range(src, "solver.tol", v.tol, 1e-14, 1e-2)
-        _range(src, "solver.max_iter", v.max_iter, 1, 100000)
-        _range(src, "solver.max_tf_days", v.max_tf_days, 1.0, 1e6)
-        _range(src, "solver.mesh_tol", v.mesh_tol, 0.0, 1.0)
-        _range(src, "solver.mesh_iterations", v.mesh_iterations, 0, 20)
-        _range(src, "solver.multistart", v.multistart, 1, 50)
-        _range(src, "solver.continuation_steps", v.continuation_steps, 0, 6)
-        _range(src, "solver.replay_tol_km", v.replay_tol_km, 1e-3, 1e7, low_open=False)
-        _range(src, "solver.replay_tol_m_s", v.replay_tol_m_s, 1e-6, 1e4)
-        _range(src, "solver.replay_tol_days", v.replay_tol_days, 1e-3, 1e3)
-        _range(src, "solver.print_level", v.print_level, 0, 12)
-        _choice(src, "solver.linear_solver", v.linear_solver, LINEAR_SOLVERS)
-        validate_ipopt_options(v.ipopt, src)
-        if v.continuation_steps and s.max_voltage_kv:
-            raise ProblemError(f"{src}: solver.continuation_steps = {v.continuation_steps} needs a sail given by "
+        for section, (cls, keys) in _DATACLASS_SECTIONS.items():
+            spec = getattr(self, section)
+            if not isinstance(spec, cls):
+                raise ProblemError(f"{src}: {section} must be a {cls.__name__}, got {type(spec).__name__}")
+            for key in keys:
+                key.check(getattr(spec, key.name), f"{section}.{key.name}", src)
+        validate_ipopt_options(dict(self.solver.ipopt), src)
+        if self.sail is not None:
+            object.__setattr__(self, "sail", self._validated_sail())
+        for role in ("departure", "arrival"):
+            if getattr(self, role) is not None:
+                object.__setattr__(self, role, self._validated_endpoint(role))
+        for section in REQUIRED_SECTIONS:
+            if getattr(self, section) is None:
+                raise ProblemError(f"{src}: [{section}] is required: {_REQUIRED_TEXT[section]}")
+        object.__setattr__(self, "objective", self._validated_objective())
+        if self.frame == "planar" and self.solver.coordinates != "auto":
+            raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar "
+                               "problems use polar coordinates ('auto')")
+        if self.solver.continuation_steps and self.sail.max_voltage_kv is not None:
+            raise ProblemError(f"{src}: solver.continuation_steps = {self.solver.continuation_steps} needs a sail given by "
                                "characteristic_acceleration_mm_s2, not by a physical design (max_voltage_kv)")
+        self._validate_ephemeris()
 
-    def _validate_endpoint(self, name: str, e: EndpointSpec) -> None:
-        src = self.source
-        if e.kind in ("circular", "distance"):
-            _range(src, f"{name}.radius_au", e.radius_au, 0.05, 1000.0)
-        elif e.kind == "body":
-            from esail_opt.astro.ephemeris import PLANETS
+    def _validated_endpoint(self, role: str) -> EndpointSpec:
+        src, spec = self.source, getattr(self, role)
+        if not isinstance(spec, EndpointSpec):
+            raise ProblemError(f"{src}: {role} must be an EndpointSpec, got {type(spec).__name__}")
+        cls = endpoint_registry.endpoint_kind(spec.kind, role, self.frame, src)
+        keys = cls.keys(role)
+        _refuse_keys_that_do_not_apply(src, role, spec, keys, f"{role}.kind = '{spec.kind}'")
+        values = {"kind": spec.kind}
+        for key in keys:
+            value = spec.get(key.name, key.default)
+            key.check(value, f"{role}.{key.name}", src)
+            values[key.name] = value
+        cls.check(frozen(values), self, role, src)
+        return EndpointSpec(**values)
 
-            _choice(src, f"{name}.body", e.body.lower(), PLANETS)
-            if name == "departure":
-                _date(src, f"{name}.date", e.date)
-                _range(src, f"{name}.window_days", e.window_days, 0.0, 20000.0)
-        elif e.kind == "elements":
-            _range(src, f"{name}.semi_major_axis_au", e.semi_major_axis_au, 0.05, 1000.0, low_open=True)
-            _range(src, f"{name}.eccentricity", e.eccentricity, 0.0, 0.99)
-            _date(src, f"{name}.epoch", e.epoch)
-        elif e.kind == "state":
-            for key in ("position_au", "velocity_km_s"):
-                vec = getattr(e, key)
-                if len(vec) != 3 or not all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c)
-                                            for c in vec):
-                    raise ProblemError(f"{src}: {name}.{key} = {list(vec)!r} must be three finite numbers")
-            r_au = math.sqrt(sum(c * c for c in e.position_au))
-            if not 0.05 <= r_au <= 1000.0:
-                raise ProblemError(f"{src}: {name}.position_au = {list(e.position_au)!r} is {r_au:.3g} au from the Sun; "
-                                   "allowed: 0.05 to 1000 au")
-        if self.departure.kind == "body" and self.departure.window_days < 0:
-            raise ProblemError(f"{src}: departure.window_days must be >= 0")
+    def _validated_sail(self) -> SailSpec:
+        src, sail = self.source, self.sail
+        if not isinstance(sail, SailSpec):
+            raise ProblemError(f"{src}: sail must be a SailSpec, got {type(sail).__name__}")
+        law_key = SAIL_KEYS[0]
+        law = sail.get("law", law_key.default)
+        law_key.check(law, "sail.law", src)
+        keys = SAIL_KEYS + _law_keys(law_registry.law_info(law))
+        _refuse_keys_that_do_not_apply(src, "sail", sail, keys, f"sail.law = '{law}'")
+        values = {}
+        for key in keys:
+            value = sail.get(key.name, key.default)
+            key.check(value, f"sail.{key.name}", src)
+            values[key.name] = value
+        a_c, volts = values["characteristic_acceleration_mm_s2"], values["max_voltage_kv"]
+        if a_c is not None and volts is not None:
+            raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 = {a_c!r} and sail.max_voltage_kv = "
+                               f"{volts!r}: give the acceleration or the physical design, not both")
+        if a_c is None and volts is None:
+            raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 is required (the acceleration at 1 au, "
+                               "mm/s^2; allowed: (0.001, 100.0]), or a physical design: sail.max_voltage_kv with "
+                               "sail.payload_fraction")
+        if volts is None and values["payload_fraction"] is not None:
+            raise ProblemError(f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
+                               "(a physical design); with characteristic_acceleration_mm_s2 leave it out")
+        if volts is not None and values["payload_fraction"] is None:
+            values["payload_fraction"] = 0.0
+        return SailSpec(**values)
+
+    def _validated_objective(self) -> ObjectiveSpec:
+        src, spec = self.source, self.objective
+        if not isinstance(spec, ObjectiveSpec):
+            raise ProblemError(f"{src}: objective must be an ObjectiveSpec, got {type(spec).__name__}")
+        kind = spec.get("kind", "minimum_time")
+        cls = objective_registry.objective_kind(kind, src)
+        keys = cls.keys()
+        _refuse_keys_that_do_not_apply(src, "objective", spec, keys, f"objective.kind = '{kind}'")
+        values = {"kind": kind}
+        for key in keys:
+            value = spec.get(key.name, key.default)
+            key.check(value, f"objective.{key.name}", src)
+            values[key.name] = value
+        cls.check(frozen(values), self, src)
+        return ObjectiveSpec(**values)
 
     def _validate_ephemeris(self) -> None:
-        from esail_opt.astro.ephemeris import EPHEMERIDES
-
         src = self.source
-        if self.ephemeris not in EPHEMERIDES:
-            raise ProblemError(f"{src}: ephemeris = {self.ephemeris!r} is not allowed; choose one of: {', '.join(EPHEMERIDES)} "
-                               "(standish: Standish's mean elements, embedded; de421: JPL DE421, optional packages)")
         if self.ephemeris == "standish":
             return
         from esail_opt.astro import jpl
 
         if not jpl.available():
             raise ProblemError(f"{src}: ephemeris = 'de421' needs the optional packages jplephem and de421: {jpl.INSTALL_HINT}")
-        if "body" not in (self.departure.kind, self.arrival.kind):
+        if not any(self.endpoint_class(role).uses_planet_ephemeris for role in ("departure", "arrival")):
             return
         from esail_opt.astro.ephemeris import iso_from_jd
 
@@ -342,93 +411,98 @@ class Problem:
                 f"{iso_from_jd(start)[:10]} .. {iso_from_jd(end)[:10]} (departure.date + departure.window_days + "
                 "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'")
 
-    def ephemeris_span_jd(self) -> tuple[float, float]:
-        """First and last Julian date a planet may be needed at: the problem's epoch (as
-        :func:`esail_opt.ocp.boundary.epoch_jd`) to the window's end plus ``solver.max_tf_days``."""
-        from esail_opt.astro.ephemeris import J2000_JD, jd_from_iso
+    # --- what the endpoints say -------------------------------------------------------------------------
+    def endpoint_class(self, role: str):
+        """The endpoint kind class of ``role`` ("departure" or "arrival")."""
+        return endpoint_registry.ENDPOINTS[getattr(self, role).kind]
 
-        start = J2000_JD
-        bodies = [s.date for s in (self.departure, self.arrival) if s.kind == "body" and s.date]
-        if self.departure.date:
-            start = jd_from_iso(self.departure.date)
-        elif bodies:
-            start = jd_from_iso(bodies[0])
-        elif self.departure.kind == "elements":
-            start = jd_from_iso(self.departure.epoch)
-        return start, start + self.departure.window_days + self.solver.max_tf_days
+    def endpoint(self, role: str):
+        """The resolved endpoint of ``role``: an instance of its kind, bound to this problem."""
+        return self.endpoint_class(role)(self, role, getattr(self, role).values())
+
+    @property
+    def departure_date(self) -> str | None:
+        """The calendar date of the departure (the start of its window when it is free), if the problem has one."""
+        spec = self.departure
+        if spec is None or spec.kind not in endpoint_registry.ENDPOINTS:
+            return None
+        return endpoint_registry.ENDPOINTS[spec.kind].calendar_date(spec.values(), "departure")
+
+    @property
+    def epoch_jd(self) -> float:
+        """Julian date of the problem's epoch, t = 0: the departure date, or J2000 when the problem has none."""
+        from esail_opt.astro.ephemeris import jd_from_iso
+
+        date = self.departure_date
+        return jd_from_iso(date) if date else J2000_JD
+
+    @property
+    def departure_window_days(self) -> float:
+        return self.endpoint_class("departure").window_days(self.departure.values(), "departure")
 
     @property
     def has_free_departure_date(self) -> bool:
-        return self.departure.kind == "body" and self.departure.window_days > 0
+        return self.departure_window_days > 0
+
+    @property
+    def is_dated(self) -> bool:
+        """Whether the problem's times are calendar dates (a dated departure or a moving endpoint)."""
+        return bool(self.departure_date) or any(self.endpoint_class(r).moving for r in ("departure", "arrival"))
+
+    def ephemeris_span_jd(self) -> tuple[float, float]:
+        """First and last Julian date a planet may be needed at: the epoch to the window's end plus ``solver.max_tf_days``."""
+        start = self.epoch_jd
+        return start, start + self.departure_window_days + self.solver.max_tf_days
 
 
-def _build_section(cls, values: dict, section: str, source: str):
-    known = {f.name: f for f in fields(cls)}
+def _refuse_keys_that_do_not_apply(source: str, section: str, spec: Section, keys, owner: str) -> None:
+    names = [k.name for k in keys]
+    for key, value in spec.values().items():
+        if key not in names and key != "kind" and not (section == "sail" and key == "law"):
+            raise ProblemError(f"{source}: {section}.{key} = {value!r:.60} does not apply to {owner}; its keys: "
+                               f"{', '.join(names) or '(none)'}")
+
+
+def section_keys(section: str) -> dict[str, Key]:
+    """Every key a section may hold (of any kind or law), by name; the type that reads it."""
+    if section in _DATACLASS_SECTIONS:
+        return {k.name: k for k in _DATACLASS_SECTIONS[section][1]}
+    if section == "sail":
+        return _union(list(SAIL_KEYS) + [k for i in law_registry.LAWS.values() for k in _law_keys(i)])
+    kind = Key("kind", TEXT, "the kind of this section")
+    if section == "objective":
+        return _union([kind] + [k for c in objective_registry.OBJECTIVES.values() for k in c.keys()])
+    return _union([kind] + [k for c in endpoint_registry.ENDPOINTS.values() if section in c.roles for k in c.keys(section)])
+
+
+def problem_keys() -> dict[str, dict[str, Key]]:
+    """Every key of a problem file, by section ("" for the top level): the schema the reference documents."""
+    out = {"": {k.name: k for k in TOP_KEYS}}
+    out.update({s: section_keys(s) for s in SECTIONS})
+    return out
+
+
+def _build_section(section: str, values: dict, source: str):
+    known = section_keys(section)
     kwargs = {}
     for key, value in values.items():
         if key not in known:
-            raise ProblemError(
-                f"{source}: unknown key '{section}.{key}'; allowed keys in [{section}]: {', '.join(known)}"
-            )
-        default = known[key].default if known[key].default is not dataclasses.MISSING else known[key].default_factory()
-        kwargs[key] = _coerce(value, default, f"{section}.{key}", source)
+            raise ProblemError(f"{source}: unknown key '{section}.{key}'; allowed keys in [{section}]: {', '.join(known)}")
+        kwargs[key] = known[key].coerce(value, f"{section}.{key}", source)
+    if section in _GENERIC_SECTIONS:
+        return _GENERIC_SECTIONS[section](**kwargs)
+    cls = _DATACLASS_SECTIONS[section][0]
     return cls(**kwargs)
 
 
-def _coerce(value, default, key: str, source: str):
-    if isinstance(default, bool):
-        if isinstance(value, bool):
-            return value
-        raise ProblemError(f"{source}: {key} = {value!r} must be true or false")
-    if isinstance(default, int):
-        if isinstance(value, int) and not isinstance(value, bool):
-            return value
-        raise ProblemError(f"{source}: {key} = {value!r} must be an integer")
-    if isinstance(default, float):
-        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
-            return float(value)
-        raise ProblemError(f"{source}: {key} = {value!r} must be a finite number")
-    if isinstance(default, str):
-        if isinstance(value, str):
-            return value
-        raise ProblemError(f"{source}: {key} = {value!r} must be a string")
-    if isinstance(default, tuple):
-        if isinstance(value, (list, tuple)):
-            return tuple(value)
-        raise ProblemError(f"{source}: {key} = {value!r} must be a list of numbers")
-    if isinstance(default, dict):
-        if isinstance(value, dict):
-            return dict(value)
-        raise ProblemError(f"{source}: {key} = {value!r} must be a table")
-    return value
-
-
-def _choice(source: str, key: str, value, allowed) -> None:
-    if value not in allowed:
-        raise ProblemError(f"{source}: {key} = {value!r} is not allowed; choose one of: {', '.join(allowed)}")
-
-
-def _range(source: str, key: str, value, low, high, low_open: bool = False) -> None:
-    ok = (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        lb = "(" if low_open else "["
-        raise ProblemError(f"{source}: {key} = {value!r} is out of range; allowed: {lb}{low}, {high}]")
-
-
-def _date(source: str, key: str, value: str) -> None:
-    from esail_opt.astro.ephemeris import jd_from_iso
-
-    if not value:
-        raise ProblemError(f"{source}: {key} is required (an ISO date such as '2030-01-15')")
-    try:
-        jd_from_iso(value)
-    except ProblemError as exc:
-        raise ProblemError(f"{source}: {key}: {exc}") from exc
-
-
 def apply_override(data: dict, item: str, source: str) -> None:
-    """Apply one ``section.key=value`` override (value read as a TOML literal, else a string)."""
-    if "=" not in item:
+    """Apply one ``section.key=value`` override (value read as a TOML literal, else a string).
+
+    Changing an endpoint's or the objective's ``kind`` (or the sail's ``law``) removes the keys of
+    the section that the new kind does not take, so that ``--set arrival.kind="body" --set
+    arrival.body="mars"`` turns a circular arrival into a planet.
+    """
+    if not isinstance(item, str) or "=" not in item:
         raise ProblemError(f"{source}: override {item!r} must read section.key=value")
     key, raw = item.split("=", 1)
     key = key.strip()
@@ -436,15 +510,43 @@ def apply_override(data: dict, item: str, source: str) -> None:
         value = tomllib.loads(f"v = {raw.strip()}")["v"]
     except tomllib.TOMLDecodeError:
         value = raw.strip()
+    except RecursionError:
+        raise ProblemError(f"{source}: override {key!r}: the value is nested too deeply") from None
     parts = key.split(".")
+    top = [k.name for k in TOP_KEYS]
     if len(parts) == 1:
-        if key not in _TOP_KEYS:
-            raise ProblemError(f"{source}: override key '{key}' unknown; use section.key (sections: {', '.join(_SECTIONS)})")
+        if key not in top:
+            raise ProblemError(f"{source}: override key '{key}' unknown; use section.key (sections: {', '.join(SECTIONS)})")
         data[key] = value
         return
-    if len(parts) != 2 or parts[0] not in _SECTIONS:
-        raise ProblemError(f"{source}: override key '{key}' unknown; sections: {', '.join(_SECTIONS)}")
-    known = [f.name for f in fields(_SECTIONS[parts[0]])]
-    if parts[1] not in known:
-        raise ProblemError(f"{source}: unknown key '{key}'; allowed keys in [{parts[0]}]: {', '.join(known)}")
-    data.setdefault(parts[0], {})[parts[1]] = value
+    if len(parts) != 2 or parts[0] not in SECTIONS:
+        raise ProblemError(f"{source}: override key '{key}' unknown; sections: {', '.join(SECTIONS)}")
+    section, name = parts
+    known = section_keys(section)
+    if name not in known:
+        raise ProblemError(f"{source}: unknown key '{key}'; allowed keys in [{section}]: {', '.join(known)}")
+    table = data.setdefault(section, {})
+    if not isinstance(table, dict):
+        raise ProblemError(f"{source}: '{section}' must be a table [{section}], got {table!r:.60}")
+    if (name == "kind" or (section == "sail" and name == "law")) and table.get(name) != value:
+        keep = set(_keys_of_new_kind(section, value)) | {name}
+        for old in [k for k in table if k not in keep]:
+            del table[old]
+    table[name] = value
+
+
+def _keys_of_new_kind(section: str, kind) -> tuple[str, ...]:
+    """The keys the section takes once its kind (or law) is ``kind`` (all of them when it is unknown)."""
+    try:
+        if section == "sail":
+            return tuple(k.name for k in SAIL_KEYS + _law_keys(law_registry.law_info(kind)))
+        if section == "objective":
+            return tuple(k.name for k in objective_registry.OBJECTIVES[kind].keys())
+        cls = endpoint_registry.ENDPOINTS[kind]
+        return tuple(k.name for k in cls.keys(section))
+    except (KeyError, TypeError):
+        return tuple(section_keys(section))
+
+
+__all__ = ["CoastingSpec", "EndpointSpec", "ObjectiveSpec", "PathSpec", "Problem", "SailSpec", "SolverSpec",
+           "apply_override", "problem_keys", "section_keys"]

@@ -16,12 +16,12 @@ import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
-from esail_opt.ocp.boundary import epoch_jd, resolve_endpoint
-from esail_opt.ocp.guess import (Guess, guess_from_result, initial_guess, outbound_guesses, planar_template_problem,
-                                 template_guesses, template_radii)
+from esail_opt.ocp.guess import (OUTBOUND, Guess, guess_from_result, initial_guess, outbound_guesses,
+                                 planar_template_problem, template_guesses, template_radii)
 from esail_opt.ocp.mesh import refined_mesh, segment_errors
 from esail_opt.ocp.model import build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
+from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simplify_arcs
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
@@ -38,7 +38,8 @@ def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settin
 MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
 
 
-def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float):
+def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float,
+                  cache: NlpCache | None = None):
     """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
     tol = model.problem.solver.mesh_tol
     totals = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
@@ -51,21 +52,22 @@ def refine_phases(model, transcription, result: NlpResult, departure, arrival, w
         specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
         if sum(len(p.mesh) for p in specs) > MAX_REFINED_SEGMENTS:
             break  # the finest mesh allowed: keep this solution
-        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window)
+        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window,
+                              cache=cache)
         totals["iterations"] += result.iterations
         totals["build_seconds"] += result.build_seconds
         totals["solve_seconds"] += result.solve_seconds
     return result, totals
 
 
-def _solve_by_continuation(problem: Problem) -> Solution:
+def _solve_by_continuation(problem: Problem, cache: NlpCache | None) -> Solution:
     """Continuation in the characteristic acceleration: 2^n a_c, ..., 2 a_c, then a_c itself."""
     n = problem.solver.continuation_steps
     a_c = problem.sail.characteristic_acceleration_mm_s2
     previous, iterations = None, 0
     for k in range(n, -1, -1):
         step = problem.with_overrides([f"sail.characteristic_acceleration_mm_s2={a_c * 2**k!r}", "solver.continuation_steps=0"])
-        previous = solve(step, warm_start=previous)
+        previous = solve(step, warm_start=previous, cache=cache)
         iterations += previous.iterations
     previous.problem = problem
     previous.iterations = iterations
@@ -73,7 +75,8 @@ def _solve_by_continuation(problem: Problem) -> Solution:
 
 
 def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None,
-          warm_duals: bool = False, max_iter: int | None = None, warm_mode: str = "warm") -> Solution:
+          warm_duals: bool = False, max_iter: int | None = None, warm_mode: str = "warm",
+          cache: NlpCache | None = None) -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -97,16 +100,18 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         IPOPT's options from a warm start (:data:`esail_opt.ocp.nlp.WARM_OPTIONS`): "warm" (a small
         barrier parameter: continuation by large steps) or "plain" (IPOPT's defaults: a finer mesh
         or a neighbouring grid point).
+    cache
+        Where built NLPs are kept and found (:class:`~esail_opt.ocp.nlp_cache.NlpCache`; default: the process's).
     """
     t_all = time.perf_counter()
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
-        return _solve_by_continuation(problem)
+        return _solve_by_continuation(problem, cache)
     model = build_model(problem)
-    departure = resolve_endpoint(problem.departure, problem)
-    arrival = resolve_endpoint(problem.arrival, problem)
+    departure = problem.endpoint("departure")
+    arrival = problem.endpoint("arrival")
     settings = problem.solver
     transcription = make_transcription(settings.transcription, settings.radau_degree)
-    window = problem.departure.window_days / CANONICAL.time_days if problem.has_free_departure_date else 0.0
+    window = problem.departure_window_days / CANONICAL.time_days
     relax = problem.coasting.allowed
     n = settings.segments
     # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
@@ -116,10 +121,10 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         starts = [warm_start.as_guess(model)]
     elif guess is not None:
         starts = [guess]
-    elif arrival.spec.kind == "distance":
-        starts = outbound_guesses(model, departure, arrival.spec.radius_au, relax)
+    elif arrival.guess == OUTBOUND:
+        starts = outbound_guesses(model, departure, arrival.mean_radius_au(), relax)
     elif not model.planar:
-        template = solve(planar_template_problem(problem, *template_radii(model, departure, arrival)))
+        template = solve(planar_template_problem(problem, *template_radii(model, departure, arrival)), cache=cache)
         starts = template_guesses(model, departure, arrival, window, settings.multistart, template)
     else:
         starts = [initial_guess(model, departure, arrival, relax, 0.0)]
@@ -136,7 +141,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
                 result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
                                       departure, arrival, guess, window, warm=warm_start is not None,
                                       multipliers=warm_start.multipliers if warm_duals else None, max_iter=max_iter,
-                                      warm_mode=warm_mode)
+                                      warm_mode=warm_mode, cache=cache)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds
@@ -155,7 +160,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
                              for p in warm_start.phases]
                 result = solve_phases(model, transcription, specs, departure, arrival,
                                       seed, window, warm=warm_start is not None, multipliers=duals, max_iter=max_iter,
-                                      warm_mode=warm_mode)
+                                      warm_mode=warm_mode, cache=cache)
                 total_iter += result.iterations
                 total_build += result.build_seconds
                 total_solve += result.solve_seconds
@@ -168,7 +173,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
             specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
                      for p in result.phases]
             try:
-                result = solve_phases(model, transcription, specs, departure, arrival, seed, window, warm=True)
+                result = solve_phases(model, transcription, specs, departure, arrival, seed, window, warm=True, cache=cache)
             except SolveError as exc:
                 errors.append(str(exc))
                 continue
@@ -176,7 +181,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
             total_build += result.build_seconds
             total_solve += result.solve_seconds
         if settings.mesh_tol > 0:
-            result, extra = refine_phases(model, transcription, result, departure, arrival, window)
+            result, extra = refine_phases(model, transcription, result, departure, arrival, window, cache)
             total_iter += extra["iterations"]
             total_build += extra["build_seconds"]
             total_solve += extra["solve_seconds"]
@@ -186,7 +191,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     if best is None:
         raise SolveError(errors[-1] if len(errors) == 1 else f"all {len(errors)} starts failed; last: {errors[-1]}")
     return Solution.from_result(
-        problem, model, best, transcription, epoch_jd(problem),
+        problem, model, best, transcription, problem.epoch_jd,
         iterations=total_iter, build_seconds=total_build, solve_seconds=total_solve,
         wall_seconds=time.perf_counter() - t_all,
     )

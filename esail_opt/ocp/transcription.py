@@ -1,22 +1,31 @@
-"""Collocation of one phase: Hermite-Simpson (compressed) and Legendre-Gauss-Radau.
+"""Collocation of one phase: Hermite-Simpson (compressed) and Legendre-Gauss-Radau, each owning its grid.
 
 A phase of duration T (a decision variable) is cut into segments with fractions ``mesh`` (summing
-to 1). Each transcription lays out the phase's state and control variables, returns the collocation
-defects, and knows the normalized times of its state and control points, so a solution can be
-interpolated exactly as the transcription implies:
+to 1). A transcription is a strategy class, registered by the name problems and plans give it
+(:data:`TRANSCRIPTIONS`). It lays out a phase's state and control variables and returns the
+collocation defects (:meth:`Transcription.transcribe`), and it owns the **grid** of a mesh
+(:class:`Grid`): the segment boundaries, the normalized times of its state and control points,
+which control points belong to which segment and how they are interpolated. The NLP, mesh
+refinement, the plan (its control points and interpolation rule), the replay and the ensembles all
+ask the grid, so that a solution is interpolated exactly as the transcription implies:
 
 * Hermite-Simpson: states at the mesh nodes, controls at nodes and segment midpoints; the state is
-  the cubic Hermite interpolant and the control the quadratic through node, midpoint, node.
+  the cubic Hermite interpolant and the control the quadratic through node, midpoint, node
+  (fourth order in the state);
 * Radau (LGR) of degree d: states at the segment start and d Radau points (the last one is the
-  segment end), controls at the d Radau points; both are Lagrange polynomials on each segment.
+  segment end), controls at the d Radau points; both are Lagrange polynomials on each segment
+  (order 2d - 1 at the mesh points).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
+
+MAX_ORDER = 5.0  # the highest order a replay miss was measured to fall with (Radau-3; tests/test_transcription.py)
 
 
 def radau_points(degree: int) -> np.ndarray:
@@ -35,6 +44,13 @@ def lagrange_derivative_matrix(tau: np.ndarray) -> np.ndarray:
     return d
 
 
+def mesh_nodes(mesh) -> np.ndarray:
+    """The segment boundaries in [0, 1] of segment fractions ``mesh`` (the last exactly 1)."""
+    nodes = np.concatenate([[0.0], np.cumsum(np.asarray(mesh, dtype=float))])
+    nodes[-1] = 1.0
+    return nodes
+
+
 @dataclass
 class PhaseVariables:
     """Symbols of one transcribed phase and the normalized times of its points."""
@@ -46,24 +62,115 @@ class PhaseVariables:
     defects: ca.SX
 
 
-class HermiteSimpson:
+@dataclass(frozen=True)
+class Grid:
+    """The points of a transcription on one mesh, and the interpolation of its controls.
+
+    ``nodes``: the segment boundaries; ``state_tau``, ``control_tau``: the normalized times of the
+    state and control points; segment k's first and last state points are columns
+    :meth:`state_columns` (k) and its controls the columns :meth:`control_slice` (k).
+    """
+
+    transcription: "Transcription"
+    mesh: np.ndarray
+    nodes: np.ndarray
+    state_tau: np.ndarray
+    control_tau: np.ndarray
+
+    @property
+    def segments(self) -> int:
+        return len(self.mesh)
+
+    def state_columns(self, k: int) -> tuple[int, int]:
+        """The state columns at the start and end of segment k."""
+        d = self.transcription.states_per_segment
+        return k * d, (k + 1) * d
+
+    def control_slice(self, k: int) -> slice:
+        return self.transcription.control_slice(k)
+
+    def segment_of(self, tau) -> np.ndarray:
+        """The segment each normalized time falls in (a node belongs to the segment the transcription says)."""
+        tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
+        return np.clip(np.searchsorted(self.nodes, tau, side=self.transcription.node_side) - 1, 0, self.segments - 1)
+
+    def interpolate_controls(self, controls: np.ndarray, tau) -> np.ndarray:
+        """Controls (nu, len(tau)) at normalized times ``tau`` by the transcription's own interpolant."""
+        tau = np.clip(np.atleast_1d(np.asarray(tau, dtype=float)), 0.0, 1.0)
+        seg = self.segment_of(tau)
+        out = np.empty((controls.shape[0], tau.size))
+        for k in np.unique(seg):
+            sel = seg == k
+            s = (tau[sel] - self.nodes[k]) / self.mesh[k]
+            out[:, sel] = controls[:, self.control_slice(int(k))] @ np.vstack(self.transcription.control_weights(s))
+        return out
+
+
+class Transcription:
+    """Base of the collocation strategies (see the module docstring): a registered name and a grid."""
+
+    name: ClassVar[str] = ""
+    states_per_segment: ClassVar[int] = 1  # state columns a segment adds
+    node_side: ClassVar[str] = "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
+
+    def __init__(self, degree: int = 3):
+        """``degree``: the collocation points per segment, for the transcriptions that take one."""
+
+    @property
+    def order(self) -> float:
+        """The order q at which the replay miss falls with the segments N (as N^-q)."""
+        raise NotImplementedError
+
+    def cache_key(self) -> tuple:
+        return (self.name,)
+
+    def grid(self, mesh) -> Grid:
+        mesh = np.asarray(mesh, dtype=float)
+        state_tau, control_tau = self.points(mesh)
+        return Grid(self, mesh, mesh_nodes(mesh), state_tau, control_tau)
+
+    def points(self, mesh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def control_slice(self, k: int) -> slice:
+        raise NotImplementedError
+
+    def control_weights(self, s) -> list:
+        """Weights of one segment's control points at local time s in [0, 1] (numbers, arrays or CasADi symbols)."""
+        raise NotImplementedError
+
+    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
+                   mesh_symbols=None, extra=()) -> PhaseVariables:
+        """Variables and defects of one phase; ``mesh_symbols`` (n,) stand for the fractions in the defects when
+        given (the numeric ``mesh`` still places the points), ``extra`` are further inputs of ``f`` shared by every point."""
+        raise NotImplementedError
+
+
+class HermiteSimpson(Transcription):
     """Compressed Hermite-Simpson collocation (fourth order in the state)."""
 
     name = "hermite_simpson"
+    states_per_segment = 1
+    node_side = "right"  # the interpolant is continuous at a node: either segment gives the same control
 
-    def points(self, mesh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        nodes = np.concatenate([[0.0], np.cumsum(mesh)])
-        nodes[-1] = 1.0
+    @property
+    def order(self) -> float:
+        return 4.0
+
+    def points(self, mesh):
+        nodes = mesh_nodes(mesh)
         mids = 0.5 * (nodes[:-1] + nodes[1:])
         control = np.empty(2 * len(mesh) + 1)
         control[0::2], control[1::2] = nodes, mids
         return nodes, control
 
-    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
-                   mesh_symbols=None, extra=()) -> PhaseVariables:
-        """Variables and defects of one phase; ``mesh_symbols`` (n,) stand for the fractions in the
-        defects when given (the numeric ``mesh`` still places the points), ``extra`` are further
-        inputs of ``f`` shared by every point."""
+    def control_slice(self, k):
+        return slice(2 * k, 2 * k + 3)
+
+    def control_weights(self, s):
+        return [(2 * s - 1) * (s - 1), 4 * s * (1 - s), s * (2 * s - 1)]  # the quadratic through s = 0, 1/2, 1
+
+    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=()):
         n = len(mesh)
         state_tau, control_tau = self.points(mesh)
         x = ca.SX.sym(f"x_{tag}", nx, n + 1)
@@ -76,26 +183,49 @@ class HermiteSimpson:
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(defects))
 
 
-class Radau:
+class Radau(Transcription):
     """Legendre-Gauss-Radau collocation of a given degree per segment."""
 
     name = "radau"
+    node_side = "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
 
     def __init__(self, degree: int = 3):
         self.degree = degree
         self.tau = radau_points(degree)
         self.derivative = lagrange_derivative_matrix(np.concatenate([[0.0], self.tau]))
 
-    def points(self, mesh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        nodes = np.concatenate([[0.0], np.cumsum(mesh)])
-        nodes[-1] = 1.0
+    @property
+    def states_per_segment(self) -> int:  # type: ignore[override]
+        return self.degree
+
+    @property
+    def order(self) -> float:
+        return min(MAX_ORDER, 2.0 * self.degree - 1.0)
+
+    def cache_key(self):
+        return (self.name, self.degree)
+
+    def points(self, mesh):
+        nodes = mesh_nodes(mesh)
         inner = (nodes[:-1, None] + mesh[:, None] * self.tau[None, :]).ravel()
         inner[-1] = 1.0
         return np.concatenate([[0.0], inner]), inner
 
-    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
-                   mesh_symbols=None, extra=()) -> PhaseVariables:
-        """Variables and defects of one phase (``mesh_symbols`` and ``extra`` as for Hermite-Simpson)."""
+    def control_slice(self, k):
+        return slice(k * self.degree, (k + 1) * self.degree)
+
+    def control_weights(self, s):
+        pts, d = self.tau, self.degree
+        out = []
+        for j in range(d):
+            w = 1.0
+            for m in range(d):
+                if m != j:
+                    w = w * (s - pts[m]) / (pts[j] - pts[m])
+            out.append(w)
+        return out
+
+    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=()):
         n, d = len(mesh), self.degree
         state_tau, control_tau = self.points(mesh)
         x = ca.SX.sym(f"x_{tag}", nx, n * d + 1)
@@ -110,37 +240,18 @@ class Radau:
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(ca.horzcat(*defects)))
 
 
-def make_transcription(name: str, radau_degree: int = 3):
-    """The transcription strategy called ``name`` ("hermite_simpson" or "radau")."""
-    if name == "hermite_simpson":
-        return HermiteSimpson()
-    if name == "radau":
-        return Radau(radau_degree)
-    raise ValueError(f"transcription = {name!r}; allowed: hermite_simpson, radau")
+TRANSCRIPTIONS: dict[str, type[Transcription]] = {"hermite_simpson": HermiteSimpson, "radau": Radau}
+"""The transcriptions by the names problems (``solver.transcription``) and plans (``interpolation``) give them."""
 
 
-# --- interpolation of a solved phase, exactly as the transcription implies ----------------------
+def make_transcription(name: str, radau_degree: int = 3) -> Transcription:
+    """The transcription strategy called ``name`` (``radau_degree`` for the degree-taking ones)."""
+    cls = TRANSCRIPTIONS.get(name)
+    if cls is None:
+        raise ValueError(f"transcription = {name!r}; allowed: {', '.join(TRANSCRIPTIONS)}")
+    return cls(radau_degree)
 
-def interpolate_controls(transcription, mesh: np.ndarray, controls: np.ndarray, tau: np.ndarray) -> np.ndarray:
+
+def interpolate_controls(transcription: Transcription, mesh: np.ndarray, controls: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """Controls (nu, len(tau)) at normalized times ``tau``, by the transcription's own interpolant."""
-    nodes = np.concatenate([[0.0], np.cumsum(mesh)])
-    nodes[-1] = 1.0
-    tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
-    # A segment boundary belongs to the segment it ends for Radau (its last collocation point) and
-    # to either for Hermite-Simpson (the interpolant is continuous there).
-    side = "right" if isinstance(transcription, HermiteSimpson) else "left"
-    seg = np.clip(np.searchsorted(nodes, tau, side=side) - 1, 0, len(mesh) - 1)
-    s = (tau - nodes[seg]) / mesh[seg]
-    out = np.empty((controls.shape[0], len(tau)))
-    if isinstance(transcription, HermiteSimpson):
-        u0, um, u1 = controls[:, 2 * seg], controls[:, 2 * seg + 1], controls[:, 2 * seg + 2]
-        # quadratic through s = 0, 1/2, 1
-        out[:] = u0 * (2 * s - 1) * (s - 1) + um * 4 * s * (1 - s) + u1 * s * (2 * s - 1)
-        return out
-    d = transcription.degree
-    pts = transcription.tau
-    for i in range(len(tau)):
-        k = seg[i]
-        basis = np.array([np.prod([(s[i] - pts[m]) / (pts[j] - pts[m]) for m in range(d) if m != j]) for j in range(d)])
-        out[:, i] = controls[:, k * d:(k + 1) * d] @ basis
-    return out
+    return transcription.grid(mesh).interpolate_controls(controls, tau)

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from esail_opt import backend as bk
-from esail_opt.physics.vectoring import ConeModel, ThrustLaw
+from esail_opt.physics.laws import info_of
 
 _NORM_EPS = 1e-16  # keeps |w| differentiable at w = 0 (a coast of the cone model)
 
@@ -41,19 +41,20 @@ class SailThrust:
         Whether a throttle follows the attitude (sail laws only; the cone model's |w| is its throttle).
     """
 
-    law: ThrustLaw
+    law: object  # a registered thrust-vector law (esail_opt.physics.laws)
     n_attitude: int
     with_throttle: bool = False
 
     def __post_init__(self) -> None:
         if self.n_attitude not in (2, 3):
             raise ValueError(f"n_attitude = {self.n_attitude!r}; allowed: 2 (planar) or 3")
-        if self.with_throttle and self.is_cone:
-            raise ValueError("the cone model carries its throttle in |w|: with_throttle must be False")
+        if self.with_throttle and self.is_thrust_vector:
+            raise ValueError("a thrust-vector law carries its throttle in |w|: with_throttle must be False")
 
     @property
-    def is_cone(self) -> bool:
-        return isinstance(self.law, ConeModel)
+    def is_thrust_vector(self) -> bool:
+        """Whether the control is a thrust-vector fraction w (the cone model) rather than a sail normal."""
+        return info_of(self.law).is_thrust_vector
 
     @property
     def n_controls(self) -> int:
@@ -65,14 +66,14 @@ class SailThrust:
 
     def throttle(self, u):
         """The commanded throttle: |w| for the cone model, the throttle entry (or 1) for sails."""
-        if self.is_cone:
+        if self.is_thrust_vector:
             return bk.sqrt(bk.dot(self.attitude_rtn(u), self.attitude_rtn(u)) + _NORM_EPS)
         return u[self.n_attitude] if self.with_throttle else 1.0
 
     def acceleration_rtn(self, u, r_m, thrust_ratio=1.0):
         """Propulsive acceleration (m/s^2, RTN) of control vector ``u`` at Sun distance ``r_m``."""
         attitude = self.attitude_rtn(u)
-        if self.is_cone:  # w carries direction and throttle
+        if self.is_thrust_vector:  # w carries direction and throttle
             return self.law.acceleration_rtn(attitude, thrust_ratio, r_m)
         return self.law.acceleration_rtn(attitude, self.throttle(u) * thrust_ratio, r_m)
 
@@ -83,7 +84,7 @@ class SailThrust:
         a throttle interpolated between values at 1 can pass 1 by rounding; the spacecraft flies the
         normal's direction and a saturated throttle. The cone model's w is flown as it is.
         """
-        if self.is_cone:
+        if self.is_thrust_vector:
             return u
         attitude = self.attitude_rtn(u)
         n = bk.scale(1.0 / bk.norm(attitude), attitude)

@@ -147,6 +147,4 @@ class ConedSail:
 
 
 ThrustLaw = ConeModel | ShapedSail | FlatSail | ConedSail
-
-LAWS = {"cone": ConeModel, "flat": FlatSail, "shaped": ShapedSail, "coned": ConedSail}
-"""The thrust-vector laws by the names problems and plans give them."""
+"""The shipped laws; :mod:`esail_opt.physics.laws` registers them (and any other) by name."""

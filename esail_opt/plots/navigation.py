@@ -16,17 +16,9 @@ from esail_opt.plots.style import (
 
 
 def _target_text(target: dict) -> str:
-    kind = target.get("kind")
-    if kind == "circular":
-        return (f"target: circular orbit {target['radius_m'] / AU_M:.3f} au, phase free:\n"
-                "  miss = radius error and velocity error\n  against the circular velocity")
-    if kind == "distance":
-        return f"target: Sun distance {target['radius_m'] / AU_M:g} au\n  (miss = radius error only)"
-    if kind == "planet":
-        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f\n  ({target.get('ephemeris', 'standish')})"
-    if kind == "elements":
-        return f"target: {target.get('name', 'small body')}'s state at t_f"
-    return "target: the fixed arrival state"
+    from esail_opt.nav.target import target_class
+
+    return target_class(target).target_text(target)
 
 
 def replay_deviation(plan, result) -> tuple[np.ndarray, np.ndarray]:

@@ -71,42 +71,23 @@ def unique_legend(ax, extra: list | None = None, **kwargs):
     return ax.legend(list(seen.values()), list(seen.keys()), **kwargs)
 
 
-def planet_for_radius(radius_au: float) -> str | None:
-    """The planet whose mean semi-major axis is within 1 % of ``radius_au`` (None if none is)."""
-    from esail_opt.astro.ephemeris import PLANETS, planet_mean_elements, J2000_JD
+def endpoint_orbit(problem, role: str, jd: float) -> tuple[str, np.ndarray | None]:
+    """Label and ecliptic (x, y) points (au) of the orbit an endpoint lies on (None: no orbit).
 
-    for name in PLANETS:
-        a_au = planet_mean_elements(name, J2000_JD)[0] / AU_M
-        if abs(a_au - radius_au) < 0.01 * a_au:
-            return name.capitalize()
-    return None
-
-
-def endpoint_orbit(problem, spec, jd: float) -> tuple[str, np.ndarray | None]:
-    """Label and ecliptic (x, y) points (au) of the orbit an endpoint lies on (None: no orbit)."""
+    The endpoint says where it lies (:mod:`esail_opt.ocp.endpoints`): at a Sun distance (a circle), or
+    on an orbit at ``jd`` (its elements), or neither.
+    """
+    ep = problem.endpoint(role)
     ring = np.linspace(0.0, 2.0 * np.pi, 361)
-    if spec.kind in ("circular", "distance"):
-        planet = planet_for_radius(spec.radius_au)
-        r = spec.radius_au
-        if spec.kind == "distance":
-            label = f"Sun distance {r:g} au"
-        else:
-            label = f"{planet} orbit ({r:g} au)" if planet else f"circular orbit ({r:g} au)"
-        return label, np.vstack([r * np.cos(ring), r * np.sin(ring)])
-    if spec.kind in ("body", "elements"):
-        from esail_opt.ocp.boundary import endpoint_elements, epoch_jd
-
-        el = endpoint_elements(spec, jd if spec.kind == "body" else epoch_jd(problem))
+    r = ep.radius_au()
+    if r is not None:
+        return ep.label(), np.vstack([r * np.cos(ring), r * np.sin(ring)])
+    el = ep.elements_at(jd)
+    if el is not None:
         days = el.period_s / DAY_S
         pts = np.column_stack([el.state(jd + d)[0][:2] for d in np.linspace(0.0, days, 361)]) / AU_M
-        name = spec.body.capitalize() if spec.body else "target body"
-        return f"{name} orbit (a = {el.semi_major_axis_m / AU_M:.3f} au)", pts
+        return f"{ep.label()} orbit (a = {el.semi_major_axis_m / AU_M:.3f} au)", pts
     return "", None
-
-
-def has_dates(problem) -> bool:
-    """Whether the problem's times refer to calendar dates (planets, small bodies, a given date)."""
-    return any(s.kind in ("body", "elements") or s.date for s in (problem.departure, problem.arrival))
 
 
 def event_label(what: str, day: float, jd: float | None) -> str:

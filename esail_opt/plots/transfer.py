@@ -11,8 +11,8 @@ from matplotlib.figure import Figure
 from esail_opt.units import AU_M, DAY_S
 from esail_opt.plots.style import (
     ARRIVAL_COLOR, COAST_COLOR, COAST_LABEL, COAST_STYLE, DEPARTURE_COLOR, SUN_COLOR, THRUST_LABEL,
-    THRUST_STYLE, arrow_handle, coast_patch, endpoint_orbit, event_label, flight_arrows, has_dates,
-    planet_for_radius, save_figure, shade_coasts, unique_legend,
+    THRUST_STYLE, arrow_handle, coast_patch, endpoint_orbit, event_label, flight_arrows, save_figure, shade_coasts,
+    unique_legend,
 )
 
 
@@ -30,12 +30,12 @@ def build_trajectory_figure(solution) -> Figure:
         One axes (x, y in au); 3-D transfers are shown projected on the ecliptic.
     """
     problem = solution.problem
-    dated = has_dates(problem)
+    dated = problem.is_dated
     jd0 = solution.departure_jd
     jd1 = jd0 + solution.tf_days
     fig, ax = plt.subplots(figsize=(9.0, 6.2))
-    for spec, jd, color, ls in ((problem.departure, jd0, DEPARTURE_COLOR, ":"), (problem.arrival, jd1, ARRIVAL_COLOR, "-.")):
-        label, pts = endpoint_orbit(problem, spec, jd)
+    for role, jd, color, ls in (("departure", jd0, DEPARTURE_COLOR, ":"), ("arrival", jd1, ARRIVAL_COLOR, "-.")):
+        label, pts = endpoint_orbit(problem, role, jd)
         if pts is not None:
             ax.plot(pts[0], pts[1], color=color, ls=ls, lw=1.0, alpha=0.8, label=label)
     xy, kinds = [], []
@@ -46,12 +46,13 @@ def build_trajectory_figure(solution) -> Figure:
         xy.append(x[:2])
         kinds.extend([p.kind] * x.shape[1])
     path = np.hstack(xy)
-    if problem.arrival.kind == "body":  # where the target planet is when the spacecraft leaves
-        from esail_opt.astro.ephemeris import planet_state
+    target = problem.endpoint("arrival")
+    if target.moving:  # where the target is when the spacecraft leaves
+        from esail_opt.astro.dynamics import CANONICAL
 
-        pos = np.asarray(planet_state(problem.arrival.body, jd0)[0]) / AU_M
+        pos = target.state_at(solution.departure_offset_days / CANONICAL.time_days)[:3]  # au
         ax.plot(pos[0], pos[1], "s", mfc="none", mec=ARRIVAL_COLOR, mew=1.5, ms=8, ls="none",
-                label=f"{problem.arrival.body.capitalize()} at departure")
+                label=f"{target.label()} at departure")
     flight_arrows(ax, path, kinds)
     ax.plot(0, 0, "o", color=SUN_COLOR, mec="darkorange", ms=12, ls="none", label="Sun")
     ax.plot(*path[:, 0], "o", color=DEPARTURE_COLOR, mec="k", ms=9, ls="none",
@@ -222,11 +223,10 @@ def build_sun_distance_figure(solution) -> Figure:
         r = np.linalg.norm(solution.cartesian(p.states)[0:3], axis=0)
         ax.plot(p.state_times_days, r, **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
                 label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL)
-    for spec, color, ls, what in ((problem.departure, DEPARTURE_COLOR, ":", "departure"), (problem.arrival, ARRIVAL_COLOR, "-.", "arrival")):
-        if spec.kind in ("circular", "distance"):
-            planet = planet_for_radius(spec.radius_au)
-            ax.axhline(spec.radius_au, color=color, ls=ls, lw=1.0,
-                       label=f"{what}: {planet + ' orbit ' if planet else ''}{spec.radius_au:g} au")
+    for role, color, ls in (("departure", DEPARTURE_COLOR, ":"), ("arrival", ARRIVAL_COLOR, "-.")):
+        ep = problem.endpoint(role)
+        if ep.radius_au() is not None:
+            ax.axhline(ep.radius_au(), color=color, ls=ls, lw=1.0, label=f"{role}: {ep.label()}")
     if problem.path.min_sun_distance_au > 0:
         ax.axhline(problem.path.min_sun_distance_au, color="k", ls="--", lw=1.0,
                    label=f"minimum Sun distance {problem.path.min_sun_distance_au:g} au")

@@ -42,7 +42,7 @@ from esail_opt.nav.checkpoint import Checkpoint
 from esail_opt.nav.io import save_plan
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.verify import solve_verified
-from esail_opt.ocp.nlp import clear_solver_cache
+from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.problem import Problem
 from esail_opt.sweep.grid import GridAxis, check_axes
 
@@ -173,7 +173,7 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
 
 def _overrides(problem: Problem, axes: list[GridAxis], values: tuple) -> list[str]:
     overrides = [a.override(v) for a, v in zip(axes, values)]
-    step = _date_step_days(axes) if problem.departure.window_days > 0 else None
+    step = _date_step_days(axes) if problem.has_free_departure_date else None
     if step is not None:  # a launch-window scan: each point is the best departure within its step
         overrides.append(f"departure.window_days={step!r}")
     return overrides
@@ -186,6 +186,7 @@ def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions:
     of local optima along a row; the other starts find the better branch where one exists."""
     a, b = axes
     nb = len(b.values)
+    cache = NlpCache()
 
     def attempt(here: int, warm_from: int | None) -> None:
         i, k = divmod(here, nb)
@@ -193,10 +194,10 @@ def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions:
         t = time.perf_counter()
         try:
             if warm_from is None:
-                o = solve_verified(point, require=False)
+                o = solve_verified(point, require=False, cache=cache)
             else:
                 o = solve_verified(point, warm_start=solutions[warm_from].solution, require=False,
-                                   first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain")
+                                   first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain", cache=cache)
         except EsailError:
             return
         row = rows[here]
@@ -234,12 +235,12 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
     """Rows of one chain (and its verified outcomes by grid index): each point warm-started from the
     one before it, a cold start when that fails.
 
-    The process's built solvers are forgotten first, so that a chain gives the same numbers whichever
-    process runs it and whatever it ran before (the sweep's table does not depend on its scheduling).
+    The chain builds its NLPs in a cache of its own, so that it gives the same numbers whichever
+    process runs it and whatever that process solved before (the table does not depend on scheduling).
     """
-    clear_solver_cache()
+    cache = NlpCache()
     rows, previous, solved = [], None, {}
-    step = _date_step_days(axes) if problem.departure.window_days > 0 else None
+    step = _date_step_days(axes) if problem.has_free_departure_date else None
     for index, values in chain:
         overrides = _overrides(problem, axes, values)
         row = {a.key: v for a, v in zip(axes, values)}
@@ -247,7 +248,7 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
         t = time.perf_counter()
         try:
             point = problem.with_overrides(overrides)
-            outcome, start = _best_verified(point, previous, warm_first=step is None)
+            outcome, start = _best_verified(point, previous, warm_first=step is None, cache=cache)
             previous = outcome if outcome.verified else previous
             if outcome.verified:
                 solved[index] = outcome
@@ -261,7 +262,7 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
     return rows, solved
 
 
-def _best_verified(point: Problem, previous, warm_first: bool = True):
+def _best_verified(point: Problem, previous, warm_first: bool = True, cache: NlpCache | None = None):
     """The warm start from ``previous`` when it verifies, else the cold start (the better when both verify).
 
     A launch-window scan (``warm_first`` False) starts cold, since the free-date solve phases its
@@ -270,23 +271,23 @@ def _best_verified(point: Problem, previous, warm_first: bool = True):
     """
     if not warm_first:
         try:
-            cold = solve_verified(point, require=False)
+            cold = solve_verified(point, require=False, cache=cache)
             if cold.verified or previous is None:
                 return cold, "cold"
         except EsailError:
             if previous is None:
                 raise
-        return solve_verified(point, warm_start=previous.solution, require=False, warm_mode="plain"), "warm"
+        return solve_verified(point, warm_start=previous.solution, require=False, warm_mode="plain", cache=cache), "warm"
     warm = None
     if previous is not None:
         try:
             warm = solve_verified(point, warm_start=previous.solution, require=False, first_max_iter=NEIGHBOUR_MAX_ITER,
-                                  warm_mode="plain")
+                                  warm_mode="plain", cache=cache)
         except EsailError:
             warm = None
         if warm is not None and warm.verified:
             return warm, "warm"
-    cold = solve_verified(point, require=False)
+    cold = solve_verified(point, require=False, cache=cache)
     if warm is not None and warm.verified and warm.solution.tf_days < cold.solution.tf_days:
         return warm, "warm"
     return cold, "cold"
@@ -296,7 +297,7 @@ def _row_of(outcome) -> dict:
     s = outcome.solution
     arcs = s.coast_arcs_days
     dates = {}
-    if s.problem.departure.date or s.problem.departure.kind == "body":
+    if s.problem.is_dated:
         from esail_opt.astro.ephemeris import iso_from_jd
 
         dep = s.epoch_jd + s.departure_offset_days + 0.5 / 86400.0  # to the nearest second, not 23:59:59.99

@@ -164,7 +164,10 @@ def _commanded_attitude(plan: NavigationPlan, u: np.ndarray):
     off_axis = np.hypot(d[1], d[2])
     angle = np.arctan2(off_axis, d[0])  # from the Sun line R
     side = np.where(off_axis > 1e-15, d[1:] / np.where(off_axis > 1e-15, off_axis, 1.0), [[1.0], [0.0]])
-    if plan.sail["law"] == "cone":  # the attitude is the thrust direction: invert Eq. (44)
+    from esail_opt.physics.laws import law_info
+
+    thrust_vector = law_info(plan.sail["law"]).is_thrust_vector
+    if thrust_vector:  # the attitude is the thrust direction: invert Eq. (44)
         psi = angle
         alpha = sail_angle_from_thrust_angle(np.clip(psi, 0.0, 0.5 * math.pi))
         reachable = np.isfinite(alpha)
@@ -172,7 +175,7 @@ def _commanded_attitude(plan: NavigationPlan, u: np.ndarray):
         alpha = angle
         psi = np.asarray(cs.planar_thrust_angle_rad(alpha))
         reachable = alpha < 0.5 * math.pi
-    a_geom = np.where(reachable, alpha, FLAT_SAIL_MAX_SAIL_ANGLE_RAD if plan.sail["law"] == "cone" else angle)
+    a_geom = np.where(reachable, alpha, FLAT_SAIL_MAX_SAIL_ANGLE_RAD if thrust_vector else angle)
     spin_axis = np.vstack([np.cos(a_geom), np.sin(a_geom) * side[0], np.sin(a_geom) * side[1]])
     return alpha, psi, reachable, spin_axis
 

@@ -110,6 +110,7 @@ class Transcription:
     """Base of the collocation strategies (see the module docstring): a registered name and a grid."""
 
     name: ClassVar[str] = ""
+    title: ClassVar[str] = ""  # the name a figure or table prints
     states_per_segment: ClassVar[int] = 1  # state columns a segment adds
     node_side: ClassVar[str] = "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
 
@@ -150,6 +151,7 @@ class HermiteSimpson(Transcription):
     """Compressed Hermite-Simpson collocation (fourth order in the state)."""
 
     name = "hermite_simpson"
+    title = "Hermite-Simpson"
     states_per_segment = 1
     node_side = "right"  # the interpolant is continuous at a node: either segment gives the same control
 
@@ -187,6 +189,7 @@ class Radau(Transcription):
     """Legendre-Gauss-Radau collocation of a given degree per segment."""
 
     name = "radau"
+    title = "Radau"
     node_side = "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
 
     def __init__(self, degree: int = 3):

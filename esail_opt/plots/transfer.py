@@ -88,7 +88,9 @@ def control_history(solution, points: int = 800) -> dict:
         ``arcs``: list of (kind, t_days, throttle, angle_deg); ``points``: (t_days, throttle,
         angle_deg) at the control points of the thrust arcs; ``source``: "interpolant" or "points".
     """
-    cone = solution.law == "cone"
+    from esail_opt.physics.laws import law_info
+
+    cone = law_info(solution.law).is_thrust_vector  # w carries the throttle; a sail normal does not
     n_att = 2 if solution.frame == "planar" else 3
 
     def quantities(u: np.ndarray, has_throttle: bool):
@@ -160,8 +162,10 @@ def build_controls_figure(solution) -> Figure:
         Two panels over 0..t_f: throttle, and the angle (cone law: the thrust cone angle from the
         Sun-spacecraft line; sail laws: the sail pitch, the sail normal from that line).
     """
+    from esail_opt.physics.laws import law_info
+
     hist = control_history(solution)
-    cone = solution.law == "cone"
+    cone = law_info(solution.law).is_thrust_vector
     bound = float(solution.problem.sail.max_cone_angle_deg)
     fig, axes = plt.subplots(2, 1, figsize=(9.5, 6.0), sharex=True)
     curve = "interpolant (as flown)" if hist["source"] == "interpolant" else "control points, first held to the arc start"
@@ -172,7 +176,9 @@ def build_controls_figure(solution) -> Figure:
         axes[0].plot(t, thr, **THRUST_STYLE, label=f"throttle, {curve}")
         axes[1].plot(t, ang, color="tab:blue", lw=3.0, label=f"angle, {curve}")
     pt, pthr, pang = hist["points"]
-    name = "Radau" if solution.transcription == "radau" else "Hermite-Simpson"
+    from esail_opt.ocp.transcription import TRANSCRIPTIONS
+
+    name = TRANSCRIPTIONS[solution.transcription].title
     axes[0].plot(pt, pthr, "o", color="k", ms=2.0, label=f"{name} control points", zorder=3)
     axes[1].plot(pt, pang, "o", color="k", ms=2.0, label=f"{name} control points", zorder=3)
     axes[1].axhline(bound, color="k", ls=(0, (5, 3)), lw=1.0, label=f"cone bound ({bound:g} deg)", zorder=4)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from esail_opt.astro.dynamics import CANONICAL, cartesian_rhs, polar_rhs, polar_to_cartesian
+from esail_opt.astro.dynamics import cartesian_rhs, polar_rhs, polar_to_cartesian
 from esail_opt.astro.equinoctial import cartesian_path_to_mee, mee_rhs, mee_sun_distance, mee_to_cartesian
 from esail_opt.astro.sail_dynamics import sail_acceleration_rtn
 from esail_opt.ocp.problem import Problem, SailSpec
@@ -51,7 +51,7 @@ class TransferModel:
     """Dynamics and control limits of one problem, in canonical units."""
 
     problem: Problem
-    law: ThrustLaw
+    law: object  # a registered thrust-vector law (esail_opt.physics.laws)
     planar: bool
     coordinates: str  # "polar" | "cartesian" | "mee"
     nx: int

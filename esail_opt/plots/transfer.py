@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from esail_opt.units import AU_M, DAY_S
+from esail_opt.units import DAY_S
 from esail_opt.plots.style import (
     ARRIVAL_COLOR, COAST_COLOR, COAST_LABEL, COAST_STYLE, DEPARTURE_COLOR, SUN_COLOR, THRUST_LABEL,
     THRUST_STYLE, arrow_handle, coast_patch, endpoint_orbit, event_label, flight_arrows, save_figure, shade_coasts,

@@ -9,7 +9,6 @@ the optimizer aimed at. Ensembles approach the planet with its own radius and gr
 
 from __future__ import annotations
 
-from esail_opt.errors import ProblemError
 from esail_opt.ocp.endpoints.base import TargetBody
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE, MovingBody
 from esail_opt.ocp.schema import DATE, FLOAT, TEXT, Key
@@ -37,11 +36,6 @@ class Planet(MovingBody):
     @classmethod
     def keys(cls, role):
         return (BODY, DEPARTURE_DATE, WINDOW) if role == "departure" else (BODY, ARRIVAL_DATE)
-
-    @classmethod
-    def check(cls, values, problem, role, source):
-        if role == "arrival" and values.get("date") and not problem.departure_date:
-            raise ProblemError(f"{source}: arrival.date = {values['date']!r} needs a dated departure (departure.date)")
 
     @classmethod
     def window_days(cls, values, role):

@@ -16,31 +16,26 @@ import math
 import casadi as ca
 import numpy as np
 
-from esail_opt.ocp.endpoints.base import (Boundary, BoundaryContext, EndpointKind, TargetBody, circular_state,
-                                          circular_velocity_miss, ArrivalMiss)
-from esail_opt.ocp.schema import DATE, FLOAT, Key
+from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary, BoundaryContext, TargetBody, circular_state, circular_velocity_miss
+from esail_opt.ocp.endpoints.radius import RadiusEndpoint, radius_key
+from esail_opt.ocp.schema import DATE, Key
 from esail_opt.units import AU_M, MU_SUN_M3_S2
 
-RADIUS = Key("radius_au", FLOAT, "radius of the circular orbit", required=True, low=0.05, high=1000.0)
+RADIUS = radius_key("radius of the circular orbit")
 DATE_KEY = Key("date", DATE, "calendar date of the departure (optional: dates the problem's figures and epoch)")
 
 
-class CircularOrbit(EndpointKind):
+class CircularOrbit(RadiusEndpoint):
     kind = "circular"
     summary = "a circular ecliptic orbit of radius_au, phase free"
     target_kind = "circular"
-    target_fields = (("radius_m",), ())
 
     @classmethod
     def keys(cls, role):
         return (RADIUS, DATE_KEY) if role == "departure" else (RADIUS,)
 
-    @property
-    def radius(self) -> float:
-        return float(self["radius_au"])
-
     def data(self):
-        return circular_state(self.radius, self.planar) if self.role == "departure" else np.array([self.radius])
+        return circular_state(self.radius, self.planar) if self.role == "departure" else super().data()
 
     def constraint(self, ctx: BoundaryContext) -> Boundary:
         if self.role == "departure":
@@ -52,31 +47,14 @@ class CircularOrbit(EndpointKind):
         pos, vel = ctx.cartesian[0:3], ctx.cartesian[3:6]
         return Boundary.equal(ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2]))
 
-    def guess_state(self, t_tu, radius_hint):
-        return circular_state(self.radius, self.planar)
-
-    def mean_radius_au(self):
-        return self.radius
-
-    def plan_target(self):
-        return {"kind": "circular", "radius_m": self.radius * AU_M}
-
     def label(self):
         planet = planet_for_radius(self.radius)
         return f"{planet.capitalize()} orbit ({self.radius:g} au)" if planet else f"circular orbit ({self.radius:g} au)"
-
-    def radius_au(self):
-        return self.radius
 
     @classmethod
     def target_text(cls, target):
         return (f"target: circular orbit {target['radius_m'] / AU_M:.3f} au, phase free:\n"
                 "  miss = radius error and velocity error\n  against the circular velocity")
-
-    @classmethod
-    def check_target(cls, target, check):
-        if check.real("target.radius_m", target["radius_m"]) <= 0:
-            check.bad("target.radius_m", target["radius_m"], "a positive Sun distance (m)")
 
     @classmethod
     def measure_miss(cls, target, epoch_jd, t_s, state):

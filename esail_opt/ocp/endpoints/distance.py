@@ -11,60 +11,35 @@ import casadi as ca
 import numpy as np
 
 from esail_opt.errors import EsailError
-from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary, EndpointKind, circular_state, time_to_radius_days
-from esail_opt.ocp.schema import FLOAT, Key
+from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary, time_to_radius_days
+from esail_opt.ocp.endpoints.radius import RadiusEndpoint, radius_key
 from esail_opt.units import AU_M
 
-RADIUS = Key("radius_au", FLOAT, "Sun distance to reach", required=True, low=0.05, high=1000.0)
+RADIUS = radius_key("Sun distance to reach")
 
 
-class SunDistance(EndpointKind):
+class SunDistance(RadiusEndpoint):
     kind = "distance"
     summary = "reach Sun distance radius_au, any velocity (arrival only)"
     roles = ("arrival",)
     target_kind = "distance"
-    target_fields = (("radius_m",), ())
     guess = "outbound"  # flown out by simple steering laws (esail_opt.ocp.guess.outbound_guesses)
 
     @classmethod
     def keys(cls, role):
         return (RADIUS,)
 
-    @property
-    def radius(self) -> float:
-        return float(self["radius_au"])
-
-    def data(self):
-        return np.array([self.radius])
-
     def constraint(self, ctx):
         if ctx.planar:
             return Boundary.equal(ctx.x[0] - ctx.data[0])
         return Boundary.equal(ca.sumsqr(ctx.cartesian[0:3]) - ctx.data[0] ** 2)
 
-    def guess_state(self, t_tu, radius_hint):
-        return circular_state(self.radius, self.planar)
-
-    def mean_radius_au(self):
-        return self.radius
-
-    def plan_target(self):
-        return {"kind": "distance", "radius_m": self.radius * AU_M}
-
     def label(self):
         return f"Sun distance {self.radius:g} au"
-
-    def radius_au(self):
-        return self.radius
 
     @classmethod
     def target_text(cls, target):
         return f"target: Sun distance {target['radius_m'] / AU_M:g} au\n  (miss = radius error only)"
-
-    @classmethod
-    def check_target(cls, target, check):
-        if check.real("target.radius_m", target["radius_m"]) <= 0:
-            check.bad("target.radius_m", target["radius_m"], "a positive Sun distance (m)")
 
     @classmethod
     def measure_miss(cls, target, epoch_jd, t_s, state):

@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-from esail_opt.errors import ProblemError
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE, MovingBody
 from esail_opt.ocp.schema import DATE, FLOAT, TEXT, Key
 from esail_opt.units import AU_M, DAY_S
@@ -51,11 +50,6 @@ class SmallBody(MovingBody):
     @classmethod
     def keys(cls, role):
         return ELEMENT_KEYS + ((DEPARTURE_DATE,) if role == "departure" else (ARRIVAL_DATE,))
-
-    @classmethod
-    def check(cls, values, problem, role, source):
-        if role == "arrival" and values.get("date") and not problem.departure_date:
-            raise ProblemError(f"{source}: arrival.date = {values['date']!r} needs a dated departure (departure.date)")
 
     @classmethod
     def calendar_date(cls, values, role):

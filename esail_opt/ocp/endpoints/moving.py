@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.errors import ProblemError
 from esail_opt.ocp.endpoints.base import Boundary, EndpointKind, canonical_state
 from esail_opt.ocp.schema import DATE, Key
 from esail_opt.units import AU_M
@@ -28,6 +29,11 @@ class MovingBody(EndpointKind):
     def __init__(self, problem, role, values):
         super().__init__(problem, role, values)
         self.state_function = self.build_state_function()
+
+    @classmethod
+    def check(cls, values, problem, role, source):
+        if role == "arrival" and values.get("date") and not problem.departure_date:
+            raise ProblemError(f"{source}: arrival.date = {values['date']!r} needs a dated departure (departure.date)")
 
     def build_state_function(self):
         raise NotImplementedError

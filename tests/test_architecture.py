@@ -11,6 +11,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "esail_opt"
 BASE = {"esail_opt", "esail_opt.units", "esail_opt.errors", "esail_opt.backend", "esail_opt.io_atomic", "esail_opt.frozen",
+        "esail_opt.output_folder",
         "esail_opt.data"}
 ALLOWED = {  # layer -> the layers it may import
     "base": {"base"},

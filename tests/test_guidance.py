@@ -190,8 +190,8 @@ def test_closed_loop_ensemble_is_the_same_in_any_chunking(plan):
 def test_closed_loop_ensemble_resumes_from_its_checkpoint(plan, tmp_path):
     record = embedded_omni(gaps="stack")
     first = run_ensemble(plan, record, 2, "replan", seed=4, margin=MARGIN, chunks=2, workers=1, checkpoint=tmp_path)
-    saved = {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()}
+    saved = {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir() if p.name != ".lock"}
     assert len(saved) >= 3  # the manifest and the two chunks
     again = run_ensemble(plan, record, 2, "replan", seed=4, margin=MARGIN, chunks=2, workers=1, checkpoint=tmp_path)
     assert again.members == first.members
-    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir()} == saved  # read back: nothing flown or written again
+    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir() if p.name != ".lock"} == saved  # nothing flown again

@@ -153,21 +153,21 @@ def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record,
     assert manifest["inputs"]["runs"] == 4 and len(manifest["sha256"]) == 64
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     advice = "use another checkpoint folder, or delete"
-    for kwargs, differs in [({"runs": 2}, "runs 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v 40000.0 != 30000.0"),
-                            ({"margin": 0.3}, "margin 0.4 != 0.3"), ({"seed": 4}, "seed 3 != 4"),
-                            ({"mode": "passive"}, "mode 'active' != 'passive'"), ({"chunks": 1}, "chunks 2 != 1"),
-                            ({"replan_threshold_km": 5e4}, "replan_threshold_km 10000.0 != 50000.0")]:
+    for kwargs, differs in [({"runs": 2}, "runs: 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v: 40000.0 != 30000.0"),
+                            ({"margin": 0.3}, "margin: 0.4 != 0.3"), ({"seed": 4}, "seed: 3 != 4"),
+                            ({"mode": "passive"}, "mode: 'active' != 'passive'"), ({"chunks": 1}, "chunks: 2 != 1"),
+                            ({"replan_threshold_km": 5e4}, "replan_threshold_km: 10000.0 != 50000.0")]:
         args = {"runs": 4, "mode": "active", "seed": 3, "chunks": 2, **kwargs}
-        with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble .*{differs}.*{advice}"):
+        with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble: {differs}.*{advice}"):
             run_ensemble(plan, wind_record, workers=1, checkpoint=tmp_path, **args)
     other_wind = SyntheticWind().sample(len(wind_record), seed=5)
-    with pytest.raises(DataError, match=r"wind_source 'OMNI2 .*' != .*wind_sha256 '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
+    with pytest.raises(DataError, match=r"wind_source: 'OMNI2 .*' != .*wind_sha256: '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
         run_ensemble(plan, other_wind, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
     import dataclasses
 
     a_c = plan.sail["characteristic_acceleration_m_s2"]  # a plan with another sail
     other_plan = dataclasses.replace(plan, sail={**plan.sail, "characteristic_acceleration_m_s2": 1.01 * a_c})
-    with pytest.raises(DataError, match=r"plan_sha256 '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
+    with pytest.raises(DataError, match=r"plan_sha256: '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
         run_ensemble(plan=other_plan, record=wind_record, runs=4, mode="active", seed=3, chunks=2, workers=1,
                      checkpoint=tmp_path)
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # nothing in the folder was touched

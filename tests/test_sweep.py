@@ -30,7 +30,8 @@ def test_grid_axes_read_ranges_dates_and_lists():
     assert parse_grid("sail.max_cone_angle_deg=10,20,35").values == (10, 20, 35)
     assert parse_grid("arrival.radius_au=[0.723, 1.524]").values == (0.723, 1.524)
     for bad, message in (("nokey", "must read KEY="), (f"{AC}=1:2:x", "COUNT"), (f"{AC}=1:2:0", "out of range"),
-                         ("solver=1:2:3", "section.key"), (f"{AC}=a:b:3", "not a number")):
+                         ("solver=1:2:3", "section.key"), (f"{AC}=a:b:3", "START and STOP must be finite numbers"),
+                         (f"{AC}=0.5,nan", "nan is not a finite number"), (f"{AC}=[0.5, \"x\"]", "mix text and numbers")):
         with pytest.raises(ProblemError, match=message):
             parse_grid(bad)
 
@@ -48,13 +49,16 @@ def test_an_acceleration_sweep_is_continued_verified_and_decreasing(earth_mars):
     assert rows[1]["tf_days"] == pytest.approx(cold.solution.tf_days, abs=0.01)  # the same optimum as a cold start
 
 
-def test_failed_points_are_rows_with_their_error(earth_mars):
-    result = sweep(earth_mars, [GridAxis("sail.max_cone_angle_deg", (20.0, 95.0)),
-                                GridAxis("solver.max_tf_days", (400.0,))][:1], workers=1)
-    good, bad = result.rows
-    assert good["verified"] and bad["status"] == "error" and "out of range" in bad["error"]
-    infeasible = sweep(earth_mars.with_overrides(["solver.max_tf_days=400.0"]), [GridAxis(AC, (0.02,))], workers=1)
-    assert infeasible.rows[0]["status"] == "error" and "IPOPT" in infeasible.rows[0]["error"]
+def test_values_that_do_not_fit_the_problem_are_refused_before_any_work(earth_mars):
+    with pytest.raises(ProblemError, match=r"--grid sail\.max_cone_angle_deg: the value 95\.0 does not fit the problem: .*"
+                                           r"sail\.max_cone_angle_deg = 95\.0 is out of range; allowed: \(0\.0, 89\.0\]"):
+        sweep(earth_mars, [GridAxis("sail.max_cone_angle_deg", (20.0, 95.0))], workers=1)
+
+
+def test_failed_points_are_rows_with_their_whole_error(earth_mars):
+    result = sweep(earth_mars.with_overrides(["solver.max_tf_days=400.0"]), [GridAxis(AC, (0.02, 5.0))], workers=1)
+    bad, good = result.rows
+    assert good["verified"] and bad["status"] == "error" and "IPOPT" in bad["error"] and bad["error"].endswith(")")
     assert len(result.to_csv().splitlines()) == 3
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from esail_opt.backend import check_range
 from esail_opt.cli.common import add_parser, dumps, plots, print_json
+from esail_opt.cli.options import number
 from esail_opt.io_atomic import write_text_atomic
 from esail_opt.units import RPH_RAD_S, YEAR_S
 
@@ -160,18 +161,18 @@ def register(subparsers) -> None:
   esail-opt attitude --m-coefficient 0.0026 --out out/attitude   # the printed M of Bassetto et al.""",
                    description="Spin-axis dynamics of a spinning E-sail (Bassetto et al. 2019, Eqs. 27-47): the "
                                "linear nutation and precession periods (Eq. 43) and a nonlinear run.")
-    p.add_argument("--pitch-deg", type=float, default=5.0, help="initial pitch angle alpha_n of the spin axis, deg")
-    p.add_argument("--clock-deg", type=float, default=90.0, help="initial clock angle delta_n, deg")
-    p.add_argument("--spin-rph", type=float, default=40.0, help="spin rate, revolutions per hour")
-    p.add_argument("--tethers", type=int, default=500, help="number of tethers N (at least 3)")
-    p.add_argument("--length-m", type=float, default=2000.0, help="tether length L, m")
-    p.add_argument("--inertia-t", type=float, default=1000.0, help="transverse moment of inertia I_t, kg m^2")
-    p.add_argument("--lambda", dest="inertia_parameter", type=float, default=-0.5,
+    p.add_argument("--pitch-deg", type=number(), default=5.0, help="initial pitch angle alpha_n of the spin axis, deg")
+    p.add_argument("--clock-deg", type=number(), default=90.0, help="initial clock angle delta_n, deg")
+    p.add_argument("--spin-rph", type=number(), default=40.0, help="spin rate, revolutions per hour")
+    p.add_argument("--tethers", type=number(3, 100000, integer=True), default=500, help="number of tethers N (at least 3)")
+    p.add_argument("--length-m", type=number(), default=2000.0, help="tether length L, m")
+    p.add_argument("--inertia-t", type=number(), default=1000.0, help="transverse moment of inertia I_t, kg m^2")
+    p.add_argument("--lambda", dest="inertia_parameter", type=number(), default=-0.5,
                    help="inertia parameter lambda = (I_t - I_z)/I_t, in [-1, 1)")
-    p.add_argument("--voltage-kv", type=float, default=20.0, help="tether voltage, kV (sets sigma of Eq. 4)")
-    p.add_argument("--m-coefficient", type=float, default=None,
+    p.add_argument("--voltage-kv", type=number(), default=20.0, help="tether voltage, kV (sets sigma of Eq. 4)")
+    p.add_argument("--m-coefficient", type=number(), default=None,
                    help="shape coefficient M instead of the log-shape value (e.g. the printed 0.0026)")
-    p.add_argument("--duration-s", type=float, default=1200.0, help="simulated time, s")
+    p.add_argument("--duration-s", type=number(), default=1200.0, help="simulated time, s")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", default=None, metavar="DIR", help="write the figures and attitude.json here")
     p.set_defaults(func=_cmd_attitude)
@@ -181,12 +182,12 @@ def register(subparsers) -> None:
   esail-opt heliostationary --kp 2 --zeta 1 --vmax-factor 1.2 --json""",
                    description="Radial motion of an E-sail about its heliostationary point under P or PD voltage "
                                "control (Bassetto et al. 2019, Eqs. 16-26).")
-    p.add_argument("--insertion-error", type=float, default=0.01,
+    p.add_argument("--insertion-error", type=number(), default=0.01,
                    help="initial radial error nu_0 = r/r_0 - 1 (dimensionless, in [-0.5, 0.5])")
-    p.add_argument("--kp", type=float, default=2.0, help="proportional gain k_p (0: no control)")
-    p.add_argument("--zeta", type=float, default=None, help="damping ratio for PD control (needs k_p > 1)")
-    p.add_argument("--years", type=float, default=3.0, help="simulated time, years")
-    p.add_argument("--vmax-factor", type=float, default=None,
+    p.add_argument("--kp", type=number(), default=2.0, help="proportional gain k_p (0: no control)")
+    p.add_argument("--zeta", type=number(), default=None, help="damping ratio for PD control (needs k_p > 1)")
+    p.add_argument("--years", type=number(), default=3.0, help="simulated time, years")
+    p.add_argument("--vmax-factor", type=number(), default=None,
                    help="voltage limit V_max / V_bar (default: no limit)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", default=None, metavar="DIR", help="write the figure and heliostationary.json here")

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from esail_opt.cli.common import add_parser, plots, print_json, progress_enabled
+from esail_opt.cli.options import HOURS, RUNS, SEED, number
 from esail_opt.errors import DataError
 
 WIND_HELP = ("omni (the embedded OMNI2 1999-2018 record) | omni:DIR (NASA omni2_YYYY.dat files) | "
              "synthetic (calibrated to OMNI2, seeded) | nominal (the constant design wind)")
+NAVIGATE_FILES = ("ensemble.json", "ensemble.csv", "closest_approach.png")
 CLASS_LABELS = (">= 1", "0.1 - 1", "0.01 - 0.1", "0.001 - 0.01", "< 0.001", "residual < 1 m/s")
 # esail_opt.nav.flight.MODES and "replan" (spelled out here: the command line does not import CasADi to parse)
 _FLIGHT_MODES = ("passive", "active", "active-speed-gain", "active-orbital-speed")
@@ -85,6 +86,11 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
     from esail_opt.nav.io import load_plan
     from esail_opt.nav.montecarlo import run_ensemble
 
+    from esail_opt.output_folder import OutputFolder
+
+    folder = OutputFolder(args.out, "navigate", NAVIGATE_FILES) if args.out else None
+    if folder:
+        folder.check()  # before any flight
     plan = load_plan(args.plan)
     record = wind_source(args.wind, None, args.seed)
     if args.margin is None:
@@ -93,10 +99,10 @@ def _cmd_navigate(args: argparse.Namespace) -> int:
                           scheduler=args.scheduler, checkpoint=args.checkpoint, progress=progress_enabled(args),
                           replan_threshold_km=args.replan_threshold_km)
     summary = result.summary()
-    if args.out:
-        paths = result.save(args.out)
-        figure = plots().ensemble_figure(result, Path(args.out) / "closest_approach.png")
-        summary["files"] = [str(p) for p in paths] + [str(figure)]
+    if folder:
+        with folder.writing() as stage:
+            paths = list(result.save(stage)) + [plots().ensemble_figure(result, stage / "closest_approach.png")]
+        summary["files"] = [str(folder.final(p, stage)) for p in paths]
     if args.json:
         print_json(summary)
         return 0
@@ -135,10 +141,10 @@ def register(sub) -> None:
     p.add_argument("action", choices=("stats", "sample"),
                    help="stats: moments, correlation, memory, 27-day recurrence; sample: hourly CSV")
     p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
-    p.add_argument("--hours", type=int, metavar="N",
+    p.add_argument("--hours", type=HOURS, metavar="N",
                    help="length of a synthetic or nominal record, and of the sample (default: 20 years; "
                         "a sample of OMNI: the whole record)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the synthetic wind")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the synthetic wind")
     p.add_argument("--out", metavar="FILE", help="sample: CSV file to write (default: standard output)")
     p.add_argument("--json", action="store_true", help="stats: print as JSON")
     p.set_defaults(func=_cmd_wind)
@@ -151,15 +157,15 @@ def register(sub) -> None:
     p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
     p.add_argument("--wind", default="synthetic", metavar="SOURCE", help=WIND_HELP)
     p.add_argument("--mode", choices=NAV_MODES, default="active", help=MODE_HELP)
-    p.add_argument("--runs", type=int, default=100, help="number of spacecraft (launch dates drawn from the record)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the launch dates (and of a synthetic wind)")
-    p.add_argument("--voltage-kv", type=float, default=40.0, help="maximum tether voltage V0, kV")
-    p.add_argument("--margin", type=float, default=None,
+    p.add_argument("--runs", type=RUNS, default=100, help="number of spacecraft (launch dates drawn from the record)")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the launch dates (and of a synthetic wind)")
+    p.add_argument("--voltage-kv", type=number(1.0, 100.0), default=40.0, help="maximum tether voltage V0, kV")
+    p.add_argument("--margin", type=number(0.0, 5.0), default=None,
                    help="thrust margin: the sail gives (1 + margin) times the plan's acceleration at V0 in the design "
                         "wind (default: 0.4, the paper's sizing; 1.0 for --mode replan, which commands up to 0.6 of that)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask cluster: its scheduler address, or dask-local")
     p.add_argument("--checkpoint", metavar="DIR", help="save finished chunks here; a rerun resumes")
-    p.add_argument("--replan-threshold-km", type=float, default=1e4,
+    p.add_argument("--replan-threshold-km", type=number(0.0, 1e9, low_open=True), default=1e4,
                    help="replan mode: re-solve when the predicted arrival miss passes this, km (besides every 14 days and, "
                         "in the last 20 days, at every guidance boundary)")
     p.add_argument("--out", metavar="DIR", help="write ensemble.json, ensemble.csv and closest_approach.png here")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from esail_opt.cli.common import add_parser, dumps, plots, print_json
 
@@ -12,12 +11,18 @@ def _cmd_summary(args: argparse.Namespace) -> int:
     from esail_opt.physics.baseline import format_summary, summary
     from esail_opt.io_atomic import write_text_atomic
 
+    from esail_opt.output_folder import OutputFolder
+
+    folder = OutputFolder(args.out, "summary", ("summary.json", "*.png")) if args.out is not None else None
+    if folder:
+        folder.check()
     s = summary()
     figures = []
-    if args.out is not None:
-        figures = [str(p) for p in plots().physics_figures(Path(args.out))]
-        s["figures"] = figures
-        write_text_atomic(Path(args.out) / "summary.json", dumps(s))
+    if folder:
+        with folder.writing() as stage:
+            figures = [str(folder.final(p, stage)) for p in plots().physics_figures(stage)]
+            s["figures"] = figures
+            write_text_atomic(stage / "summary.json", dumps(s))
     if args.json:
         print_json(s)
     else:

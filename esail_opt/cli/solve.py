@@ -11,6 +11,7 @@ import argparse
 from pathlib import Path
 
 from esail_opt.cli.common import add_parser, plots, print_json
+from esail_opt.cli.options import number
 
 
 def _cmd_problems(args: argparse.Namespace) -> int:
@@ -29,8 +30,27 @@ def coast_lines(arcs_days: list) -> str:
     return "; ".join(f"day {a:.2f} to {b:.2f} ({b - a:.2f} days)" for a, b in arcs_days)
 
 
-def solve_and_write(args: argparse.Namespace):
-    """Solve and verify by replay (unless --unverified lets an unverified one through); write under --out."""
+SOLVE_FILES = ("solution.json", "solution.npz", "plan.json", "plan.csv", "plan.oem", "*.png")
+"""What ``solve`` and ``run`` write into ``--out`` (and ``export`` beside the plan): the folder's own files."""
+
+
+def output_folder(args: argparse.Namespace):
+    """The checked ``--out`` folder of solve or run (None without --out), refused before any work."""
+    from esail_opt.output_folder import OutputFolder
+
+    if not args.out:
+        return None
+    folder = OutputFolder(args.out, "solve", SOLVE_FILES)
+    folder.check()
+    return folder
+
+
+def solve_and_write(args: argparse.Namespace, folder=None, stage: Path | None = None):
+    """Solve and verify by replay (unless --unverified lets an unverified one through); write into ``stage``.
+
+    ``folder`` is the checked ``--out`` folder and ``stage`` its staging folder (:mod:`esail_opt.output_folder`):
+    the summary names the files where they will be once the run succeeds.
+    """
     from esail_opt.nav.io import save_plan
     from esail_opt.nav.verify import solve_verified
     from esail_opt.ocp.catalog import resolve_problem_path
@@ -43,13 +63,12 @@ def solve_and_write(args: argparse.Namespace):
                              require=not args.unverified)
     solution, plan = outcome.solution, outcome.plan
     summary = outcome.summary()
-    if args.out:
-        out = Path(args.out)
-        summary["figures"] = [str(p) for p in plots().solution_figures(solution, out)]
+    if stage is not None:
+        summary["figures"] = [str(folder.final(p, stage)) for p in plots().solution_figures(solution, stage)]
         solution.extra.update({k: summary[k] for k in ("figures", "verified", "verification", "replay_miss_position_km",
                                                        "replay_miss_velocity_m_s") if k in summary})
-        solution.save(out)
-        summary["plan"] = str(save_plan(plan, out / "plan.json"))
+        solution.save(stage)
+        summary["plan"] = str(folder.final(save_plan(plan, stage / "plan.json"), stage))
     return solution, plan, summary, outcome
 
 
@@ -73,7 +92,12 @@ def format_solution(s: dict) -> str:
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
-    _, _, summary, _ = solve_and_write(args)
+    folder = output_folder(args)
+    if folder is None:
+        _, _, summary, _ = solve_and_write(args)
+    else:
+        with folder.writing() as stage:
+            _, _, summary, _ = solve_and_write(args, folder, stage)
     if args.json:
         print_json(summary)
     else:
@@ -130,11 +154,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from esail_opt.nav.io import load_plan
     from esail_opt.nav.propagate import replay
 
-    out = Path(args.out)
-    _, _, summary, _ = solve_and_write(args)
-    plan = load_plan(out / "plan.json")  # fly what was written, as a user would
-    result = replay(plan)
-    figure = plots().replay_figure(plan, result, out / "replay.png")
+    from esail_opt.ocp.catalog import resolve_problem_path
+
+    if args.out is None:
+        args.out = str(Path("out") / Path(resolve_problem_path(args.file)).stem)
+    folder = output_folder(args)
+    with folder.writing() as stage:
+        _, _, summary, _ = solve_and_write(args, folder, stage)
+        plan = load_plan(stage / "plan.json")  # fly what was written, as a user would
+        result = replay(plan)
+        figure = folder.final(plots().replay_figure(plan, result, stage / "replay.png"), stage)
     rows = [
         ("problem", summary["problem"]),
         ("status", f"{summary['status']} ({summary['ipopt_status']})"),
@@ -159,10 +188,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _verification_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--replay-tol-km", type=float, metavar="KM",
+    p.add_argument("--replay-tol-km", type=number(1e-3, 1e7), metavar="KM",
                    help="position miss the replayed plan may have at the target (default: the problem's "
                         "solver.replay_tol_km, 100 km); the mesh is refined until it is met")
-    p.add_argument("--replay-tol-m-s", type=float, metavar="M_S",
+    p.add_argument("--replay-tol-m-s", type=number(1e-6, 1e4), metavar="M_S",
                    help="velocity miss allowed (default: the problem's solver.replay_tol_m_s, 0.1 m/s)")
     p.add_argument("--unverified", action="store_true",
                    help="return a solution whose replay misses the tolerance, marked unverified, instead of failing")
@@ -182,7 +211,8 @@ def register(sub) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
     p.add_argument("--out", metavar="DIR", help="write solution.json, solution.npz, plan.json and the figures here "
-                   "(no files without it)")
+                   "(no files without it); the folder must be new, empty or an earlier solve's, and is replaced only "
+                   "when the solve succeeds")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--warm-start", metavar="DIR", help="start from the solution saved in DIR by an earlier --out")
     _verification_options(p)
@@ -207,11 +237,12 @@ def register(sub) -> None:
     p.set_defaults(func=_cmd_export)
 
     p = add_parser(sub, "run", "the main job: solve a problem, write its plan, replay it, print and plot", """
-  esail-opt run                               # earth_mars into out/
+  esail-opt run                               # earth_mars into out/earth_mars
   esail-opt run earth_venus --out out/venus""")
     p.add_argument("file", metavar="PROBLEM", nargs="?", default="earth_mars", help="problem file or shipped name")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
-    p.add_argument("--out", metavar="DIR", default="out", help="output directory")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: out/PROBLEM); it must be new, empty or an "
+                   "earlier solve's, and is replaced only when the run succeeds")
     _verification_options(p)
     p.set_defaults(func=_cmd_run)

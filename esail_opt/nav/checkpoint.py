@@ -11,6 +11,10 @@ folder and what differs), never silently reused, and nothing in it is deleted.
 A chunk file records the hash of its ensemble, its chunk number and its start hours; a chunk file
 that is not valid JSON, lacks a key, has lists of the wrong length or another hash is not trusted:
 it is flown again (and a warning logged).
+
+One run at a time holds a checkpoint folder: opening it takes an exclusive lock on ``.lock``
+(released when the run ends, however it ends), so a second run started on the same folder, with
+the same inputs or other ones, is refused while the first one runs.
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ from esail_opt.nav.plan import NavigationPlan
 from esail_opt.wind.omni import WindRecord
 
 MANIFEST = "manifest.json"
+LOCK = ".lock"
+MAX_SHOWN = 3  # differing inputs a refusal names (the first ones, by path)
 FORMAT = 1
 # the per-spacecraft lists every chunk result carries (besides what closest_approach adds)
 REQUIRED_KEYS = ("start_hours", "distance_km", "relative_speed_m_s", "escape_ratio")
@@ -83,6 +89,27 @@ def ensemble_inputs(plan: NavigationPlan, record: WindRecord, *, mode: str, runs
     }
 
 
+def differences(old, new, path: str = "") -> list[str]:
+    """The inputs that differ, innermost first, as ``path: old != new`` with short values."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        out = []
+        for key in list(new) + [k for k in old if k not in new]:
+            where = f"{path}.{key}" if path else str(key)
+            if key not in old:
+                out.append(f"{where}: (absent) != {_short(new[key])}")
+            elif key not in new:
+                out.append(f"{where}: {_short(old[key])} != (absent)")
+            else:
+                out += differences(old[key], new[key], where)
+        return out
+    return [] if old == new else [f"{path}: {_short(old)} != {_short(new)}"]
+
+
+def _short(value, limit: int = 72) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def inputs_hash(inputs: dict) -> str:
     """The content hash of an ensemble's inputs."""
     return _sha256_json(inputs)
@@ -100,7 +127,36 @@ class Checkpoint:
         self.inputs = inputs
         self.hash = inputs_hash(inputs)
         self.check = check
+        self._lock = None
         self._open()
+
+    def _claim(self) -> None:
+        """Hold the folder's lock for as long as this object lives; DataError when another run holds it."""
+        import fcntl
+        import os
+
+        fd = os.open(self.directory / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.read(fd, 64).decode("ascii", "replace").strip() or "unknown"
+            os.close(fd)
+            raise DataError(f"checkpoint {self.directory}: in use by another run (process {holder}); wait for it "
+                            "to end, or use another checkpoint folder") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, str(os.getpid()).encode())
+        self._lock = fd
+
+    def close(self) -> None:
+        """Release the folder (also done when the object is collected or the process ends)."""
+        if self._lock is not None:
+            import os
+
+            os.close(self._lock)
+            self._lock = None
+
+    def __del__(self):
+        self.close()
 
     def _open(self) -> None:
         d = self.directory
@@ -110,6 +166,7 @@ class Checkpoint:
             d.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise DataError(f"checkpoint {d}: cannot create the folder ({exc.strerror or exc})") from None
+        self._claim()
         manifest = d / MANIFEST
         advice = f"use another checkpoint folder, or delete {d} to start afresh"
         if not manifest.exists():
@@ -129,12 +186,12 @@ class Checkpoint:
             raise DataError(f"checkpoint {d}: {MANIFEST} is unreadable ({exc}); {advice}") from None
         if saved.get("sha256") == self.hash and saved_inputs == self.inputs:
             return
-        diffs = [f"{k} {saved_inputs.get(k, '(absent)')!r} != {v!r}" for k, v in self.inputs.items()
-                 if saved_inputs.get(k, "(absent)") != v]
-        diffs += [f"{k} {saved_inputs[k]!r} != (absent)" for k in saved_inputs if k not in self.inputs]
+        diffs = differences(saved_inputs, self.inputs)
+        shown = "; ".join(diffs[:MAX_SHOWN]) + (f"; and {len(diffs) - MAX_SHOWN} more" if len(diffs) > MAX_SHOWN else "")
         what = "sweep" if self.inputs.get("kind") == "sweep" else "ensemble"
-        raise DataError(f"checkpoint {d}: written for another {what} (the folder's {MANIFEST} says, against "
-                        f"this run's: " + "; ".join(diffs or ["its hash differs"]) + f"); {advice}")
+        self.close()
+        raise DataError(f"checkpoint {d}: written for another {what}: {shown or 'its hash differs'} (the folder's "
+                        f"value first, this run's second); {advice}")
 
     def chunk_path(self, i: int) -> Path:
         if self.check is not None:

@@ -235,8 +235,12 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         a[3], a[4] = client.scatter(a[3]), client.scatter(a[4])
         return a
 
-    run_chunks(_run_chunk, [(i, args_of(idx)) for i, idx in todo], done,
-               workers=1 if threaded else workers, scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
+    try:
+        run_chunks(_run_chunk, [(i, args_of(idx)) for i, idx in todo], done, workers=1 if threaded else workers,
+                   scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
+    finally:
+        if ckpt:
+            ckpt.close()  # the folder is free for the next run
     members: dict[str, list] = {}
     for i in range(chunks):
         for k, v in results[i].items():

@@ -5,17 +5,47 @@ Used by the ensembles (:mod:`esail_opt.nav.montecarlo`) and the sweeps (:mod:`es
 chunk), on a process pool (``workers`` > 1), or on a Dask cluster (``scheduler`` = an address, or
 "dask-local" for a local cluster of ``workers`` processes), and hands each result to ``done`` as it
 finishes. A scheduler that does not answer within :data:`SCHEDULER_TIMEOUT_S` is an EsailError.
+
+Local worker processes end with the run, however it ends: when a chunk fails, on Ctrl-C or SIGTERM
+(the command turns SIGTERM into an exit), the pool is terminated; and each worker watches its parent
+(:data:`PARENT_POLL_S`), so that after a ``kill -9`` of the parent the workers exit on their own
+instead of computing on for nobody.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import os
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import threading
+import time
 from typing import Callable, Iterable
 
 from esail_opt.errors import EsailError
 
 SCHEDULER_TIMEOUT_S = 5.0  # seconds to reach a Dask scheduler before giving up
+PARENT_POLL_S = 1.0  # how often a local worker checks that the process that started it is alive
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """Pool initializer: exit this worker as soon as its parent is gone (re-parented to another process)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle: it terminates the pool
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the pool's terminate() ends a worker at once
+
+    def watch():
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(1)
+            time.sleep(PARENT_POLL_S)
+
+    threading.Thread(target=watch, name="esail_opt-parent-watch", daemon=True).start()
+
+
+def _call(task):
+    i, fn, args = task
+    return i, fn(*args)
 
 
 def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object], None], *, workers: int = 1,
@@ -37,11 +67,16 @@ def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object
                     done(futures[fut], fut.result())
                     bar.update(1)
         elif len(tasks) > 1 and workers > 1:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futures = {pool.submit(fn, *a): i for i, a in tasks}
-                for fut in as_completed(futures):
-                    done(futures[fut], fut.result())
+            pool = multiprocessing.get_context("fork").Pool(min(workers, len(tasks)), initializer=_watch_parent,
+                                                            initargs=(os.getpid(),))
+            try:
+                for i, result in pool.imap_unordered(_call, [(i, fn, a) for i, a in tasks]):
+                    done(i, result)
                     bar.update(1)
+                pool.close()
+            finally:
+                pool.terminate()  # a failed chunk, Ctrl-C or SIGTERM: no worker computes on
+                pool.join()
         else:
             for i, a in tasks:
                 done(i, fn(*a))

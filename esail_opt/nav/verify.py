@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass, field
 
 from esail_opt.astro.dynamics import CANONICAL
-from esail_opt.errors import SolveError
+from esail_opt.errors import EsailError, SolveError
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.propagate import ReplayResult, replay
 from esail_opt.ocp.nlp_cache import NlpCache
@@ -218,7 +218,7 @@ def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, t
     starts = [(name, outcome)]
     try:
         starts.append((other, _refined(problem, tolerance, solve(problem, cache=cache), cache)))
-    except SolveError as exc:
+    except EsailError as exc:  # a start that fails is recorded with its error; the other is kept
         starts.append((other, str(exc)))
     return _keep_best(starts)
 

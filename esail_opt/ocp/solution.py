@@ -170,13 +170,8 @@ class Solution:
         return guess_from_arcs(self._arcs_tu(), nu, self.tf_days / CANONICAL.time_days, 0.0)
 
     # --- persistence ----------------------------------------------------------------------------------
-    def save(self, directory: str | Path) -> Path:
-        """Write ``solution.json`` (summary, problem, phase layout) and ``solution.npz`` (arrays)."""
-        from esail_opt.io_atomic import write_bytes_atomic, write_text_atomic
-
-        d = Path(directory)
-        d.mkdir(parents=True, exist_ok=True)
-        meta = {
+    def _meta(self) -> dict:
+        return {
             "schema": SOLUTION_SCHEMA,
             "summary": self.summary(),
             "problem": self.problem.to_dict(),
@@ -185,10 +180,34 @@ class Solution:
             "radau_degree": self.radau_degree,
             "phases": [{"kind": p.kind, "t_start_days": p.t_start_days, "t_end_days": p.t_end_days} for p in self.phases],
         }
-        arrays = {}
-        for i, p in enumerate(self.phases):
-            for name in ("mesh", "state_tau", "control_tau", "states", "controls"):
-                arrays[f"p{i}_{name}"] = getattr(p, name)
+
+    def _arrays(self) -> dict:
+        return {f"p{i}_{name}": getattr(p, name) for i, p in enumerate(self.phases)
+                for name in ("mesh", "state_tau", "control_tau", "states", "controls")}
+
+    def to_dict(self) -> dict:
+        """The solution as plain JSON values (every number exact: floats round-trip through their repr)."""
+        return {"meta": json.loads(json.dumps(self._meta(), default=_json_default)),
+                "arrays": {k: {"shape": list(np.shape(v)), "data": np.ravel(v).tolist()} for k, v in self._arrays().items()}}
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "<dict>") -> "Solution":
+        """The solution of :meth:`to_dict` (EsailError naming ``source`` when it is not one)."""
+        try:
+            arrays = {k: np.asarray(v["data"], dtype=float).reshape([int(n) for n in v["shape"]])
+                      for k, v in data["arrays"].items()}
+            return cls._from_saved(Path(source), data["meta"], arrays)
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+            raise EsailError(f"{source}: not a saved solution ({type(exc).__name__}: {exc})") from None
+
+    def save(self, directory: str | Path) -> Path:
+        """Write ``solution.json`` (summary, problem, phase layout) and ``solution.npz`` (arrays)."""
+        from esail_opt.io_atomic import write_bytes_atomic, write_text_atomic
+
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        meta = self._meta()
+        arrays = self._arrays()
         import io
 
         buf = io.BytesIO()
@@ -199,12 +218,28 @@ class Solution:
 
     @classmethod
     def load(cls, directory: str | Path) -> "Solution":
+        """Read a solution saved by :meth:`save`; EsailError naming the file when it is missing, damaged or foreign."""
+        import zipfile
+
         d = Path(directory)
+        if not d.is_dir():
+            what = "is a file" if d.exists() else "does not exist"
+            raise EsailError(f"{d}: {what}; a warm start is the folder an earlier `esail-opt solve --out` wrote "
+                             "(solution.json and solution.npz)")
+        for name in ("solution.json", "solution.npz"):
+            if not (d / name).is_file():
+                raise EsailError(f"{d}: {name} is missing; a saved solution is solution.json and solution.npz "
+                                 "(written by esail-opt solve --out)")
         try:
-            meta = json.loads((d / "solution.json").read_text())
-            arrays = np.load(d / "solution.npz")
-        except (OSError, ValueError) as exc:
-            raise EsailError(f"{d}: cannot read solution.json / solution.npz: {exc}") from exc
+            meta = json.loads((d / "solution.json").read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+            raise EsailError(f"{d / 'solution.json'}: not a saved solution ({type(exc).__name__}: {exc})") from None
+        try:
+            with np.load(d / "solution.npz", allow_pickle=False) as npz:
+                arrays = {k: npz[k] for k in npz.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+            raise EsailError(f"{d / 'solution.npz'}: damaged or not a saved solution's arrays ({type(exc).__name__}: "
+                             f"{exc or 'empty or truncated'}); save it again with esail-opt solve --out") from None
         if not isinstance(meta, dict) or meta.get("schema") != SOLUTION_SCHEMA:
             schema = meta.get("schema") if isinstance(meta, dict) else None
             raise EsailError(f"{d / 'solution.json'}: schema = {schema!r}; this version reads {SOLUTION_SCHEMA}")
@@ -216,6 +251,8 @@ class Solution:
         except (TypeError, ValueError, IndexError, AttributeError) as exc:
             raise EsailError(f"{d}: the saved solution is malformed ({type(exc).__name__}: {exc}); "
                              "save it again with esail-opt solve --out") from None
+        except EsailError as exc:
+            raise EsailError(f"{d}: the saved solution's problem is not valid here: {exc}") from None
 
     @classmethod
     def _from_saved(cls, d: Path, meta: dict, arrays) -> "Solution":
@@ -226,6 +263,18 @@ class Solution:
             for i, ph in enumerate(meta["phases"])
         ]
         problem = Problem.from_dict(meta["problem"], source=str(d / "solution.json"))
+        nx = 4 if s["frame"] == "planar" else 6
+        t_prev = 0.0
+        for i, ph in enumerate(phases):
+            arrays_ok = all(np.issubdtype(np.asarray(a).dtype, np.number) and np.all(np.isfinite(a))
+                            for a in (ph.mesh, ph.state_tau, ph.control_tau, ph.states, ph.controls))
+            shapes_ok = (ph.states.ndim == 2 and ph.states.shape == (nx, ph.state_tau.size) and ph.controls.ndim == 2
+                         and ph.controls.shape[1] == ph.control_tau.size)
+            times_ok = abs(ph.t_start_days - t_prev) < 1e-6 and ph.t_end_days > ph.t_start_days
+            if not (arrays_ok and shapes_ok and times_ok):
+                raise ValueError(f"phase {i} ({ph.kind}) has arrays of shapes {ph.states.shape} (states), "
+                                 f"{ph.controls.shape} (controls) or times that do not fit a {s['frame']} solution")
+            t_prev = ph.t_end_days
         return cls(problem, s["frame"], s["law"], s["transcription"], meta["radau_degree"], meta["epoch_jd"],
                    meta["departure_offset_days"], phases, s["iterations"], s["build_seconds"], s["solve_seconds"],
                    s["wall_seconds"], s["max_constraint_violation"], s["ipopt_status"],

@@ -11,11 +11,12 @@
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
-from esail_opt.errors import SolveError
+from esail_opt.errors import EsailError, ProblemError, SolveError
 from esail_opt.ocp.guess import (OUTBOUND, Guess, guess_from_result, initial_guess, outbound_guesses,
                                  planar_template_problem, template_guesses, template_radii)
 from esail_opt.ocp.mesh import refined_mesh, segment_errors
@@ -33,6 +34,15 @@ def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settin
     phases = warm_start.phases
     return (warm_start.transcription == settings.transcription and len(phases) == len(specs)
             and all(p.kind == q.kind and abs(len(p.mesh) - len(q.mesh)) <= 1 for p, q in zip(phases, specs)))
+
+
+def _check_warm_start(problem: Problem, model, warm_start: Solution) -> None:
+    """Refuse a warm start whose states are not this problem's (another frame or coordinates)."""
+    if warm_start.frame != problem.frame or warm_start.coordinates != model.coordinates:
+        raise ProblemError(
+            f"{warm_start.problem.source}: a warm start of frame '{warm_start.frame}' ({warm_start.coordinates} "
+            f"coordinates) cannot start {problem.source}, a '{problem.frame}' problem ({model.coordinates} "
+            "coordinates); warm-start from a solution of the same frame and solver.coordinates")
 
 
 MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
@@ -107,6 +117,8 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
         return _solve_by_continuation(problem, cache)
     model = build_model(problem)
+    if warm_start is not None:
+        _check_warm_start(problem, model, warm_start)
     departure = problem.endpoint("departure")
     arrival = problem.endpoint("arrival")
     settings = problem.solver
@@ -129,41 +141,88 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     else:
         starts = [initial_guess(model, departure, arrival, relax, 0.0)]
 
-    best, errors, total_iter, total_build, total_solve = None, [], 0, 0.0, 0.0
-    for guess in starts:
-        try:
-            if warm_start is not None and relax:
-                # the warm solution already knows the thrust/coast structure: go to the phased solve
-                result = None
-                arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days) for p in warm_start.phases]
-            else:
-                mesh = phase_mesh(model, guess, 0.0, guess.tf, n_relaxed)
-                result = solve_phases(model, transcription, [PhaseSpec("relaxed" if relax else "thrust", mesh, guess.tf)],
-                                      departure, arrival, guess, window, warm=warm_start is not None,
-                                      multipliers=warm_start.multipliers if warm_duals else None, max_iter=max_iter,
-                                      warm_mode=warm_mode, cache=cache)
-                total_iter += result.iterations
-                total_build += result.build_seconds
-                total_solve += result.solve_seconds
-                arcs = detect_arcs(model, result) if relax else None
-        except SolveError as exc:
-            errors.append(str(exc))
+    run = _Run(model, transcription, departure, arrival, window, relax, n, n_relaxed, warm_start, warm_duals, max_iter,
+               warm_mode, cache)
+    best, tried = None, []
+    for k, start in enumerate(starts):
+        try:  # a start that fails is recorded, and the others go on
+            result = run.solve_start(start)
+        except (EsailError, RuntimeError) as exc:  # RuntimeError: CasADi could not evaluate this start's NLP
+            tried.append({"start": k, "error": str(exc) if isinstance(exc, EsailError) else
+                          f"{problem.source}: the NLP of start {k} could not be evaluated ({str(exc).splitlines()[-1]})"})
             continue
-        if relax:
+        tf = sum(p.duration for p in result.phases)
+        tried.append({"start": k, "tf_days": tf * CANONICAL.time_days})
+        if best is None or tf < sum(p.duration for p in best.phases):
+            best = result
+    if best is None:
+        errors = [t["error"] for t in tried]
+        raise SolveError(errors[-1] if len(errors) == 1 else f"all {len(errors)} starts failed; last: {errors[-1]}")
+    solution = Solution.from_result(
+        problem, model, best, transcription, problem.epoch_jd,
+        iterations=run.iterations, build_seconds=run.build_seconds, solve_seconds=run.solve_seconds,
+        wall_seconds=time.perf_counter() - t_all,
+    )
+    if len(tried) > 1:
+        solution.extra["solve_starts"] = tried
+    return solution
+
+
+@dataclass
+class _Run:
+    """One solve's pieces and the effort its NLP solves cost, summed over every start."""
+
+    model: object
+    transcription: object
+    departure: object
+    arrival: object
+    window: float
+    relax: bool
+    segments: int
+    relaxed_segments: int
+    warm_start: Solution | None
+    warm_duals: bool
+    max_iter: int | None
+    warm_mode: str
+    cache: NlpCache | None
+    iterations: int = 0
+    build_seconds: float = 0.0
+    solve_seconds: float = 0.0
+
+    def nlp(self, specs, guess, warm: bool, multipliers=None, warm_mode: str | None = None,
+            capped: bool = True) -> NlpResult:
+        result = solve_phases(self.model, self.transcription, specs, self.departure, self.arrival, guess, self.window,
+                              warm=warm, multipliers=multipliers, max_iter=self.max_iter if capped else None,
+                              warm_mode=warm_mode or self.warm_mode, cache=self.cache)
+        self.iterations += result.iterations
+        self.build_seconds += result.build_seconds
+        self.solve_seconds += result.solve_seconds
+        return result
+
+    def solve_start(self, guess: Guess) -> NlpResult:
+        """From one start: the structure (relaxed solve), the linked phases, Sundman spacing, mesh refinement."""
+        model, settings, warm_start = self.model, self.model.problem.solver, self.warm_start
+        if warm_start is not None and self.relax:
+            # the warm solution already knows the thrust/coast structure: go to the phased solve
+            result = None
+            arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days)
+                    for p in warm_start.phases]
+        else:
+            mesh = phase_mesh(model, guess, 0.0, guess.tf, self.relaxed_segments)
+            result = self.nlp([PhaseSpec("relaxed" if self.relax else "thrust", mesh, guess.tf)], guess,
+                              warm=warm_start is not None,
+                              multipliers=warm_start.multipliers if (self.warm_duals and warm_start) else None)
+            arcs = detect_arcs(model, result) if self.relax else None
+        if self.relax:
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
-                duals = warm_start.multipliers if (warm_duals and warm_start is not None and result is None) else None
-                specs = phases_from_arcs(arcs, n, model, seed)
+                duals = warm_start.multipliers if (self.warm_duals and warm_start is not None and result is None) else None
+                specs = phases_from_arcs(arcs, self.segments, model, seed)
                 if result is None and _same_layout_within_one(specs, warm_start, settings):
                     # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
-                    specs = [PhaseSpec(p.kind, np.asarray(p.mesh, dtype=float), (p.t_end_days - p.t_start_days) / CANONICAL.time_days)
-                             for p in warm_start.phases]
-                result = solve_phases(model, transcription, specs, departure, arrival,
-                                      seed, window, warm=warm_start is not None, multipliers=duals, max_iter=max_iter,
-                                      warm_mode=warm_mode, cache=cache)
-                total_iter += result.iterations
-                total_build += result.build_seconds
-                total_solve += result.solve_seconds
+                    specs = [PhaseSpec(p.kind, np.asarray(p.mesh, dtype=float),
+                                       (p.t_end_days - p.t_start_days) / CANONICAL.time_days) for p in warm_start.phases]
+                result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals)
                 simplified = simplify_arcs(result)
                 if len(simplified) == len(result.phases):
                     break
@@ -172,26 +231,13 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
             seed = guess_from_result(result)
             specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
                      for p in result.phases]
-            try:
-                result = solve_phases(model, transcription, specs, departure, arrival, seed, window, warm=True, cache=cache)
-            except SolveError as exc:
-                errors.append(str(exc))
-                continue
-            total_iter += result.iterations
-            total_build += result.build_seconds
-            total_solve += result.solve_seconds
+            result = self.nlp(specs, seed, warm=True, warm_mode="warm", capped=False)
         if settings.mesh_tol > 0:
-            result, extra = refine_phases(model, transcription, result, departure, arrival, window, cache)
-            total_iter += extra["iterations"]
-            total_build += extra["build_seconds"]
-            total_solve += extra["solve_seconds"]
-        tf = sum(p.duration for p in result.phases)
-        if best is None or tf < sum(p.duration for p in best.phases):
-            best = result
-    if best is None:
-        raise SolveError(errors[-1] if len(errors) == 1 else f"all {len(errors)} starts failed; last: {errors[-1]}")
-    return Solution.from_result(
-        problem, model, best, transcription, problem.epoch_jd,
-        iterations=total_iter, build_seconds=total_build, solve_seconds=total_solve,
-        wall_seconds=time.perf_counter() - t_all,
-    )
+            result, extra = refine_phases(model, self.transcription, result, self.departure, self.arrival, self.window,
+                                          self.cache)
+            self.iterations += extra["iterations"]
+            self.build_seconds += extra["build_seconds"]
+            self.solve_seconds += extra["solve_seconds"]
+        return result
+
+

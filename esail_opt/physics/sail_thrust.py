@@ -25,6 +25,7 @@ from esail_opt import backend as bk
 from esail_opt.physics.laws import info_of
 
 _NORM_EPS = 1e-16  # keeps |w| differentiable at w = 0 (a coast of the cone model)
+_ZERO_ATTITUDE = 1e-12  # an attitude vector shorter than this is no direction (a coast): flown Sun-facing
 
 
 @dataclass(frozen=True)
@@ -82,12 +83,17 @@ class SailThrust:
 
         Between a plan's control points the interpolant of a unit normal is not of unit length, and
         a throttle interpolated between values at 1 can pass 1 by rounding; the spacecraft flies the
-        normal's direction and a saturated throttle. The cone model's w is flown as it is.
+        normal's direction and a saturated throttle. A zero attitude (a plan's coast carries no
+        controls) is flown Sun-facing, n = R, so that every flight has a defined attitude. The cone
+        model's w is flown as it is.
         """
         if self.is_thrust_vector:
             return u
         attitude = self.attitude_rtn(u)
-        n = bk.scale(1.0 / bk.norm(attitude), attitude)
+        size = bk.norm(attitude)
+        defined = size > _ZERO_ATTITUDE
+        scale = 1.0 / bk.if_else(defined, size, 1.0)
+        n = bk.vector(attitude[0] * scale + bk.if_else(defined, 0.0, 1.0), attitude[1] * scale, attitude[2] * scale)
         rows = [n[0], n[1]] + ([n[2]] if self.n_attitude == 3 else [])
         if self.with_throttle:
             rows.append(bk.fmin(bk.fmax(u[self.n_attitude], 0.0), 1.0))

@@ -79,7 +79,7 @@ def build_launch_window_figure(result) -> Figure:
         tf = np.array([r["tf_days"] for r in rows])
         sc = ax.scatter(dep, arr, c=tf, cmap="viridis_r", s=36, edgecolor="k", linewidth=0.4)
         fig.colorbar(sc, ax=ax, label="time of flight t$_f$ (days)")
-        best = int(np.argmin(tf))
+        best = rows.index(result.summary()["best"])  # the one best the command line prints too
         ax.plot(dep[best], arr[best], "*", ms=16, color="tab:red", markeredgecolor="k",
                 label=f"best: depart {rows[best]['departure_date']}, t$_f$ = {tf[best]:.1f} d")
         for days in (300, 500, 700):

@@ -3,7 +3,9 @@
 ``KEY=START:STOP:COUNT`` gives COUNT evenly spaced numbers from START to STOP (both included);
 ``KEY=2030-01-01:2032-03-01:27`` (ISO dates) COUNT evenly spaced dates, as ISO dates;
 ``KEY=a,b,c`` (or a TOML list ``[a, b, c]``) an explicit list. KEY is a problem key
-(``section.key``, :mod:`esail_opt.ocp.problem`); every value is checked by the problem itself.
+(``section.key``, :mod:`esail_opt.ocp.problem`); :func:`check_grid` checks every value against the
+problem, as its own override, before any point is solved (a key the problem does not have, a value
+of the wrong type or out of its range is refused with the problem's own message, whole).
 """
 
 from __future__ import annotations
@@ -33,14 +35,22 @@ class GridAxis:
 
     def override(self, value) -> str:
         """The ``key=value`` override of one value (a TOML literal)."""
+        if isinstance(value, bool):
+            return f"{self.key}={'true' if value else 'false'}"
         return f'{self.key}="{value}"' if isinstance(value, str) else f"{self.key}={value!r}"
 
 
 def _literal(text: str, spec: str):
+    """A TOML literal (number, quoted string, true/false, list); a bare word is text, as ``--set`` reads it."""
+    text = text.strip()
     try:
-        return tomllib.loads(f"v = {text.strip()}")["v"]
+        return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
-        raise ProblemError(f"--grid {spec!r}: {text.strip()!r} is not a number, a quoted string or a date") from None
+        if text.replace("_", "").replace("-", "").isalnum() and not text[:1].isdigit() and text[:1] not in "+-.":
+            return text
+        raise ProblemError(f"--grid {spec!r}: {text!r} is not a number, a quoted string, a word or a date") from None
+    except RecursionError:
+        raise ProblemError(f"--grid {spec!r}: the value is nested too deeply") from None
 
 
 def parse_grid(spec: str) -> GridAxis:
@@ -69,7 +79,32 @@ def parse_grid(spec: str) -> GridAxis:
     values = _literal(rest, spec) if rest.lstrip().startswith("[") else [_literal(v, spec) for v in rest.split(",")]
     if not isinstance(values, list) or not values or len(values) > MAX_POINTS:
         raise ProblemError(f"--grid {spec!r}: give 1 to {MAX_POINTS} values")
+    for v in values:
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ProblemError(f"--grid {spec!r}: {v!r} is not a finite number")
+        if not isinstance(v, (int, float, str, bool)):
+            raise ProblemError(f"--grid {spec!r}: {v!r} is not a number, a quoted string, a date or true/false")
+    kinds = {type(v) is str for v in values}
+    if len(kinds) > 1:
+        raise ProblemError(f"--grid {spec!r}: the values mix text and numbers; give values of one type")
     return GridAxis(key, tuple(values))
+
+
+def check_grid(problem, axes: list[GridAxis], extra=lambda values: []) -> None:
+    """Raise ProblemError before any work when an axis's key or one of its values does not fit ``problem``.
+
+    Each value is applied alone, as ``--set KEY=VALUE`` would be (with ``extra(values)``, further
+    overrides a point adds), so the message is the problem's own: the key, the value, what is allowed.
+    """
+    check_axes(axes)
+    for axis in axes:
+        for value in axis.values:
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ProblemError(f"--grid {axis.key}: the value {value!r} is not a finite number")
+            try:
+                problem.with_overrides([axis.override(value)] + extra((axis.key, value)))
+            except ProblemError as exc:
+                raise ProblemError(f"--grid {axis.key}: the value {value!r} does not fit the problem: {exc}") from None
 
 
 def check_axes(axes: list[GridAxis]) -> None:

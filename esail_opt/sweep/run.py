@@ -39,18 +39,19 @@ import esail_opt
 from esail_opt.errors import EsailError
 from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.checkpoint import Checkpoint
-from esail_opt.nav.io import save_plan
+from esail_opt.nav.io import plan_to_dict
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.verify import solve_verified
 from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.problem import Problem
-from esail_opt.sweep.grid import GridAxis, check_axes
+from esail_opt.ocp.solution import Solution
+from esail_opt.sweep.grid import GridAxis, check_grid
 
 CHAIN_LENGTH = 20  # points continued from one another; chains are the units of parallel work
 NEIGHBOUR_MAX_ITER = 200  # a warm start from the neighbour that needs more is no help: start cold
 ROW_KEYS = ("index", "status", "verified", "tf_days", "departure_date", "arrival_date", "coast_arcs", "coast_arcs_days",
             "coast_days", "replay_miss_position_km", "replay_miss_velocity_m_s", "iterations", "seconds", "start",
-            "error")
+            "error", "notes")
 
 
 @dataclass
@@ -63,6 +64,7 @@ class SweepResult:
     seconds: float
     scheduler: str | None = None
     files: list = field(default_factory=list)
+    plans: dict = field(default_factory=dict)  # grid index -> the plan (JSON dict) of every verified point
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -81,7 +83,7 @@ class SweepResult:
         return json.dumps({"summary": self.summary(), "rows": self.rows}, indent=1, allow_nan=False)
 
     def to_csv(self) -> str:
-        keys = [a.key for a in self.axes] + [k for k in ROW_KEYS if k != "coast_arcs_days"]
+        keys = [a.key for a in self.axes] + [k for k in ROW_KEYS if k not in ("coast_arcs_days", "notes")]
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(keys)
@@ -90,9 +92,15 @@ class SweepResult:
                                                      if k == "coast_arcs_days" else r.get(k)) for k in keys])
         return buf.getvalue()
 
-    def save(self, directory: str | Path) -> list[Path]:
+    def save(self, directory: str | Path, plans: bool = False) -> list[Path]:
+        """Write sweep.json and sweep.csv, and with ``plans`` a plan per verified point (``plans/plan_0007.json``)."""
         d = Path(directory)
-        return [write_text_atomic(d / "sweep.json", self.to_json()), write_text_atomic(d / "sweep.csv", self.to_csv())]
+        files = [write_text_atomic(d / "sweep.json", self.to_json()), write_text_atomic(d / "sweep.csv", self.to_csv())]
+        if plans:
+            for index, plan in sorted(self.plans.items()):
+                files.append(write_text_atomic(d / "plans" / f"plan_{index:04d}.json",
+                                               json.dumps(plan, indent=1, allow_nan=False)))
+        return files
 
 
 EASY_END_FIRST = ("sail.characteristic_acceleration_mm_s2",)  # continued from the largest value down
@@ -120,8 +128,7 @@ def grid_points(axes: list[GridAxis]) -> list[tuple[int, tuple]]:
 
 
 def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = None, workers: int | None = None,
-          checkpoint: str | Path | None = None, progress: bool = False, chain_length: int = CHAIN_LENGTH,
-          plans: str | Path | None = None) -> SweepResult:
+          checkpoint: str | Path | None = None, progress: bool = False, chain_length: int = CHAIN_LENGTH) -> SweepResult:
     """Solve ``problem`` at every point of the grid ``axes`` (one or two), with continuation along it.
 
     Parameters
@@ -129,15 +136,19 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     problem
         The base problem; each point applies its ``key=value`` overrides to it.
     axes
-        One or two :class:`GridAxis` (:func:`esail_opt.sweep.grid.parse_grid`).
+        One or two :class:`GridAxis` (:func:`esail_opt.sweep.grid.parse_grid`); every value is checked
+        against the problem before any point is solved (ProblemError naming the key and value).
     scheduler, workers
         Run the chains on a Dask cluster (an address, or "dask-local") or on ``workers`` local processes.
     checkpoint
-        A folder that keeps finished chains; a rerun with the same inputs resumes.
-    plans
-        A folder for one plan file per verified point (``plan_0007.json``).
+        A folder that keeps finished chains (their rows, plans and solutions) and the polish of a 2-D
+        grid; a rerun with the same inputs resumes and gives the same table. One run at a time may
+        use the folder.
+
+    The result holds a plan per verified point (:attr:`SweepResult.plans`; :meth:`SweepResult.save`
+    writes them with ``plans=True``).
     """
-    check_axes(axes)
+    check_grid(problem, axes, lambda _: _point_extras(problem, axes))
     t0 = time.perf_counter()
     order = grid_points(axes)
     chains = [order[k:k + chain_length] for k in range(0, len(order), chain_length)]
@@ -145,45 +156,60 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
               "chain_length": chain_length, "esail_opt_version": esail_opt.__version__}
     inputs = json.loads(json.dumps(inputs))  # as the manifest keeps them (lists, not tuples)
     ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
-    done_rows: dict[int, list] = {}
-    solutions: dict[int, object] = {}  # verified solutions by grid index (of the chains solved in this run)
-    todo = []
-    for c, chain in enumerate(chains):
-        saved = ckpt.load(c, [i for i, _ in chain]) if ckpt else None
-        if saved is not None:
-            done_rows[c] = saved["rows"]
-        else:
-            todo.append((c, (problem, axes, chain, None if plans is None else str(plans))))
+    try:
+        polishing = len(axes) == 2
+        done: dict[int, dict] = {}
+        todo = []
+        for c, chain in enumerate(chains):
+            saved = ckpt.load(c, [i for i, _ in chain]) if ckpt else None
+            if saved is not None:
+                done[c] = saved
+            else:
+                todo.append((c, (problem, axes, chain, polishing)))
 
-    def done(c, result):
-        rows, solved = result
-        done_rows[c] = rows
-        solutions.update(solved)
+        def finished(c, result):
+            done[c] = result
+            if ckpt:
+                ckpt.save(c, result)
+
+        workers = workers or min(len(todo), os.cpu_count() or 1) or 1
+        run_chunks(_solve_chain, todo, finished, workers=workers, scheduler=scheduler, progress=progress,
+                   desc="sweep chains")
+        rows = sorted((r for c in range(len(chains)) for r in done[c]["rows"]), key=lambda r: r["index"])
+        plans = {int(i): p for c in range(len(chains)) for i, p in done[c]["plans"].items()}
+        if polishing:
+            polished = ckpt.load(len(chains), [r["index"] for r in rows]) if ckpt else None
+            if polished is None:
+                solutions = {int(i): Solution.from_dict(d, f"sweep point {i}") for c in range(len(chains))
+                             for i, d in done[c]["solutions"].items()}
+                polished = {"rows": rows, "plans": {str(i): p for i, p in plans.items()}}
+                _polish(problem, axes, polished["rows"], solutions, polished["plans"])
+                if ckpt:
+                    ckpt.save(len(chains), polished)
+            rows, plans = polished["rows"], {int(i): p for i, p in polished["plans"].items()}
+        return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler, plans=plans)
+    finally:
         if ckpt:
-            ckpt.save(c, {"rows": rows})
-
-    workers = workers or min(len(todo), os.cpu_count() or 1) or 1
-    run_chunks(_solve_chain, todo, done, workers=workers, scheduler=scheduler, progress=progress,
-               desc="sweep chains")
-    rows = sorted((r for c in range(len(chains)) for r in done_rows[c]), key=lambda r: r["index"])
-    if len(axes) == 2:
-        _polish(problem, axes, rows, solutions, plans)
-    return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler)
+            ckpt.close()  # the folder is free for the next run
 
 
 def _overrides(problem: Problem, axes: list[GridAxis], values: tuple) -> list[str]:
-    overrides = [a.override(v) for a, v in zip(axes, values)]
+    return [a.override(v) for a, v in zip(axes, values)] + _point_extras(problem, axes)
+
+
+def _point_extras(problem: Problem, axes: list[GridAxis]) -> list[str]:
+    """Overrides every point adds besides its grid values: in a launch-window scan, each point's window
+    is one step of the scan (the best departure within its step)."""
     step = _date_step_days(axes) if problem.has_free_departure_date else None
-    if step is not None:  # a launch-window scan: each point is the best departure within its step
-        overrides.append(f"departure.window_days={step!r}")
-    return overrides
+    return [f"departure.window_days={step!r}"] if step is not None else []
 
 
-def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions: dict, plans) -> None:
+def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions: dict, plans: dict) -> None:
     """Across the rows of a 2-D grid: re-solve each point from its neighbours in the rows above and
     below (the serpentine chain continued it only along its own row), and from a cold start where the
     chain had warm-started it, keeping the better verified optimum. A continuation can follow a branch
-    of local optima along a row; the other starts find the better branch where one exists."""
+    of local optima along a row; the other starts find the better branch where one exists. Each row's
+    ``notes`` say what the polish changed, and any start that failed, with its error."""
     a, b = axes
     nb = len(b.values)
     cache = NlpCache()
@@ -191,22 +217,27 @@ def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions:
     def attempt(here: int, warm_from: int | None) -> None:
         i, k = divmod(here, nb)
         point = problem.with_overrides(_overrides(problem, axes, (a.values[i], b.values[k])))
+        start = "cold (polish)" if warm_from is None else f"from point {warm_from}"
+        row = rows[here]
         t = time.perf_counter()
         try:
             if warm_from is None:
                 o = solve_verified(point, require=False, cache=cache)
             else:
-                o = solve_verified(point, warm_start=solutions[warm_from].solution, require=False,
+                o = solve_verified(point, warm_start=solutions[warm_from], require=False,
                                    first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain", cache=cache)
-        except EsailError:
+        except EsailError as exc:
+            row["notes"] = (row["notes"] or []) + [f"polish {start} failed: {exc}"]
             return
-        row = rows[here]
-        row["seconds"] = (row["seconds"] or 0.0) + time.perf_counter() - t
+        finally:
+            row["seconds"] = (row["seconds"] or 0.0) + time.perf_counter() - t
         if o.verified and (not row["verified"] or o.solution.tf_days < row["tf_days"] - 1e-6):
-            row.update(_row_of(o), start="cold (polish)" if warm_from is None else f"from point {warm_from}")
-            solutions[here] = o
-            if plans:
-                save_plan(o.plan, Path(plans) / f"plan_{here:04d}.json")
+            before = row["tf_days"]
+            row.update(_row_of(o), start=start)
+            row["notes"] = (row["notes"] or []) + [f"polish {start}: t_f {before if before is None else round(before, 4)} "
+                                                   f"-> {o.solution.tf_days:.4f} d"]
+            solutions[here] = o.solution
+            plans[str(here)] = plan_to_dict(o.plan)
 
     for direction in (1, -1):
         order = range(len(a.values)) if direction == 1 else reversed(range(len(a.values)))
@@ -231,15 +262,16 @@ def _date_step_days(axes: list[GridAxis]) -> float | None:
     return None
 
 
-def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str | None) -> tuple[list[dict], dict]:
-    """Rows of one chain (and its verified outcomes by grid index): each point warm-started from the
-    one before it, a cold start when that fails.
+def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, keep_solutions: bool) -> dict:
+    """One chain: its rows, the plans of its verified points and (``keep_solutions``, for the polish of a
+    2-D grid) their solutions, all as JSON values keyed by grid index. Each point is warm-started from
+    the one before it, a cold start where that fails.
 
     The chain builds its NLPs in a cache of its own, so that it gives the same numbers whichever
     process runs it and whatever that process solved before (the table does not depend on scheduling).
     """
     cache = NlpCache()
-    rows, previous, solved = [], None, {}
+    rows, previous, plans, solutions = [], None, {}, {}
     step = _date_step_days(axes) if problem.has_free_departure_date else None
     for index, values in chain:
         overrides = _overrides(problem, axes, values)
@@ -251,15 +283,23 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, plans: str
             outcome, start = _best_verified(point, previous, warm_first=step is None, cache=cache)
             previous = outcome if outcome.verified else previous
             if outcome.verified:
-                solved[index] = outcome
+                plans[str(index)] = plan_to_dict(outcome.plan)
+                if keep_solutions:
+                    solutions[str(index)] = outcome.solution.to_dict()
             row.update(_row_of(outcome), start=start)
-            if plans and outcome.verified:
-                save_plan(outcome.plan, Path(plans) / f"plan_{index:04d}.json")
         except EsailError as exc:
             row["error"] = str(exc)
         row["seconds"] = time.perf_counter() - t
         rows.append({k: row.get(k) for k in [a.key for a in axes] + list(ROW_KEYS)})
-    return rows, solved
+    return json.loads(json.dumps({"rows": rows, "plans": plans, "solutions": solutions}, default=_json_default))
+
+
+def _json_default(o):
+    if hasattr(o, "item"):
+        return o.item()
+    if isinstance(o, tuple):
+        return list(o)
+    raise TypeError(f"cannot write {type(o).__name__}")
 
 
 def _best_verified(point: Problem, previous, warm_first: bool = True, cache: NlpCache | None = None):
@@ -308,13 +348,23 @@ def _row_of(outcome) -> dict:
         **dates, "coast_arcs": len(arcs), "coast_arcs_days": arcs, "coast_days": sum(b - a for a, b in arcs),
         "replay_miss_position_km": r.miss_position_km if math.isfinite(r.miss_position_km) else None,
         "replay_miss_velocity_m_s": r.miss_velocity_m_s if math.isfinite(r.miss_velocity_m_s) else None,
-        "iterations": s.iterations, "error": None if outcome.verified else outcome.message(),
+        "iterations": s.iterations, "error": None if outcome.verified else outcome.message(), "notes": None,
     }
 
 
 def _check_chain(result, chain_number: int, indices) -> str | None:
-    """Why a checkpointed chain is not trusted (None when it is)."""
-    rows = result.get("rows") if isinstance(result, dict) else None
+    """Why a checkpointed chain (or the polish) is not trusted (None when it is): its rows, plans and solutions."""
+    if not isinstance(result, dict) or not {"rows", "plans"} <= set(result):
+        return "lacks rows or plans"
+    rows = result["rows"]
     if not isinstance(rows, list) or [r.get("index") if isinstance(r, dict) else None for r in rows] != list(indices):
         return f"does not hold the rows of points {list(indices)}"
+    missing = sorted({k for r in rows for k in ROW_KEYS if k not in r})
+    if missing:
+        return f"has rows without the keys {missing}"
+    if not isinstance(result["plans"], dict) or not isinstance(result.get("solutions", {}), dict):
+        return "has plans or solutions that are not tables"
+    verified = {str(r["index"]) for r in rows if r["verified"]}
+    if not verified <= set(result["plans"]):
+        return f"lacks the plans of verified points {sorted(verified - set(result['plans']))}"
     return None

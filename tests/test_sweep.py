@@ -56,7 +56,7 @@ def test_values_that_do_not_fit_the_problem_are_refused_before_any_work(earth_ma
 
 
 def test_failed_points_are_rows_with_their_whole_error(earth_mars):
-    result = sweep(earth_mars.with_overrides(["solver.max_tf_days=400.0"]), [GridAxis(AC, (0.02, 5.0))], workers=1)
+    result = sweep(earth_mars.with_overrides(["solver.max_tf_days=450.0"]), [GridAxis(AC, (0.02, 5.0))], workers=1)
     bad, good = result.rows
     assert good["verified"] and bad["status"] == "error" and "IPOPT" in bad["error"] and bad["error"].endswith(")")
     assert len(result.to_csv().splitlines()) == 3

@@ -257,6 +257,10 @@ class Solution:
     @classmethod
     def _from_saved(cls, d: Path, meta: dict, arrays) -> "Solution":
         s = meta["summary"]
+        if not isinstance(meta["phases"], list) or not meta["phases"]:
+            raise ValueError(f"phases = {meta['phases']!r:.60}: a solution has at least one phase")
+        if any(not isinstance(ph, dict) or ph.get("kind") not in ("thrust", "coast", "relaxed") for ph in meta["phases"]):
+            raise ValueError("a phase is not an object of kind thrust, coast or relaxed")
         phases = [
             SolvedPhase(ph["kind"], ph["t_start_days"], ph["t_end_days"],
                         *(arrays[f"p{i}_{n}"] for n in ("mesh", "state_tau", "control_tau", "states", "controls")))

@@ -38,8 +38,14 @@ MANIFEST = "manifest.json"
 LOCK = ".lock"
 MAX_SHOWN = 3  # differing inputs a refusal names (the first ones, by path)
 FORMAT = 1
-# the per-spacecraft lists every chunk result carries (besides what closest_approach adds)
-REQUIRED_KEYS = ("start_hours", "distance_km", "relative_speed_m_s", "escape_ratio")
+# the per-spacecraft lists every chunk result carries: the start hours, the closest approach, and the
+# voltage use (passive and active flights) or the guidance's statistics (the closed loop)
+CLOSEST_APPROACH_KEYS = ("start_hours", "distance_km", "relative_speed_m_s", "escape_ratio", "time_days",
+                         "final_distance_km", "min_distance_km")
+VOLTAGE_KEYS = ("fraction_at_max_voltage", "fraction_at_zero_voltage", "mean_voltage_fraction")
+CLOSED_LOOP_KEYS = VOLTAGE_KEYS + ("mean_command_fraction_of_cap", "max_cone_angle_deg", "cone_limit_deg", "replans",
+                                   "replan_failures")
+REQUIRED_KEYS = CLOSEST_APPROACH_KEYS
 log = logging.getLogger(__name__)
 
 
@@ -225,9 +231,10 @@ class Checkpoint:
         result = data["result"]
         if self.check is not None:
             return self.check(result, i, start_hours)
-        required = REQUIRED_KEYS + (("replans",) if self.inputs["mode"] == "replan" else ())
+        required = CLOSEST_APPROACH_KEYS + (CLOSED_LOOP_KEYS if self.inputs["mode"] == "replan" else VOLTAGE_KEYS)
         if not isinstance(result, dict) or not set(required) <= set(result):
-            return "lacks some of the keys " + ", ".join(required)
+            missing = sorted(set(required) - set(result)) if isinstance(result, dict) else list(required)
+            return "lacks the keys " + ", ".join(missing)
         n = len(start_hours)
         for k, v in result.items():
             if not isinstance(v, list) or len(v) != n:

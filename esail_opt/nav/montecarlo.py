@@ -34,7 +34,7 @@ import numpy as np
 from esail_opt.errors import EsailError, PhysicalRangeError
 from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.arrival import MARS, MARS_RADIUS_M, TargetBody, classify, closest_approach, target_track
-from esail_opt.nav.checkpoint import Checkpoint, ensemble_inputs
+from esail_opt.nav.checkpoint import VOLTAGE_KEYS, Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import MODES, fly_ensemble, mode_spec, reference_flight, reference_speed
 from esail_opt.nav.flight_kernel import compiler
 from esail_opt.nav.parallel import run_chunks
@@ -44,7 +44,6 @@ from esail_opt.wind.omni import WindRecord
 
 REPLAN_SPARE_HOURS = 120 * 24
 THREADED_CHUNK = 500  # spacecraft per chunk of a local compiled ensemble (its state history: ~400 MB)
-VOLTAGE_KEYS = ("fraction_at_max_voltage", "fraction_at_zero_voltage", "mean_voltage_fraction")
 ACTIVE_DEFAULT = "active-speed-gain-extended"
 """What ``mode="active"`` flies: Eq. (8) read as the accelerometer-integrated propulsive speed gain
 against the plan's (reading a), the flight going on past the plan's arrival date, coasting, for 60

@@ -57,7 +57,7 @@ def solve_and_write(args: argparse.Namespace, folder=None, stage: Path | None = 
     from esail_opt.ocp.problem import Problem
     from esail_opt.ocp.solution import Solution
 
-    problem = Problem.from_file(resolve_problem_path(args.file), args.set)
+    problem = Problem.from_file(resolve_problem_path(args.file), search_overrides(args))
     warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
     outcome = solve_verified(problem, args.replay_tol_km, args.replay_tol_m_s, warm_start=warm,
                              require=not args.unverified)
@@ -72,6 +72,21 @@ def solve_and_write(args: argparse.Namespace, folder=None, stage: Path | None = 
     return solution, plan, summary, outcome
 
 
+def optimality_line(s: dict) -> str:
+    """The evidence of the search in one line (what the ``optimality`` keys of the JSON say)."""
+    o = s.get("optimality")
+    if not o:
+        return "single descent (solver.search = single): no other start tried"
+    text = f"search {o['search']}: {o['starts_tried']} starts, {o['verified_optima']} verified"
+    if "verified_tf_spread_days" in o:
+        text += f" (t_f spread {o['verified_tf_spread_days']:.2f} d)"
+    if "other_transcription_agrees" in o:
+        got = o.get("other_transcription_tf_days")
+        value = f"{got:.2f} d" if got is not None else f"relaxed {o['other_transcription_relaxed_tf_days']:.2f} d"
+        text += f"; other transcription {value}: {'agrees' if o['other_transcription_agrees'] else 'DISAGREES'}"
+    return text
+
+
 def format_solution(s: dict) -> str:
     lines = [
         f"problem          {s['problem']}",
@@ -84,6 +99,7 @@ def format_solution(s: dict) -> str:
         f"build+solve_s    {s['build_seconds']:.3f} + {s['solve_seconds']:.3f} (wall {s['wall_seconds']:.3f})",
         f"max_violation    {s['max_constraint_violation']:.2e}",
         f"verified         {'yes' if s['verified'] else 'NO'}: {s['verification']}",
+        f"optimality       {optimality_line(s)}",
     ]
     lines += [f"figure           {f}" for f in s.get("figures", [])]
     if "plan" in s:
@@ -169,6 +185,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         ("status", f"{summary['status']} ({summary['ipopt_status']})"),
         ("verified", f"{'yes' if summary['verified'] else 'NO'}: {summary['verification']}"),
         ("tf_days", f"{summary['tf_days']:.3f}"),
+        ("optimality", optimality_line(summary)),
         ("coast arcs", coast_lines(summary["coast_arcs_days"])),
         ("transcription", f"{summary['transcription']}, {summary['nodes']} nodes, {summary['iterations']} iterations"),
         ("solve_seconds", f"{summary['build_seconds'] + summary['solve_seconds']:.3f} (build + solve)"),
@@ -195,6 +212,20 @@ def _verification_options(p: argparse.ArgumentParser) -> None:
                    help="velocity miss allowed (default: the problem's solver.replay_tol_m_s, 0.1 m/s)")
     p.add_argument("--unverified", action="store_true",
                    help="return a solution whose replay misses the tolerance, marked unverified, instead of failing")
+    search_option(p)
+
+
+def search_option(p: argparse.ArgumentParser) -> None:
+    """``--search``: how far a verified solve searches for the minimum (the problem's solver.search)."""
+    p.add_argument("--search", choices=("single", "quick", "thorough"),
+                   help="single: one descent; quick: probe the other transcription (a warm start: a cold start) and "
+                        "follow it where it promises a shorter transfer; thorough: also continuation, a wider cone, more "
+                        "departure dates and basin hopping (default: the problem's solver.search, quick)")
+
+
+def search_overrides(args: argparse.Namespace) -> list[str]:
+    """The --set overrides with --search applied."""
+    return list(args.set) + ([f'solver.search="{args.search}"'] if getattr(args, "search", None) else [])
 
 
 def register(sub) -> None:

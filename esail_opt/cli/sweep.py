@@ -22,7 +22,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from esail_opt.sweep import parse_grid, sweep
     from esail_opt.sweep.grid import check_grid
 
-    problem = Problem.from_file(resolve_problem_path(args.file), args.set)
+    from esail_opt.cli.solve import search_overrides
+
+    problem = Problem.from_file(resolve_problem_path(args.file), search_overrides(args))
     axes = [parse_grid(g) for g in args.grid]
     check_grid(problem, axes)
     if args.plans and not args.out:
@@ -96,4 +98,7 @@ def register(sub) -> None:
                    "or an earlier sweep's, which a sweep that verifies a point replaces)")
     p.add_argument("--plans", action="store_true", help="with --out: also write a plan per verified point (plans/)")
     p.add_argument("--json", action="store_true", help="print the summary and the rows as JSON")
+    from esail_opt.cli.solve import search_option
+
+    search_option(p)
     p.set_defaults(func=_cmd_sweep)

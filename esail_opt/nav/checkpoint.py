@@ -199,15 +199,17 @@ class Checkpoint:
         raise DataError(f"checkpoint {d}: written for another {what}: {shown or 'its hash differs'} (the folder's "
                         f"value first, this run's second); {advice}")
 
-    def chunk_path(self, i: int) -> Path:
+    def chunk_path(self, i: int, name: str | None = None) -> Path:
+        if name is not None:  # a named result beside the chunks (a sweep's passes after its chains)
+            return self.directory / f"{name}.json"
         if self.check is not None:
             return self.directory / f"chunk_{i:04d}.json"
         n, mode, seed = self.inputs["chunks"], self.inputs["mode"], self.inputs["seed"]
         return self.directory / f"chunk_{i:04d}_of_{n:04d}_seed{seed}_{mode}.json"
 
-    def load(self, i: int, start_hours: np.ndarray) -> dict | None:
+    def load(self, i: int, start_hours: np.ndarray, name: str | None = None) -> dict | None:
         """The result of chunk ``i`` if its file is there and trustworthy, else None (it is flown again)."""
-        f = self.chunk_path(i)
+        f = self.chunk_path(i, name)
         if not f.exists():
             return None
         try:
@@ -245,9 +247,9 @@ class Checkpoint:
             return "has other start hours than this ensemble draws"
         return None
 
-    def save(self, i: int, result: dict) -> Path:
+    def save(self, i: int, result: dict, name: str | None = None) -> Path:
         """Write chunk ``i``'s result atomically, with the ensemble's hash."""
-        return write_text_atomic(self.chunk_path(i), json.dumps({"sha256": self.hash, "chunk": i, "result": result}))
+        return write_text_atomic(self.chunk_path(i, name), json.dumps({"sha256": self.hash, "chunk": i, "result": result}))
 
 
 __all__ = ["MANIFEST", "Checkpoint", "ensemble_inputs", "inputs_hash", "wind_hash"]

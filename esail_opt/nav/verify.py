@@ -30,6 +30,7 @@ from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError, SolveError
 from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.propagate import ReplayResult, replay
+from esail_opt.nav.search import run_search
 from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
@@ -81,6 +82,7 @@ class VerifiedSolve:
     seconds: float = 0.0  # wall time of every round: solves and replays
     starts: list = field(default_factory=list)  # what each start gave, when more than one was tried
     kept: str = ""  # the start whose optimum was kept
+    search: dict = field(default_factory=dict)  # the evidence of the search (esail_opt.nav.search)
 
     def message(self) -> str:
         r = self.replay
@@ -111,13 +113,15 @@ class VerifiedSolve:
         if self.starts:
             out["starts"] = self.starts
             out["kept_start"] = self.kept
+        if self.search:
+            out["optimality"] = self.search
         return out
 
 
 def solve_verified(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
                    warm_start: Solution | None = None, require: bool = True,
                    first_max_iter: int | None = None, warm_mode: str = "warm",
-                   cache: NlpCache | None = None) -> VerifiedSolve:
+                   cache: NlpCache | None = None, guess=None) -> VerifiedSolve:
     """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
 
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
@@ -146,6 +150,12 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
         IPOPT's options of the first solve from ``warm_start`` (see :func:`esail_opt.ocp.solve.solve`).
     cache
         Where built NLPs are kept (:class:`~esail_opt.ocp.nlp_cache.NlpCache`; default: the process's).
+    guess
+        An explicit start (:class:`~esail_opt.ocp.guess.Guess`) for the primary solve's relaxed solve
+        (for example a neighbour's trajectory that this problem can fly), instead of the automatic one.
+
+    After the primary solve the search of ``solver.search`` runs (:mod:`esail_opt.nav.search`): the
+    better verified optimum of every start is returned, with ``starts`` and ``optimality`` in its summary.
 
     Raises
     ------
@@ -154,9 +164,28 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     """
     t_start = time.perf_counter()
     tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
-    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, max_iter=first_max_iter,
+    try:
+        outcome = _primary(problem, tolerance, warm_start, first_max_iter, warm_mode, cache, guess)
+        failure = None
+    except SolveError as exc:  # one failure is not "impossible": the search tries other starts first
+        outcome, failure = None, exc
+    refine = lambda p, solution: _refined(p, tolerance, solution, cache)  # noqa: E731
+    outcome = run_search(problem, outcome, tolerance, refine, cache, warm_start is not None, failure)
+    outcome.seconds = time.perf_counter() - t_start
+    if not outcome.verified and require:
+        raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
+                         "solver.segments, the radau transcription, or a looser solver.replay_tol_km; "
+                         "--unverified (API: require=False) returns the solution marked unverified")
+    return outcome
+
+
+def _primary(problem: Problem, tolerance: ReplayTolerance, warm_start, first_max_iter, warm_mode, cache,
+             guess=None) -> VerifiedSolve:
+    """The first start and its fallbacks: a cold final mesh after a hopeless first one, local refinement, a
+    direct solve beside a continuation."""
+    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, guess=guess, max_iter=first_max_iter,
                                                   warm_mode=warm_mode, cache=cache), cache)
-    if warm_start is None and _first_mesh_was_hopeless(outcome):
+    if warm_start is None and guess is None and _first_mesh_was_hopeless(outcome):
         # the structure found on a mesh far too coarse can be a worse local optimum: solve the final
         # mesh from a cold start too, and keep the better verified optimum
         final = outcome.rounds[-1]["segments"]
@@ -170,14 +199,9 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
         outcome = _also_try(outcome, name, f"local refinement (solver.mesh_tol = {local_tol:.3g})",
                             problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]), tolerance, cache)
         outcome.starts = [s for s in earlier if s["start"] != name] + outcome.starts  # the uniform starts too
-    if problem.solver.continuation_steps > 0 and warm_start is None:
+    if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
         outcome = _also_try(outcome, "continuation", "direct", problem.with_overrides(["solver.continuation_steps=0"]),
                             tolerance, cache)
-    outcome.seconds = time.perf_counter() - t_start
-    if not outcome.verified and require:
-        raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
-                         "solver.segments, the radau transcription, or a looser solver.replay_tol_km; "
-                         "--unverified (API: require=False) returns the solution marked unverified")
     return outcome
 
 
@@ -203,6 +227,7 @@ def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResul
     return int(round(segments * growth))
 
 
+BASIN_LOSS = 0.002  # a refinement round whose t_f rises by more than this share left its basin
 HOPELESS = 100.0  # a first mesh whose replay misses by this many tolerances says little about the optimum
 
 
@@ -249,7 +274,19 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution, c
             break
         problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"])
         try:
-            solution = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
+            finer = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
+            if finer.tf_days > solution.tf_days * (1.0 + BASIN_LOSS):
+                # the re-solve left the coarser mesh's basin (short thrust pulses collapsed): from a small
+                # barrier, and from a cold start on this mesh, too; the better is kept
+                rounds[-1]["basin_lost_days"] = finer.tf_days - solution.tf_days
+                for again in (lambda: solve(problem, warm_start=solution, warm_mode="warm", cache=cache),
+                              lambda: solve(problem, cache=cache)):
+                    try:
+                        other = again()
+                    except SolveError:
+                        continue
+                    finer = other if other.tf_days < finer.tf_days else finer
+            solution = finer
         except SolveError as exc:
             rounds[-1]["refinement_error"] = str(exc)
             break

@@ -19,6 +19,7 @@ from esail_opt.ocp.endpoints.base import EndpointKind
 from esail_opt.ocp.model import TransferModel
 
 OUTBOUND = "outbound"  # the guess family of arrivals that reach a Sun distance (EndpointKind.guess)
+LIMIT_DIVE_MARGIN = 2e-3  # the dive to the minimum Sun distance turns this fraction above it (an interior start)
 
 
 @dataclass
@@ -144,7 +145,8 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
 
     The first spirals straight out with the largest transverse thrust; the others first brake
     (transverse thrust against the motion) down to a dive radius, then spiral out, for a "solar
-    dive" optimum. With ``solver.multistart`` = m there are m dive radii spread between the
+    dive" optimum: one down to the minimum Sun distance itself (where the fastest way out usually
+    turns, the limit active), and with ``solver.multistart`` = m, m more dive radii spread between the
     minimum Sun distance and the start. All are flown with the problem's own dynamics.
     """
     x0 = departure.guess_state(0.0, 1.0)
@@ -156,7 +158,8 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
     dist = lambda x: float(np.linalg.norm(model.to_cartesian(np.asarray(x)[:, None])[:3, 0]))
     r_min, r_start = model.problem.path.min_sun_distance_au, dist(x0)
     m = model.problem.solver.multistart
-    dives = [None] + ([r_min + (r_start - r_min) * (k + 0.25) / m for k in range(m)] if 0.0 < r_min < r_start else [])
+    spread = [r_min + (r_start - r_min) * (k + 0.25) / m for k in range(m)]
+    dives = [None] + ([r_min * (1.0 + LIMIT_DIVE_MARGIN)] + spread if 0.0 < r_min < r_start else [])
     guesses = []
     for r_dive in dives:
         legs = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []

@@ -152,8 +152,9 @@ def solve_phases(
     solver_key = (mode, repr(sorted(options.items())))
     solver = built.solvers.get(solver_key)
     if solver is None:
+        # no evaluation warnings: where a trial point gives NaN, IPOPT steps back from it by itself
         solver = ca.nlpsol("transfer", "ipopt", {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr},
-                           {"ipopt": options, "print_time": False})
+                           {"ipopt": options, "print_time": False, "show_eval_warnings": False})
         built.solvers[solver_key] = solver
     p_value = _parameter_values(model, phases, departure, arrival, guess, built)
     build_seconds = time.perf_counter() - t_build

@@ -102,6 +102,9 @@ SOLVER_KEYS = (
     Key("replay_tol_m_s", FLOAT, "velocity miss the replayed plan may have", default=0.1, low=1e-6, high=1e4),
     Key("replay_tol_days", FLOAT, "arrival-time error the replayed plan may have at a Sun distance", default=5.0,
         low=1e-3, high=1e3),
+    Key("search", TEXT, "how far a verified solve searches for the minimum: single (one descent), quick (probes in "
+        "both transcriptions) or thorough (also continuation, a wider cone, more dates, basin hopping)",
+        default="quick", choices=("single", "quick", "thorough")),
     Key("ipopt", TABLE, "further IPOPT options, among those esail_opt.ocp.ipopt_options allows", default=FrozenDict()),
 )
 
@@ -188,6 +191,7 @@ class SolverSpec:
     replay_tol_km: float = 100.0
     replay_tol_m_s: float = 0.1
     replay_tol_days: float = 5.0
+    search: str = "quick"
     ipopt: FrozenDict = field(default_factory=FrozenDict)
 
     def __post_init__(self) -> None:

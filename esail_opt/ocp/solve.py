@@ -84,9 +84,48 @@ def _solve_by_continuation(problem: Problem, cache: NlpCache | None) -> Solution
     return previous
 
 
+@dataclass
+class Structure:
+    """The thrust/coast structure one relaxed solve found: its arcs, its t_f, and the result to seed a phased solve.
+
+    ``arcs`` are (kind, start, end) in TU; ``relaxed_tf_days`` is the relaxed NLP's flight time (throttle
+    in [0, 1] on the coarse mesh: a relaxation, so at or a little below the phased optimum of the same
+    basin); ``transcription`` the one it was found in. :func:`solve` (``structure=``) continues it as
+    linked phases in the problem's own transcription.
+    """
+
+    arcs: list
+    relaxed: NlpResult
+    seed: Guess
+    transcription: str
+
+    @property
+    def relaxed_tf_days(self) -> float:
+        return sum(p.duration for p in self.relaxed.phases) * CANONICAL.time_days
+
+    @property
+    def layout(self) -> str:
+        """The arcs as a word: ``T-C-T`` (thrust, coast)."""
+        return "-".join(kind[0].upper() for kind, _, _ in self.arcs)
+
+    def pulse_variants(self, problem: Problem) -> list["Structure"]:
+        """The same relaxed solve read with other pulse counts for its partial-throttle runs (none if it has none)."""
+        from esail_opt.ocp.phases import PULSE_SPACING_TU, has_partial_throttle
+
+        model = build_model(problem)
+        if not has_partial_throttle(model, self.relaxed):
+            return []
+        out = []
+        for spacing, most in ((PULSE_SPACING_TU / 2, 8), (4 * PULSE_SPACING_TU, 1)):
+            arcs = detect_arcs(model, self.relaxed, pulse_spacing_tu=spacing, max_pulses=most)
+            if arcs != self.arcs:
+                out.append(Structure(arcs, self.relaxed, self.seed, self.transcription))
+        return out
+
+
 def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None,
           warm_duals: bool = False, max_iter: int | None = None, warm_mode: str = "warm",
-          cache: NlpCache | None = None) -> Solution:
+          cache: NlpCache | None = None, structure: Structure | None = None) -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -95,10 +134,11 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         A validated :class:`Problem`.
     warm_start
         A previous :class:`Solution` whose states and controls seed the solve (re-interpolated
-        onto the new mesh).
+        onto the new mesh); its thrust/coast structure is kept (no relaxed solve).
     guess
         An explicit initial guess (states in the model's coordinates), used instead of the
-        automatic one; for example the rest of a plan that is being re-planned.
+        automatic one: the relaxed solve starts from it (for example a neighbour's trajectory, or
+        the rest of a plan that is being re-planned).
     warm_duals
         Also start IPOPT's multipliers from the warm start's (same structure only): fewer iterations
         for a small change of the numbers (earth_mars, a_c by 1 %: 8 instead of 12), more for a large
@@ -112,44 +152,28 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         or a neighbouring grid point).
     cache
         Where built NLPs are kept and found (:class:`~esail_opt.ocp.nlp_cache.NlpCache`; default: the process's).
+    structure
+        A :class:`Structure` (of :func:`find_structures`, in this or the other transcription) to continue
+        as linked phases, instead of solving for one.
     """
     t_all = time.perf_counter()
-    if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
+    if problem.solver.continuation_steps > 0 and warm_start is None and guess is None and structure is None:
         return _solve_by_continuation(problem, cache)
-    model = build_model(problem)
-    if warm_start is not None:
-        _check_warm_start(problem, model, warm_start)
-    departure = problem.endpoint("departure")
-    arrival = problem.endpoint("arrival")
-    settings = problem.solver
-    transcription = make_transcription(settings.transcription, settings.radau_degree)
-    window = problem.departure_window_days / CANONICAL.time_days
-    relax = problem.coasting.allowed
-    n = settings.segments
-    # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
-    n_relaxed = max(8, n // 2) if relax else n
-
-    if warm_start is not None:
-        starts = [warm_start.as_guess(model)]
+    run = _Run.of(problem, warm_start, warm_duals, max_iter, warm_mode, cache)
+    if structure is not None:
+        starts = [structure]
+    elif warm_start is not None:
+        starts = [warm_start.as_guess(run.model)]
     elif guess is not None:
         starts = [guess]
-    elif arrival.guess == OUTBOUND:
-        starts = outbound_guesses(model, departure, arrival.mean_radius_au(), relax)
-    elif not model.planar:
-        template = solve(planar_template_problem(problem, *template_radii(model, departure, arrival)), cache=cache)
-        starts = template_guesses(model, departure, arrival, window, settings.multistart, template)
     else:
-        starts = [initial_guess(model, departure, arrival, relax, 0.0)]
-
-    run = _Run(model, transcription, departure, arrival, window, relax, n, n_relaxed, warm_start, warm_duals, max_iter,
-               warm_mode, cache)
+        starts = run.automatic_starts()
     best, tried = None, []
     for k, start in enumerate(starts):
         try:  # a start that fails is recorded, and the others go on
             result = run.solve_start(start)
         except (EsailError, RuntimeError) as exc:  # RuntimeError: CasADi could not evaluate this start's NLP
-            tried.append({"start": k, "error": str(exc) if isinstance(exc, EsailError) else
-                          f"{problem.source}: the NLP of start {k} could not be evaluated ({str(exc).splitlines()[-1]})"})
+            tried.append({"start": k, "error": _start_error(problem, k, exc)})
             continue
         tf = sum(p.duration for p in result.phases)
         tried.append({"start": k, "tf_days": tf * CANONICAL.time_days})
@@ -159,13 +183,35 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         errors = [t["error"] for t in tried]
         raise SolveError(errors[-1] if len(errors) == 1 else f"all {len(errors)} starts failed; last: {errors[-1]}")
     solution = Solution.from_result(
-        problem, model, best, transcription, problem.epoch_jd,
+        problem, run.model, best, run.transcription, problem.epoch_jd,
         iterations=run.iterations, build_seconds=run.build_seconds, solve_seconds=run.solve_seconds,
         wall_seconds=time.perf_counter() - t_all,
     )
     if len(tried) > 1:
         solution.extra["solve_starts"] = tried
     return solution
+
+
+def find_structures(problem: Problem, cache: NlpCache | None = None, guess: Guess | None = None) -> list:
+    """The relaxed solves of the automatic starts (or of ``guess``): a :class:`Structure` or an error dict each.
+
+    A relaxed solve is the cheap part of a solve that decides its basin: its t_f says whether a
+    phased solve from it (:func:`solve` with ``structure=``) is worth making.
+    """
+    run = _Run.of(problem, None, False, None, "warm", cache)
+    out = []
+    for k, start in enumerate([guess] if guess is not None else run.automatic_starts()):
+        try:
+            out.append(run.structure(start))
+        except (EsailError, RuntimeError) as exc:
+            out.append({"start": k, "error": _start_error(problem, k, exc)})
+    return out
+
+
+def _start_error(problem: Problem, k: int, exc: Exception) -> str:
+    if isinstance(exc, EsailError):
+        return str(exc)
+    return f"{problem.source}: the NLP of start {k} could not be evaluated ({str(exc).splitlines()[-1]})"
 
 
 @dataclass
@@ -189,6 +235,38 @@ class _Run:
     build_seconds: float = 0.0
     solve_seconds: float = 0.0
 
+    @classmethod
+    def of(cls, problem: Problem, warm_start, warm_duals, max_iter, warm_mode, cache) -> "_Run":
+        model = build_model(problem)
+        if warm_start is not None:
+            _check_warm_start(problem, model, warm_start)
+        settings = problem.solver
+        relax = problem.coasting.allowed
+        n = settings.segments
+        # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
+        n_relaxed = max(8, n // 2) if relax else n
+        return cls(model, make_transcription(settings.transcription, settings.radau_degree), problem.endpoint("departure"),
+                   problem.endpoint("arrival"), problem.departure_window_days / CANONICAL.time_days, relax, n, n_relaxed,
+                   warm_start, warm_duals, max_iter, warm_mode, cache)
+
+    def automatic_starts(self) -> list[Guess]:
+        """The automatic guesses: a spiral, outbound steering laws, or (3-D) the planar template phased to the target."""
+        model, problem = self.model, self.model.problem
+        if self.arrival.guess == OUTBOUND:
+            return outbound_guesses(model, self.departure, self.arrival.mean_radius_au(), self.relax)
+        if not model.planar:
+            template = solve(planar_template_problem(problem, *template_radii(model, self.departure, self.arrival)),
+                             cache=self.cache)
+            return template_guesses(model, self.departure, self.arrival, self.window, problem.solver.multistart, template)
+        return [initial_guess(model, self.departure, self.arrival, self.relax, 0.0)]
+
+    def structure(self, guess: Guess) -> Structure:
+        """The relaxed solve from ``guess``: the thrust/coast structure it finds."""
+        mesh = phase_mesh(self.model, guess, 0.0, guess.tf, self.relaxed_segments)
+        result = self.nlp([PhaseSpec("relaxed" if self.relax else "thrust", mesh, guess.tf)], guess, warm=False)
+        arcs = detect_arcs(self.model, result) if self.relax else [("thrust", 0.0, sum(p.duration for p in result.phases))]
+        return Structure(arcs, result, guess, self.transcription.name)
+
     def nlp(self, specs, guess, warm: bool, multipliers=None, warm_mode: str | None = None,
             capped: bool = True) -> NlpResult:
         result = solve_phases(self.model, self.transcription, specs, self.departure, self.arrival, guess, self.window,
@@ -199,10 +277,14 @@ class _Run:
         self.solve_seconds += result.solve_seconds
         return result
 
-    def solve_start(self, guess: Guess) -> NlpResult:
-        """From one start: the structure (relaxed solve), the linked phases, Sundman spacing, mesh refinement."""
+    def solve_start(self, start) -> NlpResult:
+        """From one start (a guess, or a found :class:`Structure`): the structure (relaxed solve), the linked
+        phases, Sundman spacing, mesh refinement."""
         model, settings, warm_start = self.model, self.model.problem.solver, self.warm_start
-        if warm_start is not None and self.relax:
+        guess = start.seed if isinstance(start, Structure) else start
+        if isinstance(start, Structure):
+            result, arcs = start.relaxed, start.arcs
+        elif warm_start is not None and self.relax:
             # the warm solution already knows the thrust/coast structure: go to the phased solve
             result = None
             arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days)

@@ -10,11 +10,16 @@ verified optimum is kept. The first point of a chain starts cold. Chains are ind
 on the local cores or a Dask cluster (:func:`esail_opt.nav.parallel.run_chunks`) and give the same
 table either way, since the chains do not depend on how they are scheduled.
 
-A 2-D grid is then polished across its rows: every point is re-solved from its neighbours in the
-rows above and below, and the better verified optimum kept (a continuation along a row can follow
-a branch of local optima). Every point is a row (:data:`ROW_KEYS`), failed points included, with their error: a sweep never has
-holes and never stops at a bad point. A checkpoint folder keeps finished chains, keyed by a hash of
-everything that determines the sweep (the problem, the axes, the chain length, the esail_opt version).
+Passes follow the chains (:func:`_after_chains`). A 2-D grid is polished across its rows: every
+point is re-solved from its neighbours in the rows above and below, and the better verified optimum
+kept (a continuation along a row can follow a branch of local optima). Then physical monotonicity
+is checked and repaired (:mod:`esail_opt.sweep.monotone`: no point slower than a neighbour it can
+emulate, a launch-window scan causal). Every point is a row (:data:`~esail_opt.sweep.table.ROW_KEYS`),
+failed points included, with their error and the passes' notes: a sweep never has holes and never
+stops at a bad point. A checkpoint folder keeps finished chains (rows, plans, solutions) and the
+table after the passes, keyed by a hash of everything that determines the sweep (the problem, the
+axes, the chain length, the esail_opt version); the passes run on the chains' results alone, so a
+resumed sweep gives the table of an uninterrupted one.
 
 Sweeping ``departure.date`` of a problem whose departure date is free in a window makes the sweep a
 launch-window scan: each point's window becomes one step of the scan (``departure.window_days`` = the
@@ -29,11 +34,12 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 import esail_opt
 from esail_opt.errors import EsailError
@@ -45,13 +51,13 @@ from esail_opt.nav.verify import solve_verified
 from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
+from esail_opt.sweep import monotone
 from esail_opt.sweep.grid import GridAxis, check_grid
+from esail_opt.sweep.table import ROW_KEYS, Table, row_of
 
 CHAIN_LENGTH = 20  # points continued from one another; chains are the units of parallel work
 NEIGHBOUR_MAX_ITER = 200  # a warm start from the neighbour that needs more is no help: start cold
-ROW_KEYS = ("index", "status", "verified", "tf_days", "departure_date", "arrival_date", "coast_arcs", "coast_arcs_days",
-            "coast_days", "replay_miss_position_km", "replay_miss_velocity_m_s", "iterations", "seconds", "start",
-            "error", "notes")
+AFTER_CHAINS = "after_chains"  # the checkpoint's name for the table after the passes that follow the chains
 
 
 @dataclass
@@ -157,7 +163,6 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     inputs = json.loads(json.dumps(inputs))  # as the manifest keeps them (lists, not tuples)
     ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
     try:
-        polishing = len(axes) == 2
         done: dict[int, dict] = {}
         todo = []
         for c, chain in enumerate(chains):
@@ -165,7 +170,7 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
             if saved is not None:
                 done[c] = saved
             else:
-                todo.append((c, (problem, axes, chain, polishing)))
+                todo.append((c, (problem, axes, chain)))
 
         def finished(c, result):
             done[c] = result
@@ -176,17 +181,16 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
         run_chunks(_solve_chain, todo, finished, workers=workers, scheduler=scheduler, progress=progress,
                    desc="sweep chains")
         rows = sorted((r for c in range(len(chains)) for r in done[c]["rows"]), key=lambda r: r["index"])
-        plans = {int(i): p for c in range(len(chains)) for i, p in done[c]["plans"].items()}
-        if polishing:
-            polished = ckpt.load(len(chains), [r["index"] for r in rows]) if ckpt else None
-            if polished is None:
-                solutions = {int(i): Solution.from_dict(d, f"sweep point {i}") for c in range(len(chains))
-                             for i, d in done[c]["solutions"].items()}
-                polished = {"rows": rows, "plans": {str(i): p for i, p in plans.items()}}
-                _polish(problem, axes, polished["rows"], solutions, polished["plans"])
-                if ckpt:
-                    ckpt.save(len(chains), polished)
-            rows, plans = polished["rows"], {int(i): p for i, p in polished["plans"].items()}
+        post = ckpt.load(len(chains), [r["index"] for r in rows], name=AFTER_CHAINS) if ckpt else None
+        if post is None:  # the passes after the chains, from the chains' results alone: a resumed run repeats them
+            table = Table(rows, {i: p for c in range(len(chains)) for i, p in done[c]["plans"].items()},
+                          {int(i): Solution.from_dict(d, f"sweep point {i}") for c in range(len(chains))
+                           for i, d in done[c]["solutions"].items()})
+            _after_chains(problem, axes, table)
+            post = {"rows": table.rows, "plans": table.plans}
+            if ckpt:
+                ckpt.save(len(chains), post, name=AFTER_CHAINS)
+        rows, plans = post["rows"], {int(i): p for i, p in post["plans"].items()}
         return SweepResult(problem.name, list(axes), rows, time.perf_counter() - t0, scheduler, plans=plans)
     finally:
         if ckpt:
@@ -204,7 +208,28 @@ def _point_extras(problem: Problem, axes: list[GridAxis]) -> list[str]:
     return [f"departure.window_days={step!r}"] if step is not None else []
 
 
-def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions: dict, plans: dict) -> None:
+def _after_chains(problem: Problem, axes: list[GridAxis], table: Table) -> None:
+    """The passes after the chains: the polish of a 2-D grid, then physical monotonicity and causal launch windows."""
+    cache = NlpCache()
+
+    def point_problem(i: int) -> Problem:
+        coords = np.unravel_index(i, [len(a.values) for a in axes])
+        return problem.with_overrides(_overrides(problem, axes, tuple(a.values[c] for a, c in zip(axes, coords))))
+
+    def from_guess(point: Problem, guess):
+        single = point.with_overrides(['solver.search="single"'])  # a targeted repair: one descent from the start given
+        return solve_verified(single, require=False, cache=cache, guess=guess)
+
+    if len(axes) == 2:
+        _polish(axes, table, point_problem, cache)
+    monotone.repair(axes, table, point_problem, from_guess)
+    if problem.has_free_departure_date:
+        for axis in axes:
+            if axis.key == "departure.date":
+                monotone.repair_window(axis, table, point_problem, from_guess)
+
+
+def _polish(axes: list[GridAxis], table: Table, point_problem, cache: NlpCache) -> None:
     """Across the rows of a 2-D grid: re-solve each point from its neighbours in the rows above and
     below (the serpentine chain continued it only along its own row), and from a cold start where the
     chain had warm-started it, keeping the better verified optimum. A continuation can follow a branch
@@ -212,13 +237,11 @@ def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions:
     ``notes`` say what the polish changed, and any start that failed, with its error."""
     a, b = axes
     nb = len(b.values)
-    cache = NlpCache()
+    rows, solutions = table.rows, table.solutions
 
     def attempt(here: int, warm_from: int | None) -> None:
-        i, k = divmod(here, nb)
-        point = problem.with_overrides(_overrides(problem, axes, (a.values[i], b.values[k])))
-        start = "cold (polish)" if warm_from is None else f"from point {warm_from}"
-        row = rows[here]
+        start = "cold (polish)" if warm_from is None else f"from point {warm_from} (polish)"
+        point = point_problem(here).with_overrides(['solver.search="single"'])  # the polish is the search here
         t = time.perf_counter()
         try:
             if warm_from is None:
@@ -227,17 +250,11 @@ def _polish(problem: Problem, axes: list[GridAxis], rows: list[dict], solutions:
                 o = solve_verified(point, warm_start=solutions[warm_from], require=False,
                                    first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain", cache=cache)
         except EsailError as exc:
-            row["notes"] = (row["notes"] or []) + [f"polish {start} failed: {exc}"]
+            table.note(here, f"polish {start} failed: {exc}")
             return
         finally:
-            row["seconds"] = (row["seconds"] or 0.0) + time.perf_counter() - t
-        if o.verified and (not row["verified"] or o.solution.tf_days < row["tf_days"] - 1e-6):
-            before = row["tf_days"]
-            row.update(_row_of(o), start=start)
-            row["notes"] = (row["notes"] or []) + [f"polish {start}: t_f {before if before is None else round(before, 4)} "
-                                                   f"-> {o.solution.tf_days:.4f} d"]
-            solutions[here] = o.solution
-            plans[str(here)] = plan_to_dict(o.plan)
+            rows[here]["seconds"] = (rows[here]["seconds"] or 0.0) + time.perf_counter() - t
+        table.adopt(here, o, start, f"polish {start}")
 
     for direction in (1, -1):
         order = range(len(a.values)) if direction == 1 else reversed(range(len(a.values)))
@@ -262,10 +279,10 @@ def _date_step_days(axes: list[GridAxis]) -> float | None:
     return None
 
 
-def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, keep_solutions: bool) -> dict:
-    """One chain: its rows, the plans of its verified points and (``keep_solutions``, for the polish of a
-    2-D grid) their solutions, all as JSON values keyed by grid index. Each point is warm-started from
-    the one before it, a cold start where that fails.
+def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list) -> dict:
+    """One chain: its rows, the plans and the solutions of its verified points (for the passes after the
+    chains), all as JSON values keyed by grid index. Each point is warm-started from the one before it,
+    a cold start where that fails.
 
     The chain builds its NLPs in a cache of its own, so that it gives the same numbers whichever
     process runs it and whatever that process solved before (the table does not depend on scheduling).
@@ -284,9 +301,8 @@ def _solve_chain(problem: Problem, axes: list[GridAxis], chain: list, keep_solut
             previous = outcome if outcome.verified else previous
             if outcome.verified:
                 plans[str(index)] = plan_to_dict(outcome.plan)
-                if keep_solutions:
-                    solutions[str(index)] = outcome.solution.to_dict()
-            row.update(_row_of(outcome), start=start)
+                solutions[str(index)] = outcome.solution.to_dict()
+            row.update(row_of(outcome), start=start)
         except EsailError as exc:
             row["error"] = str(exc)
         row["seconds"] = time.perf_counter() - t
@@ -333,25 +349,6 @@ def _best_verified(point: Problem, previous, warm_first: bool = True, cache: Nlp
     return cold, "cold"
 
 
-def _row_of(outcome) -> dict:
-    s = outcome.solution
-    arcs = s.coast_arcs_days
-    dates = {}
-    if s.problem.is_dated:
-        from esail_opt.astro.ephemeris import iso_from_jd
-
-        dep = s.epoch_jd + s.departure_offset_days + 0.5 / 86400.0  # to the nearest second, not 23:59:59.99
-        dates = {"departure_date": iso_from_jd(dep)[:10], "arrival_date": iso_from_jd(dep + s.tf_days)[:10]}
-    r = outcome.replay
-    return {
-        "status": "verified" if outcome.verified else "unverified", "verified": outcome.verified, "tf_days": s.tf_days,
-        **dates, "coast_arcs": len(arcs), "coast_arcs_days": arcs, "coast_days": sum(b - a for a, b in arcs),
-        "replay_miss_position_km": r.miss_position_km if math.isfinite(r.miss_position_km) else None,
-        "replay_miss_velocity_m_s": r.miss_velocity_m_s if math.isfinite(r.miss_velocity_m_s) else None,
-        "iterations": s.iterations, "error": None if outcome.verified else outcome.message(), "notes": None,
-    }
-
-
 def _check_chain(result, chain_number: int, indices) -> str | None:
     """Why a checkpointed chain (or the polish) is not trusted (None when it is): its rows, plans and solutions."""
     if not isinstance(result, dict) or not {"rows", "plans"} <= set(result):
@@ -367,4 +364,6 @@ def _check_chain(result, chain_number: int, indices) -> str | None:
     verified = {str(r["index"]) for r in rows if r["verified"]}
     if not verified <= set(result["plans"]):
         return f"lacks the plans of verified points {sorted(verified - set(result['plans']))}"
+    if "solutions" in result and not verified <= set(result["solutions"]):
+        return f"lacks the solutions of verified points {sorted(verified - set(result['solutions']))}"
     return None

@@ -1,0 +1,270 @@
+"""Minimum means minimum: more than one descent, and the evidence of how far the search went.
+
+A collocation solve is a local descent: from one start it finds one local optimum, and E-sail
+transfers have many (a long coast instead of four short ones, a revolution more, a shallower solar
+dive). Each solve finds its thrust/coast structure in a relaxed solve (throttle free in [0, 1]) and
+then solves linked phases; the relaxed solve is the cheap part, and its flight time tells what a
+basin is worth (the relaxed problem contains the phased one, so its t_f is at or a little below the
+phased optimum of the same basin). The search after the primary verified solve, by
+``solver.search``:
+
+* ``"single"``: none (the primary solve only);
+* ``"quick"`` (the default): a *probe*: a cold start in the problem's own transcription when the
+  primary was warm-started (a sweep's neighbour), else the other transcription; a probe whose relaxed t_f is lower than
+  the best verified t_f by more than :data:`FOLLOW_FRACTION` is followed: its structure is solved as
+  linked phases in the problem's transcription and verified by replay, and the better verified
+  optimum is kept. When the primary solve fails, the probes and a continuation from twice the
+  acceleration are tried before the transfer is called impossible;
+* ``"thorough"``: also partial-throttle arcs read with other pulse counts, a continuation from
+  twice the acceleration, a wider cone, more departure dates (a free date), and basin hopping from the best verified solution (its trajectory with the
+  throttle reset, its flight time stretched and shrunk), until :data:`HOPS_WITHOUT_GAIN` hops in a
+  row gain nothing or :data:`THOROUGH_BUDGET_S` seconds have passed.
+
+Every start is recorded (``starts``: its family, its relaxed t_f, whether it was followed, its
+verified t_f or its error), and the summary says how many verified optima were found, their spread,
+and what the other transcription's probe gave (``optimality``). Where the problem's own
+transcription does not verify but the other one does, the other's verified solution is returned,
+and its summary names that transcription.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from esail_opt.errors import EsailError, SolveError
+from esail_opt.ocp.nlp_cache import NlpCache
+from esail_opt.ocp.problem import Problem
+from esail_opt.ocp.solve import Structure, find_structures, solve
+
+SEARCH_LEVELS = ("single", "quick", "thorough")
+FOLLOW_FRACTION = 0.002  # a probe is followed when its relaxed t_f is this much below the best verified t_f
+AGREEMENT_FRACTION = 0.005  # the other transcription agrees when its t_f is within this of the best
+HOPS_WITHOUT_GAIN = 3
+THOROUGH_BUDGET_S = 120.0
+STRETCH = (0.9, 1.15)  # basin hopping: the best trajectory's flight time scaled by these
+CONE_WIDENING_DEG = 15.0
+
+
+@dataclass
+class Start:
+    """One start of the search: where it came from and what it gave."""
+
+    family: str
+    relaxed_tf_days: float | None = None
+    tf_days: float | None = None
+    verified: bool | None = None
+    followed: bool = False
+    other_tf_days: float | None = None  # a structure of the other transcription, solved there first
+    error: str | None = None
+
+    def record(self) -> dict:
+        out = {"start": self.family}
+        out.update({k: v for k, v in vars(self).items() if v is not None and k != "family"})
+        return out
+
+
+def other_transcription(problem: Problem) -> str:
+    return "hermite_simpson" if problem.solver.transcription == "radau" else "radau"
+
+
+class Search:
+    """The starts of one problem's search and the best verified optimum among them."""
+
+    def __init__(self, problem: Problem, tolerance, refine, cache: NlpCache | None):
+        self.problem, self.tolerance, self.refine, self.cache = problem, tolerance, refine, cache
+        self.best = None  # the best VerifiedSolve so far
+        self.starts: list[Start] = []
+        self.t0 = time.perf_counter()
+
+    @property
+    def best_tf(self) -> float:
+        return self.best.solution.tf_days if self.best is not None and self.best.verified else float("inf")
+
+    def offer(self, outcome, start: Start) -> None:
+        """A verified (or not) outcome of a start: kept when it is the better verified optimum."""
+        start.tf_days, start.verified = outcome.solution.tf_days, outcome.verified
+        if self.best is None or (outcome.verified, -outcome.solution.tf_days) > (self.best.verified, -self.best_tf):
+            self.best = outcome
+
+    def probe(self, family: str, variant: Problem, guess=None, across: bool = False) -> list[Structure]:
+        """The relaxed solves of ``variant`` (or from ``guess``), recorded; each one followed when it promises more."""
+        try:
+            structures = find_structures(variant, cache=self.cache, guess=guess)
+        except EsailError as exc:
+            self.starts.append(Start(family, error=str(exc)))
+            return []
+        for st in structures:
+            if isinstance(st, dict):
+                self.starts.append(Start(family, error=st["error"]))
+                continue
+            start = Start(family, relaxed_tf_days=st.relaxed_tf_days)
+            self.starts.append(start)
+            if st.relaxed_tf_days < self.best_tf * (1.0 - FOLLOW_FRACTION):
+                self.follow(st, start, variant if across else None)
+        return [st for st in structures if not isinstance(st, dict)]
+
+    def follow(self, structure: Structure, start: Start, variant: Problem | None = None) -> None:
+        """Solve a structure as linked phases and verify it in the problem's transcription.
+
+        A structure of the other transcription (``variant``) is first solved there, as that transcription's own
+        solve would, and its solution warm-starts the problem's transcription (states and thrust/coast arcs).
+        """
+        start.followed = True
+        try:
+            if variant is None:
+                solution = solve(self.problem, structure=structure, cache=self.cache)
+            else:
+                there = solve(variant, structure=structure, cache=self.cache)
+                start.other_tf_days = there.tf_days
+                if self.best is None or not self.best.verified:  # the problem's transcription has not verified:
+                    own = Start(f"{start.family}, verified in {variant.solver.transcription}", followed=True)
+                    self.starts.append(own)  # the other transcription's own verified optimum is a candidate too
+                    self.offer(self.refine(variant, there), own)
+                solution = solve(self.problem, warm_start=there, warm_mode="plain", cache=self.cache)
+            self.offer(self.refine(self.problem, solution), start)
+        except EsailError as exc:
+            start.error = str(exc)
+
+    def quick(self, warm_started: bool) -> None:
+        """A warm-started solve (a sweep's neighbour, a refinement) is probed by a cold start in its own
+        transcription; a cold one by the other transcription."""
+        if warm_started:
+            self.probe("cold start", self.problem)
+            return
+        self.probe(f"other transcription ({other_transcription(self.problem)})",
+                   self.problem.with_overrides([f'solver.transcription="{other_transcription(self.problem)}"']), across=True)
+
+    def continuation(self) -> None:
+        """From twice the acceleration (an easier, shorter transfer): its trajectory as the relaxed solve's start."""
+        p = self.problem
+        if p.sail.characteristic_acceleration_mm_s2 is None:
+            return
+        easier = p.with_overrides([f"sail.characteristic_acceleration_mm_s2={2 * p.sail.characteristic_acceleration_mm_s2!r}"])
+        self._probe_from("continuation from 2 a_c", easier)
+
+    def wider_cone(self) -> None:
+        p = self.problem
+        wider = min(89.0, p.sail.max_cone_angle_deg + CONE_WIDENING_DEG)
+        if wider > p.sail.max_cone_angle_deg:
+            self._probe_from(f"continuation from a {wider:g} deg cone", p.with_overrides([f"sail.max_cone_angle_deg={wider!r}"]))
+
+    def _probe_from(self, family: str, easier: Problem) -> None:
+        from esail_opt.ocp.model import build_model
+
+        try:
+            seed = solve(easier, cache=self.cache)
+        except EsailError as exc:
+            self.starts.append(Start(family, error=str(exc)))
+            return
+        self.probe(family, self.problem, guess=seed.as_guess(build_model(self.problem)))
+
+    def pulses(self) -> None:
+        """Partial-throttle (singular) arcs flown with more and with fewer thrust pulses than the default reading."""
+        for st in self.probe("pulse counts: the relaxed solve", self.problem):
+            for variant in st.pulse_variants(self.problem):
+                start = Start(f"pulse counts: {variant.layout}", relaxed_tf_days=variant.relaxed_tf_days)
+                self.starts.append(start)
+                self.follow(variant, start)
+
+    def more_dates(self) -> None:
+        p = self.problem
+        if p.has_free_departure_date and p.solver.multistart < 3:
+            self.probe("three departure dates", p.with_overrides(["solver.multistart=3"]))
+
+    def hop(self) -> None:
+        """Basin hopping from the best verified solution: perturbed trajectories as relaxed solves' starts."""
+        from esail_opt.ocp.model import build_model
+
+        model = build_model(self.problem)
+        without_gain = 0
+        perturbations = [("best, throttle reset", None)] + [(f"best, flight time x{f:g}", f) for f in STRETCH]
+        while without_gain < HOPS_WITHOUT_GAIN and perturbations and self.best is not None and self.best.verified:
+            if time.perf_counter() - self.t0 > THOROUGH_BUDGET_S:
+                self.starts.append(Start("basin hopping", error=f"stopped: the budget of {THOROUGH_BUDGET_S:g} s is spent"))
+                return
+            name, factor = perturbations.pop(0)
+            before = self.best_tf
+            guess = perturbed(self.best.solution.as_guess(model), factor, model.is_thrust_vector)
+            self.probe(f"basin hopping: {name}", self.problem, guess=guess)
+            without_gain = without_gain + 1 if self.best_tf >= before * (1.0 - FOLLOW_FRACTION) else 0
+
+    def evidence(self) -> dict:
+        """What the summary says of the search: starts, verified optima and their spread, the other transcription.
+
+        The other transcription agrees when its probe promised no better optimum (its relaxed t_f not
+        below the best by more than :data:`FOLLOW_FRACTION`) or, followed, gave a t_f within
+        :data:`AGREEMENT_FRACTION` of the best.
+        """
+        verified = [s.tf_days for s in self.starts if s.verified]
+        other = [s for s in self.starts if s.family.startswith("other transcription") and s.relaxed_tf_days is not None]
+        best = self.best_tf
+        out = {"search": self.problem.solver.search, "starts_tried": len(self.starts),
+               "verified_optima": len(verified), "search_seconds": time.perf_counter() - self.t0}
+        if verified:
+            out["verified_tf_spread_days"] = max(verified) - min(verified)
+        if other:
+            out["other_transcription_relaxed_tf_days"] = min(s.relaxed_tf_days for s in other)
+            followed = [s.other_tf_days for s in other if s.other_tf_days is not None]
+            if followed:
+                out["other_transcription_tf_days"] = min(followed)
+            out["other_transcription_agrees"] = bool(all(
+                (s.other_tf_days if s.other_tf_days is not None else s.relaxed_tf_days) >= best * (1.0 - (
+                    AGREEMENT_FRACTION if s.other_tf_days is not None else FOLLOW_FRACTION)) for s in other))
+        return out
+
+
+def perturbed(guess, factor: float | None, thrust_vector: bool):
+    """A basin-hopping start: the guess with its throttle reset to full (``factor`` None) or its time scaled."""
+    from esail_opt.ocp.guess import Guess
+
+    if factor is None:
+        u = guess.controls.copy()
+        if thrust_vector:  # w: full length in its direction (a coast, w = 0, thrusts sunward)
+            size = np.linalg.norm(u, axis=0)
+            u = np.where(size > 1e-9, u / np.maximum(size, 1e-12), np.vstack([np.ones(u.shape[1]), np.zeros((u.shape[0] - 1,
+                                                                                                            u.shape[1]))]))
+        else:  # a sail normal followed by its throttle
+            u[-1] = 1.0
+        return Guess(guess.tf, guess.t_dep, guess.times, guess.states, u)
+    return Guess(guess.tf * factor, guess.t_dep, guess.times * factor, guess.states, guess.controls)
+
+
+def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | None, warm_started: bool,
+               failure: SolveError | None = None):
+    """The search after the primary solve (``outcome``, or ``failure`` when it raised); the best verified outcome.
+
+    Raises SolveError naming what was tried when no start converged at all.
+    """
+    level = problem.solver.search
+    search = Search(problem, tolerance, refine, cache)
+    earlier = [dict(s) for s in (outcome.starts or []) if s.get("start") != outcome.kept] if outcome is not None else []
+    if outcome is not None:
+        search.best = outcome
+        search.starts.append(Start(outcome.kept or "primary", tf_days=outcome.solution.tf_days, verified=outcome.verified))
+    else:
+        search.starts.append(Start("primary", error=str(failure)))
+    if level == "single" and failure is None:
+        return outcome
+    search.quick(warm_started)
+    if level == "thorough" or (search.best is None or not search.best.verified):
+        search.continuation()
+    if level == "thorough":
+        search.pulses()
+        search.wider_cone()
+        search.more_dates()
+        search.hop()
+    if search.best is None:
+        tried = "; ".join(f"{s.family}: {s.error or 'converged, not followed'}" for s in search.starts)
+        raise SolveError(f"{failure}; also tried, none converging: {tried}") from None
+    best = search.best
+    best.starts = earlier + [s.record() for s in search.starts]
+    best.kept = next(s.family for s in search.starts if s.tf_days == best.solution.tf_days and s.verified) \
+        if best.verified else (best.kept or "primary")
+    best.search = search.evidence()
+    return best
+
+
+__all__ = ["FOLLOW_FRACTION", "SEARCH_LEVELS", "Search", "run_search"]

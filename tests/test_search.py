@@ -1,0 +1,97 @@
+"""Minimum means minimum: the search beyond one descent, physical monotonicity of sweeps, the evidence in every result."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from esail_opt.nav.verify import solve_verified
+from esail_opt.ocp.problem import Problem
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+AC = "sail.characteristic_acceleration_mm_s2"
+# the issue's case: a flat sail to 1.894 au, which Radau solved to a 1870.94-day local optimum (thrust 166 d, coast
+# 1425 d, thrust 279 d) where Hermite-Simpson finds 1169.82 d (four thrust arcs, three coasts)
+FLAT_CASE = [f"{AC}=2.157", "sail.max_cone_angle_deg=18.43", "arrival.radius_au=1.894", 'sail.law="flat"',
+             "solver.segments=51", 'solver.transcription="radau"']
+
+
+@pytest.fixture(scope="module")
+def earth_mars():
+    return Problem.from_file(PROBLEMS / "earth_mars.toml")
+
+
+def test_the_quoted_flat_sail_case_gives_the_better_optimum_in_both_transcriptions(earth_mars):
+    radau = solve_verified(earth_mars.with_overrides(FLAT_CASE))
+    hs = solve_verified(earth_mars.with_overrides(FLAT_CASE + ['solver.transcription="hermite_simpson"']))
+    assert radau.verified and radau.solution.tf_days < 1169.82 + 0.5  # not the 1870.94 d optimum; HS had 1169.82
+    assert hs.verified and hs.solution.tf_days == pytest.approx(radau.solution.tf_days, rel=0.005)
+    for o in (radau.search, hs.search):
+        assert o["starts_tried"] >= 2 and o["other_transcription_agrees"] is True
+
+
+def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):
+    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json"], capture_output=True,
+                         text=True, timeout=300)
+    s = json.loads(res.stdout)
+    o = s["optimality"]
+    assert o["search"] == "quick" and o["starts_tried"] == 2 and o["other_transcription_agrees"] is True
+    assert o["other_transcription_relaxed_tf_days"] == pytest.approx(s["tf_days"], rel=0.002)
+    text = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--search", "single"],
+                          capture_output=True, text=True, timeout=300).stdout
+    assert "optimality       single descent (solver.search = single): no other start tried" in text
+
+
+def test_a_sweep_over_the_acceleration_at_a_narrow_cone_is_monotone(earth_mars):
+    from esail_opt.sweep import parse_grid, sweep
+
+    # at a 10 deg cone one descent used to give 697.72 d at 1.41 mm/s^2 but 738.04 d at 2.0 (thrust, a long coast,
+    # thrust): the relaxed solve's partial-throttle arc read as a coast. Read as thrust pulses, it is monotone.
+    cone10 = earth_mars.with_overrides(["sail.max_cone_angle_deg=10"])
+    rows = sweep(cone10, [parse_grid(f"{AC}=1.41,1.75,2.0")], workers=1).rows
+    tf = [r["tf_days"] for r in rows]
+    assert all(r["verified"] for r in rows) and tf[0] >= tf[1] - 0.05 >= tf[2] - 0.1
+    assert tf[2] < 690.0  # the 738.04-day local optimum is gone
+
+
+def test_a_point_slower_than_one_it_can_emulate_is_repaired_from_it(earth_mars):
+    from esail_opt.ocp.model import build_model
+    from esail_opt.ocp.phases import detect_arcs
+    from esail_opt.ocp.solve import Structure, find_structures, solve
+    from esail_opt.sweep import monotone
+    from esail_opt.sweep.grid import GridAxis
+    from esail_opt.sweep.table import ROW_KEYS, Table, row_of
+
+    cone10 = earth_mars.with_overrides(["sail.max_cone_angle_deg=10", 'solver.search="single"'])
+    axes = [GridAxis(AC, (1.41, 2.0))]
+    point = lambda i: cone10.with_overrides([axes[0].override(axes[0].values[i])])  # noqa: E731
+    weak = solve_verified(point(0))
+    # the stronger sail's genuine worse local optimum: its partial-throttle arc read as a coast (thrust-coast-thrust)
+    st = find_structures(point(1))[0]
+    coasting = Structure(detect_arcs(build_model(point(1)), st.relaxed, max_pulses=0), st.relaxed, st.seed, st.transcription)
+    strong = solve_verified(point(1), warm_start=solve(point(1), structure=coasting))
+    assert strong.solution.tf_days > weak.solution.tf_days + 20.0  # 738 d against 697 d: the violation
+    rows = [{**{k: None for k in ROW_KEYS}, AC: v, "index": i, **row_of(o), "start": "cold"}
+            for i, (v, o) in enumerate(zip(axes[0].values, (weak, strong)))]
+    table = Table(rows, {}, {0: weak.solution, 1: strong.solution})
+    assert monotone.violations(axes, rows) == [(1, 0, pytest.approx(strong.solution.tf_days - weak.solution.tf_days))]
+    fixed = monotone.repair(axes, table, point, lambda p, g: solve_verified(p, guess=g, require=False))
+    assert fixed == 1 and rows[1]["verified"] and rows[1]["tf_days"] <= rows[0]["tf_days"] + monotone.SLACK_DAYS
+    assert rows[1]["start"] == "from point 0 (monotonicity)" and "monotonicity: re-solved from point 0" in rows[1]["notes"][0]
+    assert monotone.violations(axes, rows) == [] and "1" in table.plans
+
+
+def test_the_monotone_axes_are_the_ones_a_stronger_sail_can_emulate():
+    from esail_opt.sweep.grid import GridAxis
+    from esail_opt.sweep.monotone import EMULATES, violations, weaker_neighbours
+
+    axes = [GridAxis(AC, (1.0, 0.5, 2.0)), GridAxis("arrival.radius_au", (1.3, 1.5))]
+    assert set(EMULATES) == {AC, "sail.max_cone_angle_deg"}
+    # grid point (a_c 2.0, r 1.5) = index 5: its weaker neighbour is (1.0, 1.5), index 1; the radius is no emulation
+    assert weaker_neighbours(axes, 5) == [(1, AC)] and weaker_neighbours(axes, 2) == []
+    rows = [{"verified": True, "tf_days": t} for t in (600.0, 770.0, 700.0, 760.0, 590.0, 640.0)]
+    assert violations(axes, rows) == [(1, 3, pytest.approx(10.0))]  # (1.0, 1.5) is slower than (0.5, 1.5)

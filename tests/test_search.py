@@ -95,3 +95,42 @@ def test_the_monotone_axes_are_the_ones_a_stronger_sail_can_emulate():
     assert weaker_neighbours(axes, 5) == [(1, AC)] and weaker_neighbours(axes, 2) == []
     rows = [{"verified": True, "tf_days": t} for t in (600.0, 770.0, 700.0, 760.0, 590.0, 640.0)]
     assert violations(axes, rows) == [(1, 3, pytest.approx(10.0))]  # (1.0, 1.5) is slower than (0.5, 1.5)
+
+
+def test_a_transfer_is_called_impossible_only_after_the_other_starts_failed_too(earth_mars):
+    from esail_opt.errors import SolveError
+
+    weak = earth_mars.with_overrides([f"{AC}=0.02", "solver.max_tf_days=300.0"])  # far too weak for 300 days
+    with pytest.raises(SolveError) as err:
+        solve_verified(weak)
+    message = str(err.value)
+    assert "the transfer may be impossible" in message
+    assert "also tried, none converging: " in message
+    assert "other transcription (hermite_simpson): " in message and "continuation from 2 a_c: " in message
+
+
+def test_a_thorough_search_tries_every_family_and_keeps_the_quick_optimum(earth_mars):
+    quick = solve_verified(earth_mars)
+    thorough = solve_verified(earth_mars.with_overrides(['solver.search="thorough"']))
+    families = {s["start"].split(":")[0].split(" (")[0] for s in thorough.starts}
+    assert {"primary", "other transcription", "pulse counts", "continuation from 2 a_c", "basin hopping"} <= families
+    assert thorough.solution.tf_days <= quick.solution.tf_days + 1e-6  # a superset of the starts: never worse
+    assert thorough.search["starts_tried"] > quick.search["starts_tried"]
+
+
+@pytest.mark.slow
+def test_a_launch_window_scan_is_causal():
+    from esail_opt.sweep import parse_grid, sweep
+
+    # departing 2030-03-02 (a free date within a month), one descent reaches Mars only in 2034-04 (1495 d), while
+    # departing a month later arrives 2032-08-15: waiting for the later departure arrives sooner
+    from esail_opt.sweep.monotone import SLACK_DAYS
+
+    problem = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
+    result = sweep(problem, [parse_grid("departure.date=2030-03-02,2030-04-02")], workers=1)
+    first, later = result.rows
+    assert first["verified"] and later["verified"]
+    arrival = [result.plans[i]["epoch_jd"] + result.plans[i]["metadata"]["tf_days"] for i in (0, 1)]
+    assert arrival[0] <= arrival[1] + SLACK_DAYS
+    assert first["start"] == "waits for point 1 (causality)" and "causality:" in first["notes"][0]
+    assert first["departure_date"] >= "2030-04-02"  # it waits for the later departure

@@ -10,6 +10,7 @@ of the wrong type or out of its range is refused with the problem's own message,
 
 from __future__ import annotations
 
+import datetime
 import math
 import tomllib
 from dataclasses import dataclass
@@ -79,6 +80,7 @@ def parse_grid(spec: str) -> GridAxis:
     values = _literal(rest, spec) if rest.lstrip().startswith("[") else [_literal(v, spec) for v in rest.split(",")]
     if not isinstance(values, list) or not values or len(values) > MAX_POINTS:
         raise ProblemError(f"--grid {spec!r}: give 1 to {MAX_POINTS} values")
+    values = [v.isoformat() if isinstance(v, (datetime.date, datetime.datetime)) else v for v in values]  # TOML dates
     for v in values:
         if isinstance(v, float) and not math.isfinite(v):
             raise ProblemError(f"--grid {spec!r}: {v!r} is not a finite number")

@@ -146,7 +146,9 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
             continue
         base = point_problem(i)
         wait = solutions[j].departure_jd - base.epoch_jd
-        problem = base.with_overrides([f"departure.window_days={max(base.departure_window_days, wait + 1.0)!r}"])
+        # the window reaches the later departure and no further: a minimum-time solve departs as late as it may, so
+        # waiting longer than the later point would only trade a shorter flight for a later arrival
+        problem = base.with_overrides([f"departure.window_days={wait!r}"])
         guess = shifted_departure(solutions[j].as_guess(build_model(problem)), solutions[j], problem.epoch_jd)
         try:
             outcome = solve_point(problem, guess)

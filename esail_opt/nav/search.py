@@ -109,22 +109,25 @@ class Search:
     def follow(self, structure: Structure, start: Start, variant: Problem | None = None) -> None:
         """Solve a structure as linked phases and verify it in the problem's transcription.
 
-        A structure of the other transcription (``variant``) is first solved there, as that transcription's own
-        solve would, and its solution warm-starts the problem's transcription (states and thrust/coast arcs).
+        A structure of the other transcription (``variant``) is first solved and verified there, as that
+        transcription's own solve would; its verified solution then warm-starts the problem's transcription on
+        a mesh at least as fine as the one it verified on (a coarser one may not hold its thrust pulses).
         """
         start.followed = True
         try:
             if variant is None:
-                solution = solve(self.problem, structure=structure, cache=self.cache)
-            else:
-                there = solve(variant, structure=structure, cache=self.cache)
-                start.other_tf_days = there.tf_days
-                if self.best is None or not self.best.verified:  # the problem's transcription has not verified:
-                    own = Start(f"{start.family}, verified in {variant.solver.transcription}", followed=True)
-                    self.starts.append(own)  # the other transcription's own verified optimum is a candidate too
-                    self.offer(self.refine(variant, there), own)
-                solution = solve(self.problem, warm_start=there, warm_mode="plain", cache=self.cache)
-            self.offer(self.refine(self.problem, solution), start)
+                self.offer(self.refine(self.problem, solve(self.problem, structure=structure, cache=self.cache)), start)
+                return
+            there = self.refine(variant, solve(variant, structure=structure, cache=self.cache))
+            start.other_tf_days = there.solution.tf_days
+            if self.best is None or not self.best.verified:  # the problem's transcription has not verified:
+                own = Start(f"{start.family}, verified in {variant.solver.transcription}", followed=True)
+                self.starts.append(own)  # the other transcription's own verified optimum is a candidate too
+                self.offer(there, own)
+            segments = max(self.problem.solver.segments, there.rounds[-1]["segments"])
+            here = self.problem.with_overrides([f"solver.segments={segments}"])
+            self.offer(self.refine(here, solve(here, warm_start=there.solution, warm_mode="plain", cache=self.cache)),
+                       start)
         except EsailError as exc:
             start.error = str(exc)
 

@@ -25,13 +25,12 @@ def earth_mars():
     return Problem.from_file(PROBLEMS / "earth_mars.toml")
 
 
-def test_the_quoted_flat_sail_case_gives_the_better_optimum_in_both_transcriptions(earth_mars):
-    radau = solve_verified(earth_mars.with_overrides(FLAT_CASE))
-    hs = solve_verified(earth_mars.with_overrides(FLAT_CASE + ['solver.transcription="hermite_simpson"']))
-    assert radau.verified and radau.solution.tf_days < 1169.82 + 0.5  # not the 1870.94 d optimum; HS had 1169.82
-    assert hs.verified and hs.solution.tf_days == pytest.approx(radau.solution.tf_days, rel=0.005)
-    for o in (radau.search, hs.search):
-        assert o["starts_tried"] >= 2 and o["other_transcription_agrees"] is True
+@pytest.mark.parametrize("transcription", ["radau", pytest.param("hermite_simpson", marks=pytest.mark.slow)])
+def test_the_quoted_flat_sail_case_gives_the_better_optimum(earth_mars, transcription):
+    o = solve_verified(earth_mars.with_overrides(FLAT_CASE + [f'solver.transcription="{transcription}"']))
+    # not Radau's 1870.94-day local optimum of one descent: Hermite-Simpson's 1169.82 d, or better
+    assert o.verified and o.solution.tf_days < 1169.82 + 0.5
+    assert o.search["starts_tried"] >= 2 and o.search["other_transcription_agrees"] is True
 
 
 def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):

@@ -16,11 +16,12 @@ from esail_opt.ocp.problem import Problem
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 COARSE_VENUS = ["solver.segments=10", 'solver.transcription="hermite_simpson"', "sail.characteristic_acceleration_mm_s2=0.369",
                 "sail.max_cone_angle_deg=15.63", "arrival.radius_au=0.723"]
+SINGLE = ['solver.search="single"']  # the primary solve and its own fallbacks only (the search: tests/test_search.py)
 
 
 def test_a_coarse_mesh_is_refined_until_its_plan_replays_within_tolerance():
     # reported `solved` with a 144,376 km replay miss before solves were verified
-    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS))
+    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS + SINGLE))
     assert outcome.verified
     assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1
     s = outcome.summary()
@@ -44,8 +45,9 @@ def test_a_solution_that_cannot_be_verified_is_an_error_or_marked_unverified(mon
     assert outcome.verified is False and outcome.summary()["status"] == "unverified"
 
 
+@pytest.mark.slow
 def test_continuation_is_checked_against_a_direct_solve():
-    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars_flat.toml", ["solver.continuation_steps=2"]))
+    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars_flat.toml", ["solver.continuation_steps=2"] + SINGLE))
     starts = {s["start"]: s for s in outcome.starts}
     assert set(starts) == {"continuation", "direct"} and outcome.verified
     assert outcome.solution.tf_days == min(s["tf_days"] for s in starts.values() if s["verified"])
@@ -96,18 +98,19 @@ def test_a_warm_start_folder_with_a_key_missing_is_a_clear_error(tmp_path):
             Solution.load(tmp_path)
 
 
-def test_a_pitch_flip_inside_a_segment_is_verified_by_local_refinement():
-    # a flat sail to 2 au with a 15 deg pitch limit: uniformly refined, the solve lands on an optimum
-    # (1614.7 d) whose pitch flips from one bound to the other inside a thrust arc, where refinement
-    # converges at first order only (78,590 km at 400 segments: a SolveError before); solved with
-    # refinement where the local error is, it verifies, at a better optimum (1563.6 d)
+def test_a_pitch_flip_inside_a_segment_is_not_the_optimum_kept():
+    # a flat sail to 2 au with a 15 deg pitch limit: refined from 20 segments, the solve used to land on an optimum
+    # (1614.7 d) whose pitch flips from one bound to the other inside a thrust arc, where refinement converges at
+    # first order only (78,590 km at 400 segments: a SolveError, later mended by local refinement). A refinement
+    # round that leaves its basin (here the first, +50 d) is solved again from a small barrier and cold, and the
+    # better optimum (1563.6 d, no flip) verifies on a uniform mesh
     problem = Problem.from_file(PROBLEMS / "earth_mars_flat.toml", [
         "arrival.radius_au=2.0", "sail.characteristic_acceleration_mm_s2=1.0", "sail.max_cone_angle_deg=15",
-        'solver.transcription="hermite_simpson"', "solver.segments=20"])
+        'solver.transcription="hermite_simpson"', "solver.segments=20"] + SINGLE)
     outcome = solve_verified(problem)
     assert outcome.verified
     assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1
-    assert outcome.kept.startswith("local refinement")
-    uniform = [st for st in outcome.starts if not st["start"].startswith("local")]
-    assert uniform and not any(st["verified"] for st in uniform)
-    assert all(outcome.solution.tf_days < st["tf_days"] for st in uniform)
+    assert outcome.solution.tf_days == pytest.approx(1563.57, abs=0.1)
+    assert outcome.rounds[0]["basin_lost_days"] > 10.0
+    flipped = [st for st in outcome.starts if st["tf_days"] > 1600.0]
+    assert flipped and not any(st["verified"] for st in flipped)  # the pitch-flip optimum does not replay

@@ -45,6 +45,7 @@ def _check_warm_start(problem: Problem, model, warm_start: Solution) -> None:
             "coordinates); warm-start from a solution of the same frame and solver.coordinates")
 
 
+RESPACE_BASIN_LOSS = 0.002  # a Sundman re-spacing whose t_f rises by more than this share left its basin
 MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
 
 
@@ -313,7 +314,10 @@ class _Run:
             seed = guess_from_result(result)
             specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
                      for p in result.phases]
-            result = self.nlp(specs, seed, warm=True, warm_mode="warm", capped=False)
+            spaced = self.nlp(specs, seed, warm=True, warm_mode="warm", capped=False)
+            before, after = (sum(p.duration for p in r.phases) for r in (result, spaced))
+            if after <= before * (1.0 + RESPACE_BASIN_LOSS):  # else the re-spaced solve left the basin: keep it unspaced
+                result = spaced
         if settings.mesh_tol > 0:
             result, extra = refine_phases(model, self.transcription, result, self.departure, self.arrival, self.window,
                                           self.cache)

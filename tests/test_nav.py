@@ -182,8 +182,10 @@ def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
 
 @pytest.mark.slow
 def test_outbound_plan_reaches_100_au_within_days_of_the_planned_date():
-    plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / "outbound_100au.toml")))
-    r = replay(plan)
+    # the plan a user gets (solve_verified: a raw collocation optimum on its first mesh may arrive months late)
+    problem = Problem.from_file(PROBLEMS / "outbound_100au.toml").with_overrides(['solver.search="single"'])
+    outcome = solve_verified(problem)
+    r = replay(outcome.plan)
     assert abs(r.arrival_time_error_days) < 5.0, r.summary()  # over about 21 years
 
 

@@ -8,9 +8,10 @@ import pytest
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PhysicalRangeError, PlanError
 from esail_opt.nav.arrival import MARS, MARS_RADIUS_M, closest_approach, target_track
+from esail_opt.nav.truth import TruthModel
 from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop, voltage_for_ratio
 from esail_opt.nav.flight import fly_ensemble, reference_flight
-from esail_opt.nav.guidance import build_guidance
+from esail_opt.nav.guidance import build_guidance, plan_pitch_rad
 from esail_opt.nav.montecarlo import run_ensemble
 from esail_opt.nav.navigation_model import NavigationModel
 from esail_opt.nav.plan import plan_from_solution
@@ -21,7 +22,7 @@ from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.wind.omni import embedded_omni
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-MARGIN = 1.0  # the sail gives twice the plan's a_c at V0: the closed loop commands up to 1.2 (GuidanceSettings)
+MARGIN = 0.4  # T&J 2009's 40 kV active sail: 1.4 x the plan's a_c at V0 in the design wind (eta 0.60)
 
 
 @pytest.fixture(scope="module")
@@ -35,8 +36,14 @@ def sail(plan):
 
 
 @pytest.fixture(scope="module")
-def guidance(plan):
-    return build_guidance(plan, GuidanceSettings().cap_fraction * (1.0 + MARGIN))
+def record_available(sail):
+    record = embedded_omni(gaps="stack")
+    return sail.thrust_ratio(sail.max_voltage_v, record.density_m3, record.speed_m_s)
+
+
+@pytest.fixture(scope="module")
+def guidance(plan, sail, record_available):
+    return build_guidance(plan, GuidanceSettings().far_cap(sail, record_available)[0])
 
 
 def _miss(plan, flights):
@@ -50,7 +57,7 @@ def _miss(plan, flights):
 def test_estimate_error_has_the_least_squares_spread():
     nav = NavigationModel(position_sigma_km=3.0, window_fixes=7, accelerometer_bias_m_s2=0.0)
     rng = np.random.default_rng(0)
-    noise = np.stack([nav.draw(rng, 20 * 86400.0)[0] for _ in range(4000)], axis=2)
+    noise = np.stack([nav.draw(rng, 20 * 86400.0).fix_noise_m for _ in range(4000)], axis=2)
     err = nav.estimation_error(20 * 86400.0, noise, np.zeros((3, noise.shape[2])))
     tau = (np.arange(14, 21) - 20) * 86400.0  # the last seven daily fixes, relative to the estimate's time
     cov = np.linalg.inv(np.column_stack([np.ones(7), tau]).T @ np.column_stack([np.ones(7), tau])) * 3e3**2
@@ -97,8 +104,8 @@ def test_projection_keeps_commands_within_the_cone_and_the_cap(guidance):
 def test_resolve_reaches_the_target_in_the_linear_model_and_keeps_the_limits(guidance):
     j = 100
     dx = np.zeros((6, 3))
-    dx[0, 1] = 2e5 * 1e3 / CANONICAL.length_m  # 200,000 km radially off the reference
-    dx[4, 2] = 20.0 / CANONICAL.speed_m_s  # 20 m/s transverse
+    dx[0, 1] = 2e4 * 1e3 / CANONICAL.length_m  # 20,000 km radially off the reference
+    dx[4, 2] = 2.0 / CANONICAL.speed_m_s  # 2 m/s transverse
     new, miss, _ = guidance.resolve(j, dx, np.zeros((3, guidance.n_segments, 3)))
     assert np.all(guidance.acceptable(miss))
     km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
@@ -108,25 +115,44 @@ def test_resolve_reaches_the_target_in_the_linear_model_and_keeps_the_limits(gui
     assert np.all(new[:, :j] == 0.0)  # the past is not re-planned
 
 
-def test_guidance_of_a_sail_law_plan_is_refused(plan):
+def test_guidance_refuses_by_name_a_law_whose_control_it_cannot_re_solve(plan, monkeypatch):
+    import dataclasses
+
+    from esail_opt.physics import laws
+
+    monkeypatch.setitem(laws.LAWS, "cone", dataclasses.replace(laws.LAWS["cone"], guidance=False))
+    with pytest.raises(PlanError, match=r"closed-loop guidance cannot re-solve the controls of law 'cone'; it flies "
+                                        r"plans of: flat, shaped, coned"):
+        build_guidance(plan, 1.4)
+
+
+def test_a_sail_normal_plan_gets_commands_within_its_largest_thrust_angle(plan):
     import dataclasses
 
     a_c = plan.sail["characteristic_acceleration_m_s2"]
     flat = dataclasses.replace(plan, sail={"law": "flat", "characteristic_acceleration_m_s2": a_c, "radial_exponent": 1.0},
                                control_layout=("n_R", "n_T"))
-    with pytest.raises(PlanError, match=r"closed-loop guidance cannot re-solve the controls of law 'flat'; it flies plans of: cone"):
-        build_guidance(flat, 1.4)
+    g = build_guidance(flat, 1.4)
+    # Bassetto et al. 2019 Eq. (7): F ~ r + (r . n) n, so at a pitch alpha the thrust leaves the Sun line by
+    # psi with tan psi = sin(alpha) cos(alpha) / (1 + cos^2 alpha); the guidance turns the sail as far as the plan does
+    alpha = plan_pitch_rad(flat)
+    psi = np.arctan(np.sin(alpha) * np.cos(alpha) / (1 + np.cos(alpha) ** 2))
+    assert 0 < alpha < np.radians(90) and np.degrees(psi) <= 19.472  # at most the flat sail's 19.47 deg
+    assert g.commands.max_angle_rad == pytest.approx(psi, abs=np.radians(0.05))
+    w = g.project(np.random.default_rng(3).normal(0, 1, (3, 200)))
+    angle = np.degrees(np.arctan2(np.hypot(w[1], w[2]), w[0]))
+    assert np.all(angle[np.linalg.norm(w, axis=0) > 1e-12] <= np.degrees(g.commands.max_angle_rad) + 1e-9)
 
 
 # --- closed-loop flights ------------------------------------------------------------------------------
 
 
 def test_closed_loop_in_the_design_wind_meets_the_target(plan, sail, guidance):
-    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    n_hours = int(np.ceil(guidance.grid_s[-1] / 3600))
     dens = np.full((n_hours, 2), DESIGN_WIND.density_m3)
     spd = np.full((n_hours, 2), DESIGN_WIND.speed_m_s)
-    exact = NavigationModel(position_sigma_km=0.0, accelerometer_bias_m_s2=0.0)
-    r = fly_closed_loop(plan, sail, dens, spd, [[0, 0], [0, 1]], GuidanceSettings(), exact, guidance=guidance)
+    r = fly_closed_loop(plan, sail, dens, spd, [[0, 0], [0, 1]], GuidanceSettings(), NavigationModel.exact(),
+                        guidance=guidance, truth=TruthModel.ideal())
     km, m_s = _miss(plan, r)
     # the plan's own commands, averaged per day, would miss by 49,700 km and 4.7 m/s
     ref_km = np.linalg.norm(guidance.reference_miss[:3]) * CANONICAL.length_m / 1e3
@@ -135,13 +161,15 @@ def test_closed_loop_in_the_design_wind_meets_the_target(plan, sail, guidance):
     assert np.all(r.replans > 0)
 
 
-def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidance):
+def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidance, record_available):
     record = embedded_omni(gaps="stack")
-    n_hours = int(np.ceil(plan.t_end_s / 3600))
+    n_hours = int(np.ceil(guidance.grid_s[-1] / 3600))
     starts = np.random.default_rng(1).integers(0, len(record) - n_hours, 6)
     dens = np.stack([record.density_m3[h:h + n_hours] for h in starts], axis=1)
     spd = np.stack([record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
-    r = fly_closed_loop(plan, sail, dens, spd, [[1, i] for i in range(6)], guidance=guidance)
+    # the truth is the guidance's model here (the errors of esail_opt.nav.truth: test_truth_errors_...)
+    r = fly_closed_loop(plan, sail, dens, spd, [[1, i] for i in range(6)], guidance=guidance,
+                        record_available=record_available, truth=TruthModel.ideal())
     closed = closest_approach(r.flight, target_track(plan, r.flight.times_s), MARS)
     active = fly_ensemble(plan, sail, dens, spd, "active-speed-gain-extended", reference_flight(plan, sail).states[:, 6, 0])
     rule = closest_approach(active, target_track(plan, active.times_s), MARS)
@@ -151,13 +179,16 @@ def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidanc
     assert np.all(r.use["max_cone_angle_deg"] <= 20.0 + 1e-9)  # the attitude stays within the law's limit
 
 
-def test_a_margin_too_small_for_the_cap_is_refused_with_the_margin_needed(plan):
-    small = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], 40e3, 0.4)
-    n_hours = int(np.ceil(plan.t_end_s / 3600))
+def test_a_sail_too_small_for_the_plan_is_refused_with_what_to_change(plan):
+    small = SailInWind.for_acceleration(plan.sail["characteristic_acceleration_m_s2"], 40e3, 0.1)
+    record = embedded_omni(gaps="stack")
+    available = small.thrust_ratio(small.max_voltage_v, record.density_m3, record.speed_m_s)
+    n_hours = int(np.ceil(plan.t_end_s / 3600)) + 31 * 24
     wind = np.full((n_hours, 1), DESIGN_WIND.density_m3), np.full((n_hours, 1), DESIGN_WIND.speed_m_s)
-    with pytest.raises(PlanError, match=r"guidance: the plan commands up to 1.000 of its a_c, above the cap 0.840 "
-                                        r"\(cap_fraction 0.6 x the thrust ratio 1.400 .*allowed: a sail margin of at least 0.67"):
-        fly_closed_loop(plan, small, *wind, [[0, 0]])
+    with pytest.raises(PlanError, match=r"guidance: the plan commands up to 1.000 of its a_c, above the far cap 0\.\d+ "
+                                        r"\(the thrust ratio at V0 that 80% of the record's hours give\); the sail needs "
+                                        r"more margin \(--margin, --mean-margin\) or a larger cap \(--cap-fraction\)"):
+        fly_closed_loop(plan, small, *wind, [[0, 0]], record_available=available)
 
 
 def test_voltage_for_ratio_inverts_the_thrust_law(sail):

@@ -41,11 +41,18 @@ class SailInWind:
             raise PlanError(f"thrust margin = {margin!r} is out of range; allowed: [0, 5]")
         base = SailDesign(max_voltage_v=max_voltage_v, reference_density_m3=wind.density_m3)
         design = base.with_payload_for(a_c_m_s2 * (1.0 + margin), wind.density_m3, wind.speed_m_s, wind.electron_temperature_ev)
+        return cls.for_payload_fraction(a_c_m_s2, max_voltage_v, design.payload_fraction, wind)
+
+    @classmethod
+    def for_payload_fraction(cls, a_c_m_s2: float, max_voltage_v: float, payload_fraction: float,
+                             wind: SolarWind = DESIGN_WIND) -> "SailInWind":
+        """The sail of payload fraction eta at V0; V_nom gives a_c in ``wind`` (V0 where V0 gives no more)."""
+        design = SailDesign(max_voltage_v=max_voltage_v, reference_density_m3=wind.density_m3,
+                            payload_fraction=payload_fraction)
         sail = cls(design, max_voltage_v, a_c_m_s2, wind.electron_temperature_ev)
-        if margin > 0:
-            f = lambda v: sail.acceleration_m_s2(v, wind.density_m3, wind.speed_m_s) - a_c_m_s2
-            v_nom = brentq(f, 1.0, max_voltage_v, xtol=1e-6)
-            sail = cls(design, v_nom, a_c_m_s2, wind.electron_temperature_ev)
+        f = lambda v: sail.acceleration_m_s2(v, wind.density_m3, wind.speed_m_s) - a_c_m_s2
+        if f(max_voltage_v) > 1e-9 * a_c_m_s2:
+            sail = cls(design, brentq(f, 1.0, max_voltage_v, xtol=1e-6), a_c_m_s2, wind.electron_temperature_ev)
         return sail
 
     @property

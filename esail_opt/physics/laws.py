@@ -125,16 +125,16 @@ register_law(LawInfo(
     "of the Sun line", "Mengali, Quarta & Janhunen (2008), as used by Toivanen & Janhunen (2009)", guidance=True))
 register_law(LawInfo(
     "flat", FlatSail, SAIL_NORMAL, "flat sail, F = 1/2 N L sigma u [r + (r . n) n] (attitude: the sail normal)",
-    "Bassetto, Mengali & Quarta (2019), Eq. (7)"))
+    "Bassetto, Mengali & Quarta (2019), Eq. (7)", guidance=True))
 register_law(LawInfo(
     "shaped", ShapedSail, SAIL_NORMAL, "axisymmetric shaped sail with shape coefficients P and M",
     "Bassetto, Mengali & Quarta (2019), Eqs. (2)-(3)",
     (LawParameter("p_coefficient", "shape coefficient P of the thrust (1: flat)", 1.0, 0.0, 1.0),
-     LawParameter("m_coefficient", "shape coefficient M of the torque (0: flat)", 0.0, 0.0, 1.0))))
+     LawParameter("m_coefficient", "shape coefficient M of the torque (0: flat)", 0.0, 0.0, 1.0)), guidance=True))
 register_law(LawInfo(
     "coned", ConedSail, SAIL_NORMAL, "coned sail with torque-free voltage modulation",
     "Toivanen & Janhunen (2017), Eqs. (22)-(24), (33), (37)-(38)",
-    (LawParameter("force_ratio_k", "force ratio k of Eq. (22) at 1 au and full voltage", 0.1, 0.0, 1.0),)))
+    (LawParameter("force_ratio_k", "force ratio k of Eq. (22) at 1 au and full voltage", 0.1, 0.0, 1.0),), guidance=True))
 
 __all__ = ["CONTROLS", "LAWS", "NAVIGATION_MODES", "SAIL_NORMAL", "THRUST_VECTOR", "LawInfo", "LawParameter",
            "info_of", "law_info", "register_law"]

@@ -317,8 +317,18 @@ def test_replan_counts_are_summarized():
     assert s["fraction_at_max_voltage"] is None  # the re-planned flight does not record its voltage use
 
 
-def test_cli_mode_choices_are_the_flight_modes():
-    from esail_opt.cli.navigation import NAV_MODES
-    from esail_opt.nav.flight import MODES
+def test_every_mode_name_resolves_to_a_flight_and_earlier_names_keep_their_meaning():
+    from esail_opt.nav.flight import MODES, mode_spec
+    from esail_opt.nav.modes import MODE_NAMES, resolve_mode
 
-    assert NAV_MODES == MODES + ("replan",)
+    assert MODE_NAMES == ("passive", "active", "closed-loop", "replan")
+    for name in set(MODES) - {"active"}:  # the flight names of earlier versions: the same flight as before
+        r = resolve_mode(name)
+        spec = mode_spec(name)
+        assert r.reading == spec.reading and r.extend_days == spec.extend_days and mode_spec(r.flight_mode) == spec, name
+    assert resolve_mode("active").flight_mode == "active-speed-gain-extended"  # ensembles' "active", as before
+    assert resolve_mode("replan").mode is resolve_mode("closed-loop").mode
+    with pytest.raises(EsailError, match="navigation mode = 'cruise'; allowed: passive, active, closed-loop, replan"):
+        resolve_mode("cruise")
+    with pytest.raises(EsailError, match="takes no reading"):
+        resolve_mode("closed-loop", reading="speed-gain")

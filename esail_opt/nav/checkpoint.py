@@ -75,7 +75,7 @@ def wind_hash(record: WindRecord) -> str:
 
 
 def ensemble_inputs(plan: NavigationPlan, record: WindRecord, *, mode: str, runs: int, seed: int,
-                    max_voltage_v: float, margin: float, chunks: int, replan_threshold_km: float,
+                    max_voltage_v: float, margin: float | None, chunks: int, replan_threshold_km: float,
                     body) -> dict:
     """Everything that determines an ensemble, as plain JSON values (the manifest's ``inputs``)."""
     return {
@@ -87,7 +87,7 @@ def ensemble_inputs(plan: NavigationPlan, record: WindRecord, *, mode: str, runs
         "runs": int(runs),
         "seed": int(seed),
         "max_voltage_v": float(max_voltage_v),
-        "margin": float(margin),
+        "margin": None if margin is None else float(margin),  # None: the sail is sized otherwise (the inputs' sizing)
         "chunks": int(chunks),
         "replan_threshold_km": float(replan_threshold_km),
         "target_body": json.loads(json.dumps(body, default=_json_default)),

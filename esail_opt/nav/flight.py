@@ -215,7 +215,8 @@ class EnsembleFlight:
 
 def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
                  mode: str = "active", reference_speed_m_s: np.ndarray | None = None,
-                 start_hours: np.ndarray | None = None, threads: int | None = None) -> EnsembleFlight:
+                 start_hours: np.ndarray | None = None, threads: int | None = None,
+                 extend_days: float | None = None) -> EnsembleFlight:
     """Fly ``plan`` with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
 
     The steps are the whole hours and the plan's switching times (:func:`flight_grid`); the extended
@@ -225,10 +226,11 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     (:func:`reference_speed` of :func:`reference_flight`; for "active", the speed gain
     ``ref.states[:, 6, 0]``). ``threads``: how many threads the compiled flight shares the
     spacecraft among (default: the machine's cores; see :func:`esail_opt.nav.flight_kernel.fly_compiled`).
+    ``extend_days``: days flown after the arrival date, replacing the mode's (0 or :data:`EXTEND_DAYS`).
     """
     spec = mode_spec(mode)
     t_plan = flight_grid(plan)
-    n_ext = int(round(spec.extend_days * 24))
+    n_ext = int(round((spec.extend_days if extend_days is None else extend_days) * 24))
     t = np.concatenate([t_plan, plan.t_end_s + HOUR_S * np.arange(1, n_ext + 1)]) if n_ext else t_plan
     n_plan_steps = t_plan.size - 1
     n_hours = int(np.ceil(plan.t_end_s / HOUR_S - 1e-9))

@@ -174,3 +174,11 @@ def test_navigate_refuses_options_of_another_mode_by_name(plans, tmp_path):
     assert res.returncode == 2 and "not allowed with argument --margin" in res.stderr
     res = _cli("navigate", str(path), "--mode", "cruise")
     assert res.returncode == 2 and "navigation mode = 'cruise'; allowed: passive, active, closed-loop, replan" in res.stderr
+
+
+@pytest.mark.parametrize("name, label", [("earth_venus", "Venus radii"), ("asteroid_rendezvous", "radii of 10,000 km")])
+def test_the_closest_approach_figure_is_drawn_in_the_targets_units(plans, record, name, label):
+    from esail_opt.plots.navigation import build_ensemble_figure
+
+    fig = build_ensemble_figure(run_ensemble(plans[name], record, 2, "passive", seed=3))
+    assert label in fig.axes[0].get_xlabel() and "Mars" not in fig.axes[0].get_xlabel()

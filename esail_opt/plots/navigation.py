@@ -117,49 +117,51 @@ def build_ensemble_figure(result) -> Figure:
     Returns
     -------
     Figure
-        Log-log axes (Mars radii, m/s) with the lines v = f v_esc(d) for f = 1, 0.1, 0.01, 0.001,
-        the 1 m/s line, the Mars surface, the class letters A-F and their counts.
+        Log-log axes (target radii, m/s) with the lines v = f v_esc(d) for f = 1, 0.1, 0.01, 0.001
+        (a target with a mass), the 1 m/s line, the target's surface (or the radius arrivals are
+        counted in), the class letters A-F and their counts.
     """
-    from esail_opt.nav.arrival import MARS_GM_M3_S2, MARS_RADIUS_M
-
-    r_km = MARS_RADIUS_M / 1e3
+    body = result.target
+    name, gm, radius_m = body.name, body.gm_m3_s2, body.radius_m
+    r_km = radius_m / 1e3
     d = np.array(result.members["distance_km"]) / r_km
     v = np.array(result.members["relative_speed_m_s"])
     fig, ax = plt.subplots(figsize=(10, 5.6))
-    # the paper's span, widened to every spacecraft (closed-loop arrivals lie well inside 1 Mars radius)
+    # the paper's span, widened to every spacecraft (closed-loop arrivals lie well inside 1 target radius)
     positive = d[d > 0]
     x_low = min(10 ** -0.5, 10 ** np.floor(np.log10(positive.min()) - 0.3)) if positive.size else 10 ** -0.5
     x = np.logspace(np.log10(x_low), 5, 100)
 
     def v_esc(xx):
-        return np.sqrt(2 * MARS_GM_M3_S2 / (np.asarray(xx) * MARS_RADIUS_M))
+        return np.sqrt(2 * gm / (np.asarray(xx) * radius_m))
 
     slow = v[v > 0]
     y_low, y_high = (min(3e-3, 10 ** np.floor(np.log10(slow.min()) - 0.3)) if slow.size else 3e-3), 3e4
     ax.axhspan(y_low, 1.0, facecolor="tab:green", alpha=0.07, zorder=0)
-    for frac, style, between in CLASS_LINES:
-        name = "v = v_esc" if frac == 1 else f"v = {frac:g} v_esc"
-        ax.loglog(x, frac * v_esc(x), ls=style, color="k", lw=0.9, label=f"{name}  ({between})")
+    for frac, style, between in CLASS_LINES if gm > 0 else ():  # no escape speed without a mass: no class lines
+        line = "v = v_esc" if frac == 1 else f"v = {frac:g} v_esc"
+        ax.loglog(x, frac * v_esc(x), ls=style, color="k", lw=0.9, label=f"{line}  ({between})")
     ax.axhline(1.0, color="tab:green", lw=1.2, label="v = 1 m/s  (F below)")
-    ax.axvline(1.0, color="k", lw=2.0, label=f"Mars surface (1 Mars radius = {r_km:.0f} km)")
+    surface = f"{name} surface (1 {name} radius" if gm > 0 else f"the arrival radius ({name}: 1 radius"
+    ax.axvline(1.0, color="k", lw=2.0, label=f"{surface} = {r_km:,.0f} km)")
     ax.loglog(d, np.maximum(v, y_low * 1.5), "d", color=THRUST_COLOR, mec="k", mew=0.4, ms=5, ls="none",
               label=f"spacecraft ({result.mode} navigation, V0 = {result.max_voltage_kv:g} kV)")
     # class letters in the middle of their bands, far right (clear of the usual cloud of points)
     xl = 10 ** 3.3
     box = dict(boxstyle="circle,pad=0.25", facecolor="white", edgecolor="0.4")
-    for letter, frac in zip("ABCDE", (10 ** 0.5, 10 ** -0.5, 10 ** -1.5, 10 ** -2.5, 10 ** -3.5)):
+    for letter, frac in zip("ABCDE", (10 ** 0.5, 10 ** -0.5, 10 ** -1.5, 10 ** -2.5, 10 ** -3.5)) if gm > 0 else ():
         ax.text(xl, frac * v_esc(xl), letter, ha="center", va="center", fontsize=11, fontweight="bold", bbox=box)
     ax.text(x_low * 10 ** 0.25, 0.3, "F", ha="center", va="center", fontsize=11, fontweight="bold", color="tab:green",
             bbox=dict(box, edgecolor="tab:green"))
     ax.set_xlim(x_low, 1e5)
     ax.set_ylim(y_low, y_high)
-    ax.set_xlabel("distance to Mars at closest approach (Mars radii)")
-    ax.set_ylabel("speed relative to Mars (m/s)")
-    ax.set_title(f"Closest approach to Mars, {result.runs} spacecraft (cf. Toivanen & Janhunen 2009, Fig. 11)", fontsize=10.5)
+    ax.set_xlabel(f"distance to {name} at closest approach ({name} radii of {r_km:,.0f} km)")
+    ax.set_ylabel(f"speed relative to {name} (m/s)")
+    ax.set_title(f"Closest approach to {name}, {result.runs} spacecraft (cf. Toivanen & Janhunen 2009, Fig. 11)", fontsize=10.5)
     ax.grid(alpha=0.25, which="both")
     ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     counts = result.classes
-    rows = "\n".join(f"  {c}  {CLASS_RANGES[c]:<14} {counts.get(c, 0):>4}" for c in "ABCDEF")
+    rows = "\n".join(f"  {c}  {CLASS_RANGES[c]:<14} {'n/a' if counts.get(c) is None else counts[c]:>4}" for c in "ABCDEF")
     text = ("classes (T&J 2009 Table 2)\n"
             "by v / v_esc at closest approach:\n"
             f"{rows}\n"

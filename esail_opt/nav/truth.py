@@ -21,7 +21,9 @@ The spacecraft it commands is not that model:
   drifts with the voltage and the Sun distance, as a real sail's would.
 
 The navigation errors (fix noise, outages, accelerometer bias, scale factor and noise) are those of
-:class:`~esail_opt.nav.navigation_model.NavigationModel`.
+:class:`~esail_opt.nav.navigation_model.NavigationModel`. These errors fly in the closed loop
+(:mod:`esail_opt.nav.closed_loop`); passive and active flights (:mod:`esail_opt.nav.flight`) keep the
+plan's attitude exactly, as T&J 2009 fly them.
 """
 
 from __future__ import annotations

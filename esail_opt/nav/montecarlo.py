@@ -286,8 +286,8 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     ckpt = None
     if checkpoint:
         inputs = ensemble_inputs(plan, record, mode=resolved.name, runs=runs, seed=seed, max_voltage_v=max_voltage_v,
-                                 margin=margin if sizing.kind == "design-margin" else None, chunks=chunks, replan_threshold_km=replan_threshold_km,
-                                 body=body)
+                                 margin=margin if sizing.kind == "design-margin" else None, chunks=chunks,
+                                 replan_threshold_km=replan_threshold_km, body=body)
         inputs.update(flight_mode=resolved.flight_mode, settings=settings, sizing=sized)
         ckpt = Checkpoint(checkpoint, inputs)
     results: dict[int, dict] = {}
@@ -334,8 +334,7 @@ def _plain(settings) -> dict:
     """A frozen settings dataclass as plain JSON values."""
     from dataclasses import asdict
 
-    return {k: (float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v)
-            for k, v in asdict(settings).items()}
+    return {k: (v if v is None or isinstance(v, (bool, int, str)) else float(v)) for k, v in asdict(settings).items()}
 
 
 __all__ = ["run_ensemble", "EnsembleResult"]

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from esail_opt.errors import EsailError, PhysicalRangeError
-from esail_opt.nav.arrival import DEFAULT_TARGET_RADIUS_M, closest_approach, target_track
+from esail_opt.nav.arrival import DEFAULT_TARGET_RADIUS_M, MARS, closest_approach, target_track
 from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop
 from esail_opt.nav.io import save_plan
 from esail_opt.nav.montecarlo import run_ensemble
@@ -110,14 +110,8 @@ def _fly(plan, record, truth, settings=GuidanceSettings(), n=4, seed=5):
     available = sail.thrust_ratio(sail.max_voltage_v, record.density_m3, record.speed_m_s)
     r = fly_closed_loop(plan, sail, dens, spd, [[seed, i] for i in range(n)], settings, NavigationModel.exact(),
                         record_available=available, truth=truth)
-    ca = closest_approach(r.flight, target_track(plan, r.flight.times_s), _mars())
+    ca = closest_approach(r.flight, target_track(plan, r.flight.times_s), MARS)
     return ca, r
-
-
-def _mars():
-    from esail_opt.nav.arrival import MARS
-
-    return MARS
 
 
 def test_an_uncalibrated_pointing_bias_costs_accuracy_and_the_accelerometer_trim_wins_it_back(plans, record):

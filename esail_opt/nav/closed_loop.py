@@ -50,6 +50,7 @@ from esail_opt.physics.vectoring import ConedSail
 from esail_opt.units import AU_M, DAY_S
 
 HOUR_S = 3600.0
+DESIGN_WIND_CAP_FRACTION = 0.6  # the far cap without a wind record: this share of the design wind's thrust at V0
 
 
 @dataclass(frozen=True)
@@ -98,7 +99,7 @@ class GuidanceSettings:
     def far_cap(self, sail: SailInWind, record_available: np.ndarray | None) -> tuple[float, str]:
         """The far cap (a thrust ratio) and how it was found: the design-wind fraction, or the record's quantile."""
         if self.cap_fraction is not None or record_available is None:
-            fraction = 0.6 if self.cap_fraction is None else self.cap_fraction
+            fraction = DESIGN_WIND_CAP_FRACTION if self.cap_fraction is None else self.cap_fraction
             ratio_v0 = float(sail.thrust_ratio(sail.max_voltage_v, DESIGN_WIND.density_m3, DESIGN_WIND.speed_m_s))
             return fraction * ratio_v0, (f"cap_fraction {fraction:g} x the thrust ratio {ratio_v0:.3f} at V0 in the "
                                          "design wind")

@@ -142,8 +142,8 @@ def build_ensemble_figure(result) -> Figure:
         line = "v = v_esc" if frac == 1 else f"v = {frac:g} v_esc"
         ax.loglog(x, frac * v_esc(x), ls=style, color="k", lw=0.9, label=f"{line}  ({between})")
     ax.axhline(1.0, color="tab:green", lw=1.2, label="v = 1 m/s  (F below)")
-    surface = f"{name} surface (1 {name} radius" if gm > 0 else f"the arrival radius ({name}: 1 radius"
-    ax.axvline(1.0, color="k", lw=2.0, label=f"{surface} = {r_km:,.0f} km)")
+    surface = f"{name} surface (1 {name} radius = {r_km:,.0f} km)" if gm > 0 else f"arrival radius ({r_km:,.0f} km)"
+    ax.axvline(1.0, color="k", lw=2.0, label=surface)
     ax.loglog(d, np.maximum(v, y_low * 1.5), "d", color=THRUST_COLOR, mec="k", mew=0.4, ms=5, ls="none",
               label=f"spacecraft ({result.mode} navigation, V0 = {result.max_voltage_kv:g} kV)")
     # class letters in the middle of their bands, far right (clear of the usual cloud of points)
@@ -155,7 +155,8 @@ def build_ensemble_figure(result) -> Figure:
             bbox=dict(box, edgecolor="tab:green"))
     ax.set_xlim(x_low, 1e5)
     ax.set_ylim(y_low, y_high)
-    ax.set_xlabel(f"distance to {name} at closest approach ({name} radii of {r_km:,.0f} km)")
+    unit = f"{name} radii" if gm > 0 else "arrival radii"
+    ax.set_xlabel(f"distance to {name} at closest approach ({unit} of {r_km:,.0f} km)")
     ax.set_ylabel(f"speed relative to {name} (m/s)")
     ax.set_title(f"Closest approach to {name}, {result.runs} spacecraft (cf. Toivanen & Janhunen 2009, Fig. 11)", fontsize=10.5)
     ax.grid(alpha=0.25, which="both")

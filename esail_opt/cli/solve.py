@@ -77,6 +77,8 @@ def optimality_line(s: dict) -> str:
     o = s.get("optimality")
     if not o:
         return "single descent (solver.search = single): no other start tried"
+    if "reason" in o:
+        return f"single descent: {o['reason']}"
     text = f"search {o['search']}: {o['starts_tried']} starts, {o['verified_optima']} verified"
     if "verified_tf_spread_days" in o:
         text += f" (t_f spread {o['verified_tf_spread_days']:.2f} d)"
@@ -85,6 +87,19 @@ def optimality_line(s: dict) -> str:
         value = f"{got:.2f} d" if got is not None else f"relaxed {o['other_transcription_relaxed_tf_days']:.2f} d"
         text += f"; other transcription {value}: {'agrees' if o['other_transcription_agrees'] else 'DISAGREES'}"
     return text
+
+
+MISSION_FIGURES = (  # what the endpoints and objectives report, as the summary prints it
+    ("characteristic_acceleration_mm_s2", "a_c (sized)", "{:.6f} mm/s^2 (t_f asked: {sizing_tf_days:.4f} d)"),
+    ("departure_c3_km2_s2", "departure C3", "{:.4f} km^2/s^2 (v_inf {departure_v_inf_km_s:.4f} km/s)"),
+    ("arrival_v_inf_km_s", "arrival v_inf", "{:.4f} km/s"),
+    ("sail_cutoff_date", "sail cut-off", "{} (day {sail_cutoff_day:.2f})"),
+)
+
+
+def mission_lines(s: dict) -> list[str]:
+    """The lines of the mission figures the summary holds (sized a_c, C3, v_inf, cut-off)."""
+    return [f"{label:<16s} {form.format(s[key], **s)}" for key, label, form in MISSION_FIGURES if key in s]
 
 
 def format_solution(s: dict) -> str:
@@ -98,6 +113,7 @@ def format_solution(s: dict) -> str:
         f"iterations       {s['iterations']}",
         f"build+solve_s    {s['build_seconds']:.3f} + {s['solve_seconds']:.3f} (wall {s['wall_seconds']:.3f})",
         f"max_violation    {s['max_constraint_violation']:.2e}",
+        *mission_lines(s),
         f"verified         {'yes' if s['verified'] else 'NO'}: {s['verification']}",
         f"optimality       {optimality_line(s)}",
     ]

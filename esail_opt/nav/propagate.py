@@ -105,6 +105,8 @@ class ReplayResult:
         }
         if self.arrival_time_error_days is not None:
             out["arrival_time_error_days"] = self.arrival_time_error_days
+        if self.miss is not None:
+            out.update(self.miss.extra)
         return out
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from esail_opt.errors import EsailError, SolveError
 from esail_opt.ocp.nlp_cache import NlpCache
+from esail_opt.ocp.objectives import OBJECTIVES
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solve import Structure, find_structures, solve
 
@@ -250,6 +251,11 @@ def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | N
     else:
         search.starts.append(Start("primary", error=str(failure)))
     if level == "single" and failure is None:
+        return outcome
+    objective = OBJECTIVES[problem.objective.kind]
+    if not objective.searchable and failure is None:  # the starts are ranked by t_f, which this objective fixes
+        outcome.search = {"search": "single", "reason": f"objective.kind = '{objective.kind}' fixes the flight time; "
+                          "the multi-start search ranks optima by it, so one descent was made"}
         return outcome
     search.quick(warm_started)
     if level == "thorough" or (search.best is None or not search.best.verified):

@@ -32,6 +32,7 @@ from esail_opt.nav.plan import NavigationPlan, plan_from_solution
 from esail_opt.nav.propagate import ReplayResult, replay
 from esail_opt.nav.search import run_search
 from esail_opt.ocp.nlp_cache import NlpCache
+from esail_opt.ocp.objectives import OBJECTIVES
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.solve import solve
@@ -86,8 +87,7 @@ class VerifiedSolve:
 
     def message(self) -> str:
         r = self.replay
-        miss = (f"{r.arrival_time_error_days:+.2f} days of arrival time" if r.arrival_time_error_days is not None
-                else f"{r.miss_position_km:.3f} km, {r.miss_velocity_m_s:.4f} m/s")
+        miss = self.tolerance.target.miss_text(r.miss)
         segs = self.rounds[-1]["segments"]
         verdict = "within" if self.verified else "NOT within"
         return (f"replayed miss {miss}, {verdict} {self.tolerance.describe(r)}, with {segs} segments "
@@ -110,6 +110,7 @@ class VerifiedSolve:
         })
         if self.replay.arrival_time_error_days is not None:
             out["replay_arrival_time_error_days"] = self.replay.arrival_time_error_days
+        out.update({f"replay_{k}": v for k, v in self.replay.miss.extra.items()})
         if self.starts:
             out["starts"] = self.starts
             out["kept_start"] = self.kept
@@ -162,6 +163,13 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     SolveError
         The solver did not converge, or (with ``require``) no round met the tolerance.
     """
+    drive = OBJECTIVES[problem.objective.kind](problem.objective.values()).driver()
+    if drive is not None:  # an objective solved as a sequence of problems (sizing)
+        t_start = time.perf_counter()
+        outcome = drive(problem, lambda step, warm: solve_verified(step, tolerance_km, tolerance_m_s, warm_start=warm,
+                                                                   require=True, cache=cache))
+        outcome.seconds = time.perf_counter() - t_start
+        return outcome
     t_start = time.perf_counter()
     tolerance = ReplayTolerance.of(problem, tolerance_km, tolerance_m_s)
     try:

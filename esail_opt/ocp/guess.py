@@ -184,14 +184,15 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
 # --- 3-D guesses from a planar template --------------------------------------------------------
 
 def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
-    """The planar circle-to-circle problem between the endpoint radii (same sail, same settings)."""
-    from esail_opt.ocp.problem import EndpointSpec, Problem
+    """The planar minimum-time problem between the endpoint radii (same sail, same settings): circle to circle,
+    or to the arrival kind's ``template_kind`` (a flyby: the Sun distance, any velocity)."""
+    from esail_opt.ocp.problem import EndpointSpec, ObjectiveSpec, Problem
 
     return Problem(
         name=f"{problem.name}_planar_template", frame="planar",
         departure=EndpointSpec(kind="circular", radius_au=r_dep_au),
-        arrival=EndpointSpec(kind="circular", radius_au=r_arr_au),
-        sail=problem.sail, path=problem.path, coasting=problem.coasting, objective=problem.objective,
+        arrival=EndpointSpec(kind=problem.endpoint_class("arrival").template_kind, radius_au=r_arr_au),
+        sail=problem.sail, path=problem.path, coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
         solver=dataclasses_replace(problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)),
         source=problem.source,
     )

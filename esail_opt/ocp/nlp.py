@@ -141,8 +141,11 @@ def solve_phases(
     built = (PROCESS_CACHE if cache is None else cache).get(
         shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window))
     w0, lbw, ubw, grids = _initial_values(model, transcription, phases, guess, free_departure_window, built.w)
-    lbg = built.lbg.copy()
+    lbg, ubg = built.lbg.copy(), built.ubg.copy()
     lbg[built.g.rows("sun_distance.")] = model.problem.path.min_sun_distance_au
+    fixed_tf = OBJECTIVES[model.problem.objective.kind](model.problem.objective.values()).fixed_tf_days()
+    if fixed_tf is not None:  # the objective fixes the flight time: both bounds of the flight_time row
+        lbg[built.g.rows("flight_time")] = ubg[built.g.rows("flight_time")] = fixed_tf / CANONICAL.time_days
     duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
     finding_structure = not warm and len(phases) == 1 and phases[0].coasting_relaxed
     mode = "dual" if (warm and duals) else (warm_mode if warm else ("structure" if finding_structure else "cold"))
@@ -158,7 +161,7 @@ def solve_phases(
         built.solvers[solver_key] = solver
     p_value = _parameter_values(model, phases, departure, arrival, guess, built)
     build_seconds = time.perf_counter() - t_build
-    args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": built.ubg, "p": p_value}
+    args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": ubg, "p": p_value}
     if mode == "dual":
         args["lam_x0"], args["lam_g0"] = multipliers
     t0 = time.perf_counter()
@@ -169,7 +172,7 @@ def solve_phases(
     status = stats.get("return_status", "unknown")
     z = np.array(sol["x"]).ravel()
     gv = np.array(sol["g"]).ravel()
-    violation = float(max(np.max(np.maximum(lbg - gv, 0.0)), np.max(np.maximum(gv - built.ubg, 0.0))))
+    violation = float(max(np.max(np.maximum(lbg - gv, 0.0)), np.max(np.maximum(gv - ubg, 0.0))))
     if not stats.get("success", False):
         hint = IPOPT_HINTS.get(status, "try more segments, the other transcription, or a warm start")
         if status == "Invalid_Option":  # IPOPT did not start: its statistics are not set

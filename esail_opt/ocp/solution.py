@@ -16,6 +16,7 @@ import numpy as np
 from esail_opt import __version__
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError
+from esail_opt.ocp.endpoints.base import EndpointKind
 from esail_opt.ocp.problem import Problem
 
 SOLUTION_SCHEMA = 1
@@ -147,8 +148,22 @@ class Solution:
             "frame": self.frame,
             "coordinates": self.coordinates,
             "esail_opt_version": __version__,
+            **self.endpoint_report(),
             **self.extra,
         }
+
+    def endpoint_report(self) -> dict:
+        """What the departure and arrival kinds report of this transfer (a flyby: ``arrival_v_inf_km_s``)."""
+        tu = CANONICAL.time_days
+        first, last = self.phases[0], self.phases[-1]
+        ends = {"departure": (first.states[:, :1], self.departure_offset_days / tu),
+                "arrival": (last.states[:, -1:], (self.departure_offset_days + self.tf_days) / tu)}
+        out = {}
+        for role, (state, t_tu) in ends.items():
+            if self.problem.endpoint_class(role).report is EndpointKind.report:
+                continue  # a kind with nothing to report (its instance would build an ephemeris for nothing)
+            out.update(self.problem.endpoint(role).report(self.cartesian(state)[:, 0], t_tu))
+        return out
 
     def _arcs_tu(self):
         tu = CANONICAL.time_days

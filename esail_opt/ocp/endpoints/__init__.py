@@ -16,6 +16,7 @@ from esail_opt.ocp.endpoints.body import Planet
 from esail_opt.ocp.endpoints.circular import CircularOrbit
 from esail_opt.ocp.endpoints.distance import SunDistance
 from esail_opt.ocp.endpoints.elements import SmallBody
+from esail_opt.ocp.endpoints.flyby import Flyby
 from esail_opt.ocp.endpoints.state import FixedState
 
 ENDPOINTS: dict[str, type[EndpointKind]] = {}
@@ -60,7 +61,7 @@ def target_class(target, source: str = "plan") -> type[EndpointKind]:
     return cls
 
 
-for _kind in (CircularOrbit, SunDistance, FixedState, Planet, SmallBody):
+for _kind in (CircularOrbit, SunDistance, FixedState, Planet, SmallBody, Flyby):
     register_endpoint(_kind)
 
 __all__ = ["ENDPOINTS", "TARGETS", "EndpointKind", "endpoint_kind", "kinds_for", "register_endpoint", "target_class"]

@@ -108,6 +108,8 @@ class EndpointKind:
     target_fields: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ())  # (required, optional)
     moving: ClassVar[bool] = False  # whether its state is a function of time (planets, small bodies)
     uses_planet_ephemeris: ClassVar[bool] = False  # whether the problem's ephemeris (standish, de421) must cover it
+    quantity_names: ClassVar[tuple[str, ...]] = ()  # the names :meth:`quantities` gives (objectives check them)
+    template_kind: ClassVar[str] = "circular"  # the arrival kind of the planar template of a 3-D guess
     guess: ClassVar[str] = "spiral"  # the family of initial guesses (esail_opt.ocp.guess): "spiral" or "outbound"
 
     # --- the problem file -------------------------------------------------------------------------
@@ -223,6 +225,13 @@ class EndpointKind:
     @classmethod
     def tolerance_text(cls, tolerance) -> str:
         return f"{tolerance.position_km:g} km and {tolerance.velocity_m_s:g} m/s"
+
+    @classmethod
+    def miss_text(cls, miss: ArrivalMiss) -> str:
+        """A replayed miss as the verification message prints it."""
+        if miss.time_days is not None:
+            return f"{miss.time_days:+.2f} days of arrival time"
+        return f"{miss.position_m / 1e3:.3f} km, {miss.velocity_m_s:.4f} m/s"
 
     @classmethod
     def track(cls, target: Mapping, plan, times_s: np.ndarray) -> np.ndarray:

@@ -1,7 +1,9 @@
 """A planet of the problem's ephemeris: leave it at the departure date, meet it at the arrival (rendezvous).
 
 Departure: the spacecraft starts at the planet's heliocentric state at ``date``, or at a date free
-in [date, date + window_days]. Arrival: it ends at the planet's state (position and velocity) at the
+in [date, date + window_days]; with a launcher (``c3_km2_s2``) it starts at the planet's position
+with a hyperbolic excess speed of at most sqrt(C3) in a free direction (the patched-conic view of a
+launch: the escape from the planet's sphere of influence takes no time). Arrival: it ends at the planet's state (position and velocity) at the
 arrival date, free or fixed by ``date``. Planets come from ``ephemeris`` (Standish's mean elements,
 or JPL's DE421); the plan's target names both, so the replay measures the miss against the planet
 the optimizer aimed at. Ensembles approach the planet with its own radius and gravity.
@@ -9,7 +11,11 @@ the optimizer aimed at. Ensembles approach the planet with its own radius and gr
 
 from __future__ import annotations
 
-from esail_opt.ocp.endpoints.base import TargetBody
+import casadi as ca
+import numpy as np
+
+from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.ocp.endpoints.base import Boundary, TargetBody
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE, MovingBody
 from esail_opt.ocp.schema import DATE, FLOAT, TEXT, Key
 
@@ -22,6 +28,8 @@ def _planets() -> tuple:
 
 BODY = Key("body", TEXT, "the planet (lower case)", required=True, choices=_planets)
 DEPARTURE_DATE = Key("date", DATE, "departure date (ISO); with window_days the first date of the window", required=True)
+C3 = Key("c3_km2_s2", FLOAT, "the launcher's characteristic energy: the departure's hyperbolic excess speed squared "
+         "relative to the planet, its direction free (absent: leave with the planet's velocity)", low=0.0, high=400.0)
 WINDOW = Key("window_days", FLOAT, "days after date in which the departure date is free (0: fixed)", default=0.0,
              low=0.0, high=20000.0)
 
@@ -35,7 +43,39 @@ class Planet(MovingBody):
 
     @classmethod
     def keys(cls, role):
-        return (BODY, DEPARTURE_DATE, WINDOW) if role == "departure" else (BODY, ARRIVAL_DATE)
+        return (BODY, DEPARTURE_DATE, WINDOW, C3) if role == "departure" else (BODY, ARRIVAL_DATE)
+
+    @property
+    def c3(self) -> float | None:
+        """The launcher's C3 in canonical units (speed squared), or None: no launcher."""
+        v = self.values.get("c3_km2_s2") if self.role == "departure" else None
+        return None if v is None else float(v) * 1e6 / CANONICAL.speed_m_s ** 2
+
+    def cache_key(self):
+        return super().cache_key() + (self.c3 is not None,)
+
+    def data(self):
+        return np.concatenate([super().data(), [] if self.c3 is None else [self.c3]])
+
+    def constraint(self, ctx):
+        if self.c3 is None:
+            return super().constraint(ctx)
+        body = self.state_function(ctx.t_ephemeris)  # at the body, with a hyperbolic excess |v_inf|^2 <= C3
+        g = ca.vertcat(ctx.cartesian[0:3] - body[0:3], ca.sumsqr(ctx.cartesian[3:6] - body[3:6]) - ctx.data[-1])
+        return Boundary(g, (0.0, 0.0, 0.0, -ca.inf), (0.0, 0.0, 0.0, 0.0))
+
+    def guess_state(self, t_tu, radius_hint):
+        x = self.state_at(t_tu)
+        if self.c3 is not None:  # the launcher's excess along the planet's motion: the fastest start outward
+            v = x[3:6]
+            x = np.concatenate([x[:3], v * (1.0 + np.sqrt(self.c3) / np.linalg.norm(v))])
+        return x
+
+    def report(self, cartesian, t_tu):
+        if self.c3 is None:
+            return {}
+        v_inf = self.relative_speed_km_s(cartesian, t_tu)
+        return {"departure_v_inf_km_s": v_inf, "departure_c3_km2_s2": v_inf ** 2}
 
     @classmethod
     def window_days(cls, values, role):

@@ -70,9 +70,6 @@ class MovingBody(EndpointKind):
     def mean_radius_au(self):
         return self.elements_at(self.epoch_jd).semi_major_axis_m / AU_M
 
-    def report(self, cartesian, t_tu):
-        return {}
-
     def relative_speed_km_s(self, cartesian: np.ndarray, t_tu: float) -> float:
         """Speed relative to the body (km/s) of a canonical Cartesian state at ``t_tu``."""
         v = (cartesian[3:6] - self.state_at(t_tu)[3:6]) * CANONICAL.speed_m_s / 1e3

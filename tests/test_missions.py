@@ -129,3 +129,116 @@ def test_sizing_refuses_a_physical_design():
     with pytest.raises(ProblemError, match="minimum_acceleration"):
         Problem.from_dict({**MARS_FLYBY, "sail": {"law": "flat", "max_voltage_kv": 20.0, "payload_fraction": 0.2},
                            "objective": {"kind": "minimum_acceleration", "tf_days": 400.0}}, "x")
+
+
+# --- small bodies by name ----------------------------------------------------------------------------
+
+def test_the_catalogue_names_its_sources_and_derives_comet_elements():
+    from esail_opt.astro.small_bodies import catalogue, find_small_body
+
+    bodies = catalogue()
+    assert len(bodies) >= 20 and {"apophis", "bennu", "ceres", "67p", "halley", "encke"} <= set(bodies)
+    for entry in bodies.values():
+        assert entry.source and entry.solution
+        el = entry.elements()
+        assert 0.0 <= el.eccentricity < 1.0 and el.semi_major_axis_m > 0.0
+    encke = find_small_body("2P")  # given by q and the time of perihelion in JPL's comet table
+    q_au = encke.semi_major_axis_m * (1.0 - encke.eccentricity) / 1.495978707e11
+    assert q_au == pytest.approx(0.33594951, rel=1e-9)
+    r, _ = encke.elements().state(2457822.53668)  # its perihelion passage: the Sun distance is q
+    assert np.linalg.norm(r) / 1.495978707e11 == pytest.approx(q_au, rel=1e-6)
+    assert find_small_body("99942") is bodies["apophis"] and find_small_body("67P") is bodies["67p"]
+
+
+def test_an_asteroid_by_name_is_a_verified_3d_rendezvous_and_its_plan_carries_the_elements(tmp_path):
+    from esail_opt.astro.small_bodies import find_small_body
+
+    outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", ['solver.search="single"']))
+    assert outcome.verified
+    target = outcome.plan.target
+    assert target["kind"] == "elements" and target["name"] == "apophis"
+    plan = load_plan(save_plan(outcome.plan, tmp_path / "plan.json"))
+    flown = replay(plan)
+    jd = plan.epoch_jd + flown.times_s[-1] / 86400.0
+    r, v = find_small_body("apophis").elements().state(jd)  # the catalogue's Apophis, measured here
+    assert np.linalg.norm(flown.states[:3, -1] - r) / 1e3 <= 100.0
+    assert np.linalg.norm(flown.states[3:, -1] - v) <= 0.1
+
+
+def test_a_small_body_flyby_carries_its_elements_in_the_plan():
+    outcome = solve_verified(_problem(arrival__body="bennu"))
+    assert outcome.verified and outcome.plan.target["kind"] == "flyby"
+    assert outcome.plan.target["semi_major_axis_m"] > 0 and "replay_arrival_v_inf_km_s" in outcome.summary()
+
+
+def test_an_unknown_body_is_refused_naming_the_catalogue():
+    with pytest.raises(ProblemError, match=r"arrival\.body = 'apophys'.*apophis"):
+        _problem(arrival__body="apophys")
+
+
+def test_the_bodies_command_lists_planets_and_small_bodies():
+    import json
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "esail_opt.cli", "bodies", "--json"], capture_output=True, text=True,
+                         check=True).stdout
+    rows = {r["name"]: r for r in json.loads(out)}
+    assert {"uranus", "neptune", "apophis", "halley"} <= set(rows)
+    assert rows["apophis"]["semi_major_axis_au"] == pytest.approx(0.9224, abs=1e-4) and "JPL" in rows["apophis"]["solution"]
+
+
+# --- escape and the Sun-distance speed floor ---------------------------------------------------------
+
+def test_escape_reaches_its_asymptotic_speed_in_the_replay():
+    outcome = solve_verified(Problem.from_file("problems/escape_10kms.toml", ['solver.search="single"']))
+    s = outcome.summary()
+    assert outcome.verified and s["asymptotic_speed_km_s"] >= 10.0 - 1e-6
+    final = outcome.replay.states[:, -1]  # v^2 - 2 mu / r of the replayed end, computed here
+    from esail_opt.units import MU_SUN_M3_S2
+
+    v_inf = np.sqrt(final[3:] @ final[3:] - 2.0 * MU_SUN_M3_S2 / np.linalg.norm(final[:3])) / 1e3
+    assert v_inf == pytest.approx(s["replay_asymptotic_speed_km_s"], abs=1e-9) and v_inf >= 10.0 - 1e-4
+
+
+def test_a_speed_floor_at_a_sun_distance_holds_and_costs_time():
+    base = Problem.from_dict({"name": "to_5au", "frame": "planar", "departure": {"kind": "circular", "radius_au": 1.0},
+                              "arrival": {"kind": "distance", "radius_au": 5.0},
+                              "sail": {"law": "flat", "characteristic_acceleration_mm_s2": 1.0, "radial_exponent": 1.0,
+                                       "max_cone_angle_deg": 60.0},
+                              "coasting": {"allowed": False},
+                              "solver": {"segments": 40, "search": "single", "max_tf_days": 20000.0}}, "to_5au")
+    free = solve_verified(base).summary()
+    floor = round(free["arrival_speed_km_s"] + 3.0, 1)
+    fast = solve_verified(base.with_overrides([f"arrival.min_speed_km_s={floor}"])).summary()
+    assert fast["verified"] and fast["replay_arrival_speed_km_s"] >= floor - 1e-4
+    assert fast["tf_days"] > free["tf_days"]
+
+
+# --- the sail's cut-off ----------------------------------------------------------------------------
+
+def test_a_cutoff_distance_is_an_exact_switch_to_a_ballistic_arc(tmp_path):
+    outcome = solve_verified(_problem(sail__cutoff_sun_distance_au=1.2))
+    s = outcome.summary()
+    assert outcome.verified
+    assert s["sail_cutoff_sun_distance_au"] == pytest.approx(1.2, abs=1e-7)
+    assert s["phases"][-1] == "coast" and s["coast_arcs_days"][-1][0] == pytest.approx(s["sail_cutoff_day"], abs=1e-9)
+    plan = load_plan(save_plan(outcome.plan, tmp_path / "plan.json"))
+    assert plan.segments[-1].kind == "coast"
+    flown = replay(plan)
+    t_cut = s["sail_cutoff_day"] * 86400.0
+    before = flown.dense_states[:3, flown.dense_times_s <= t_cut + 1.0]  # the powered flight stays inside 1.2 au
+    assert np.linalg.norm(before, axis=0).max() / 1.495978707e11 <= 1.2 + 1e-6
+    free = solve_verified(_problem())
+    assert outcome.solution.tf_days >= free.solution.tf_days - 1e-3  # a constraint cannot make it faster
+
+
+def test_a_cutoff_date_is_the_switch_and_a_planar_problem_refuses_it():
+    outcome = solve_verified(_problem(**{"sail__cutoff_date": "2031-01-01"}))
+    s = outcome.summary()
+    assert outcome.verified and s["sail_cutoff_date"] == "2031-01-01"
+    assert s["sail_cutoff_day"] == pytest.approx(214.0, abs=1e-6)  # 2030-06-01 to 2031-01-01
+    with pytest.raises(ProblemError, match=r"sail\.cutoff_date.*needs a dated departure"):
+        Problem.from_file("problems/earth_mars.toml", ['sail.cutoff_date="2031-01-01"'])
+    with pytest.raises(ProblemError, match="give one cut-off, not both"):
+        _problem(sail__cutoff_date="2031-01-01", sail__cutoff_sun_distance_au=1.2)

@@ -8,6 +8,7 @@ Thin over the library: :mod:`esail_opt.ocp` solves, :mod:`esail_opt.nav` writes 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from esail_opt.cli.common import add_parser, plots, print_json
@@ -20,6 +21,32 @@ def _cmd_problems(args: argparse.Namespace) -> int:
 
     for f in shipped_problems():
         print(f"{f.stem:22s} {Problem.from_file(f).description}")
+    return 0
+
+
+def _cmd_bodies(args: argparse.Namespace) -> int:
+    from esail_opt.astro.ephemeris import J2000_JD, PLANETS, planet_elements
+    from esail_opt.astro.small_bodies import catalogue
+    from esail_opt.units import AU_M
+
+    if args.json:
+        rows = [{"name": n, "class": "planet", "ephemerides": "standish, de421"} for n in PLANETS]
+        rows += [{"name": e.name, "class": e.body_class, "full_name": e.full_name, "aliases": list(e.aliases),
+                  **e.problem_elements(), "radius_km": None if e.radius_m is None else e.radius_m / 1e3,
+                  "gm_km3_s2": None if e.gm_m3_s2 is None else e.gm_m3_s2 / 1e9, "source": e.source,
+                  "solution": e.solution} for e in catalogue().values()]
+        print_json(rows)
+        return 0
+    print(f"{'name':18s} {'class':8s} {'a_au':>8s} {'e':>6s} {'i_deg':>7s}  {'epoch':10s}  full name / source")
+    for n in PLANETS:
+        el = planet_elements(n, J2000_JD)
+        print(f"{n:18s} {'planet':8s} {el.semi_major_axis_m / AU_M:8.3f} {el.eccentricity:6.3f} "
+              f"{math.degrees(el.inclination_rad):7.2f}  {'J2000':10s}  ephemeris standish or de421")
+    for e in catalogue().values():
+        el = e.problem_elements()
+        print(f"{e.name:18s} {e.body_class:8s} {el['semi_major_axis_au']:8.3f} {el['eccentricity']:6.3f} "
+              f"{el['inclination_deg']:7.2f}  {el['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}")
+    print("\nuse as departure.body or arrival.body (kind = \"body\" or \"flyby\"); --json gives elements and sources")
     return 0
 
 
@@ -249,6 +276,12 @@ def register(sub) -> None:
     p = add_parser(sub, "problems", "list the shipped problems, one line each", """
   esail-opt problems""")
     p.set_defaults(func=_cmd_problems)
+
+    p = add_parser(sub, "bodies", "list the planets and the catalogued small bodies a problem can name", """
+  esail-opt bodies
+  esail-opt bodies --json""")
+    p.add_argument("--json", action="store_true", help="print every body with its elements (au, deg), size and source")
+    p.set_defaults(func=_cmd_bodies)
 
     p = add_parser(sub, "solve", "solve a minimum-time transfer problem (TOML file or shipped name)", """
   esail-opt solve earth_mars --json

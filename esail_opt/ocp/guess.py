@@ -101,7 +101,8 @@ def initial_guess(model: TransferModel, departure: EndpointKind, arrival: Endpoi
     r0 = x0[0] if planar else float(np.linalg.norm(x0[:3]))
     a_c = model.law.characteristic_acceleration_m_s2 / CANONICAL.acceleration_m_s2
     if arrival.guess == OUTBOUND:
-        return outbound_guesses(model, departure, arrival.mean_radius_au(), coasting_relaxed)[0]
+        return outbound_guesses(model, departure, arrival.mean_radius_au(), coasting_relaxed,
+                                reached=arrival.guess_reached())[0]
     xt = arrival.guess_state(t_dep, r0)
     r1 = xt[0] if planar else float(np.linalg.norm(xt[:3]))
     sign = 1.0 if r1 >= r0 else -1.0
@@ -140,14 +141,16 @@ def _inclination(x6: np.ndarray) -> float:
 
 
 def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: float, coasting_relaxed: bool,
-                     n: int = 400) -> list[Guess]:
+                     n: int = 400, reached=None) -> list[Guess]:
     """Guesses for reaching a Sun distance, by forward integration of simple steering laws.
 
     The first spirals straight out with the largest transverse thrust; the others first brake
     (transverse thrust against the motion) down to a dive radius, then spiral out, for a "solar
     dive" optimum: one down to the minimum Sun distance itself (where the fastest way out usually
     turns, the limit active), and with ``solver.multistart`` = m, m more dive radii spread between the
-    minimum Sun distance and the start. All are flown with the problem's own dynamics.
+    minimum Sun distance and the start. All are flown with the problem's own dynamics. ``reached``
+    (a function of the canonical Cartesian state, zero where the arrival's condition is met, e.g.
+    an escape energy) ends the spiral instead of the Sun distance ``radius``.
     """
     x0 = departure.guess_state(0.0, 1.0)
     if not model.planar:
@@ -163,7 +166,8 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
     guesses = []
     for r_dive in dives:
         legs = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []
-        legs.append((out, lambda t, x: dist(x) - radius))
+        cart = lambda x: model.to_cartesian(np.asarray(x)[:, None])[:, 0]  # noqa: E731
+        legs.append((out, (lambda t, x: reached(cart(x))) if reached is not None else (lambda t, x: dist(x) - radius)))
         t0, x, ts, xs, us = 0.0, x0, [], [], []
         for u, event in legs:
             event.terminal = True
@@ -192,7 +196,7 @@ def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
         name=f"{problem.name}_planar_template", frame="planar",
         departure=EndpointSpec(kind="circular", radius_au=r_dep_au),
         arrival=EndpointSpec(kind=problem.endpoint_class("arrival").template_kind, radius_au=r_arr_au),
-        sail=problem.sail, path=problem.path, coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
+        sail=problem.sail.replace(cutoff_date=None), path=problem.path,  # no calendar in the template: no cut-off date coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
         solver=dataclasses_replace(problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)),
         source=problem.source,
     )

@@ -9,6 +9,8 @@ at least as h^4) and the problem is re-solved warm, up to ``solver.mesh_iteratio
 
 from __future__ import annotations
 
+from esail_opt.ocp.cutoff import COAST_KINDS
+
 import math
 
 import numpy as np
@@ -17,7 +19,7 @@ import numpy as np
 
 def segment_errors(model, transcription, phase) -> np.ndarray:
     """Local state error of each segment of a solved phase (canonical units)."""
-    coast = phase.kind == "coast"
+    coast = phase.kind in COAST_KINDS
     f = model.dynamics(phase.kind == "relaxed", coast=coast)
     grid = transcription.grid(phase.mesh)
     errors = np.zeros(grid.segments)

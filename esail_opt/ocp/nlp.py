@@ -28,15 +28,19 @@ from esail_opt.errors import SolveError
 from esail_opt.ocp.endpoints.base import BoundaryContext, EndpointKind
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
+from esail_opt.ocp.cutoff import BALLISTIC, COAST_KINDS, Cutoff, with_ballistic_tail
 from esail_opt.ocp.layout import NlpLayout
 from esail_opt.ocp.model import TransferModel
 from esail_opt.ocp.nlp_cache import PROCESS_CACHE, NlpCache
 from esail_opt.ocp.objectives import ObjectiveContext, OBJECTIVES
 
 
+TAIL_SEGMENTS = 10  # segments of a ballistic arc appended after a sail cut-off (a Kepler arc: few are enough)
+
+
 @dataclass
 class PhaseSpec:
-    kind: str  # "relaxed" | "thrust" | "coast"
+    kind: str  # "relaxed" | "thrust" | "coast" | "ballistic" (after a sail cut-off: esail_opt.ocp.cutoff)
     mesh: np.ndarray  # segment fractions summing to 1
     duration_guess: float  # TU
 
@@ -137,17 +141,23 @@ def solve_phases(
     (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`).
     """
     t_build = time.perf_counter()
+    cutoff = Cutoff.of(model.problem)
+    if cutoff is not None:  # the flight ends in a ballistic arc from the cut-off on
+        phases = with_ballistic_tail(phases, cutoff, guess, model, TAIL_SEGMENTS)
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
     built = (PROCESS_CACHE if cache is None else cache).get(
         shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window))
     w0, lbw, ubw, grids = _initial_values(model, transcription, phases, guess, free_departure_window, built.w)
     lbg, ubg = built.lbg.copy(), built.ubg.copy()
     lbg[built.g.rows("sun_distance.")] = model.problem.path.min_sun_distance_au
+    if cutoff is not None and cutoff.by_distance:  # powered flight inside the cut-off distance
+        ubg[built.g.rows("cutoff_path.")] = cutoff.value()
     fixed_tf = OBJECTIVES[model.problem.objective.kind](model.problem.objective.values()).fixed_tf_days()
     if fixed_tf is not None:  # the objective fixes the flight time: both bounds of the flight_time row
         lbg[built.g.rows("flight_time")] = ubg[built.g.rows("flight_time")] = fixed_tf / CANONICAL.time_days
     duals = multipliers is not None and multipliers[0].size == w0.size and multipliers[1].size == lbg.size
-    finding_structure = not warm and len(phases) == 1 and phases[0].coasting_relaxed
+    powered = [p for p in phases if p.kind != BALLISTIC]
+    finding_structure = not warm and len(powered) == 1 and powered[0].coasting_relaxed
     mode = "dual" if (warm and duals) else (warm_mode if warm else ("structure" if finding_structure else "cold"))
     options = ipopt_options(model, mode)
     if max_iter is not None:
@@ -253,6 +263,7 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
         ("free_departure", free_departure_window > 0),
         ("sun_distance_limit", problem.path.min_sun_distance_au > 0 and not model.planar),
         ("max_tf_days", problem.solver.max_tf_days),
+        Cutoff.of(problem).cache_key() if Cutoff.of(problem) is not None else ("cutoff", None),
     )
 
 
@@ -291,6 +302,9 @@ def _parameter_values(model, phases, departure, arrival, guess, built: _Symbolic
         "epoch_shift": (model.problem.epoch_jd - ref.epoch_jd) / CANONICAL.time_days,
         "departure": departure.data(), "arrival": arrival.data(), "cone": model.cone_constants(),
     }
+    cutoff = Cutoff.of(model.problem)
+    if cutoff is not None:
+        values["cutoff"] = [cutoff.value()]
     values.update({f"mesh{i}": np.asarray(p.mesh, dtype=float) for i, p in enumerate(phases)})
     return built.p.pack(values)
 
@@ -307,11 +321,13 @@ def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departu
     cone = p.symbol("cone", 2)
     meshes = [p.symbol(f"mesh{i}", len(ph.mesh)) for i, ph in enumerate(phases)]
     t_dep_expr = t_dep if t_dep is not None else t_dep0
+    cutoff = Cutoff.of(model.problem)
+    p_cut = p.symbol("cutoff", 1) if cutoff is not None else None
 
     prev_end, first_state = None, None
     path_limit = model.problem.path.min_sun_distance_au > 0 and not model.planar
     for i, ph in enumerate(phases):
-        coast = ph.kind == "coast"
+        coast = ph.kind in COAST_KINDS
         f = model.dynamics(ph.coasting_relaxed, coast=coast, scaled=True)
         nu = 0 if coast else model.nu(ph.coasting_relaxed)
         pv = transcription.transcribe(f, nx, nu, durations[i], ph.mesh, f"p{i}", mesh_symbols=meshes[i], extra=(scale,))
@@ -326,6 +342,8 @@ def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departu
             xs = ca.SX.sym("xs", nx)
             dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(pv.states.shape[1])
             g.constraint(f"sun_distance.{i}", dist(pv.states).T, 0.0, ca.inf)  # its lower bound is set at each solve
+        if cutoff is not None:
+            _cutoff_constraints(g, model, cutoff, ph, i, pv.states, p_cut, t_dep_expr + ca.sum1(durations[:i]))
         if prev_end is not None:
             g.constraint(f"link{i}", pv.states[:, 0] - prev_end, 0.0, 0.0)
         else:
@@ -345,6 +363,18 @@ def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departu
     objective = OBJECTIVES[model.problem.objective.kind](model.problem.objective.values())
     cost = objective.cost(ObjectiveContext(tf, scale, arrival.quantities(contexts["arrival"])))
     return _SymbolicNlp(w, p, g, cost, reference_of(model))
+
+
+def _cutoff_constraints(g: NlpLayout, model, cutoff: Cutoff, phase: PhaseSpec, i: int, states, p_cut, t_start) -> None:
+    """The switch at the start of the ballistic phase (|r| or the time equal to the cut-off), and (a distance
+    cut-off) the powered phases inside it; see :mod:`esail_opt.ocp.cutoff`."""
+    if phase.kind == BALLISTIC:
+        at = model.sun_distance(states[:, 0]) if cutoff.by_distance else t_start
+        g.constraint("cutoff", at - p_cut, 0.0, 0.0)
+    elif cutoff.by_distance:
+        xs = ca.SX.sym("xs", model.nx)
+        dist = ca.Function("r", [xs], [model.sun_distance(xs)]).map(states.shape[1])
+        g.constraint(f"cutoff_path.{i}", dist(states).T, 0.0, ca.inf)  # its upper bound is set at each solve
 
 
 def _initial_values(model, transcription, phases, guess, free_departure_window, layout: NlpLayout):

@@ -8,6 +8,8 @@ spaced in dt/r, "sundman", for transfers that dive towards the Sun).
 
 from __future__ import annotations
 
+from esail_opt.ocp.cutoff import COAST_KINDS
+
 import numpy as np
 
 from esail_opt.ocp.guess import Guess
@@ -24,7 +26,7 @@ SUNDMAN_POWER = 1.0  # mesh density ~ 1/r: dense near the Sun, still resolving a
 
 def throttle_of(model, phase) -> np.ndarray:
     """Throttle at a phase's control points."""
-    if phase.kind == "coast":
+    if phase.kind in COAST_KINDS:
         return np.zeros(len(phase.control_tau))
     if model.is_thrust_vector:
         return np.linalg.norm(phase.controls[: model.n_attitude], axis=0)

@@ -38,7 +38,7 @@ from esail_opt.ocp import endpoints as endpoint_registry
 from esail_opt.ocp import objectives as objective_registry
 from esail_opt.ocp import transcription as transcription_registry
 from esail_opt.ocp.ipopt_options import LINEAR_SOLVERS, validate_ipopt_options
-from esail_opt.ocp.schema import BOOL, FLOAT, INT, TABLE, TEXT, Key, Section
+from esail_opt.ocp.schema import BOOL, DATE, FLOAT, INT, TABLE, TEXT, Key, Section
 from esail_opt.physics import laws as law_registry
 
 FRAMES = ("planar", "3d")
@@ -70,6 +70,9 @@ SAIL_KEYS = (
     Key("max_voltage_kv", FLOAT, "a physical design instead of an acceleration: the tether voltage V0 (T&J 2009 "
         "Eqs. 2-7 in the design wind)", low=1.0, high=100.0),
     Key("payload_fraction", FLOAT, "with max_voltage_kv: the payload's share of the mass", low=0.0, high=0.99),
+    Key("cutoff_sun_distance_au", FLOAT, "the sail is jettisoned (or switched off) where the flight first reaches this "
+        "Sun distance: the rest is ballistic (absent: no cut-off)", low=0.05, high=1000.0),
+    Key("cutoff_date", DATE, "the sail is jettisoned on this date (ISO): the rest is ballistic (absent: no cut-off)"),
 )
 PATH_KEYS = (Key("min_sun_distance_au", FLOAT, "the flight stays at least this far from the Sun (0: no limit)",
                  default=0.0, low=0.0, high=10.0),)
@@ -327,6 +330,9 @@ class Problem:
             if getattr(self, section) is None:
                 raise ProblemError(f"{src}: [{section}] is required: {_REQUIRED_TEXT[section]}")
         object.__setattr__(self, "objective", self._validated_objective())
+        if self.sail.cutoff_date is not None and not self.departure_date:
+            raise ProblemError(f"{src}: sail.cutoff_date = {self.sail.cutoff_date!r} needs a dated departure "
+                               "(departure.date); without one, cut off by sail.cutoff_sun_distance_au")
         if self.frame == "planar" and self.solver.coordinates != "auto":
             raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar "
                                "problems use polar coordinates ('auto')")
@@ -375,6 +381,9 @@ class Problem:
         if volts is None and values["payload_fraction"] is not None:
             raise ProblemError(f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
                                "(a physical design); with characteristic_acceleration_mm_s2 leave it out")
+        if values["cutoff_sun_distance_au"] is not None and values["cutoff_date"] is not None:
+            raise ProblemError(f"{src}: sail.cutoff_sun_distance_au = {values['cutoff_sun_distance_au']!r} and "
+                               f"sail.cutoff_date = {values['cutoff_date']!r}: give one cut-off, not both")
         if volts is not None and values["payload_fraction"] is None:
             values["payload_fraction"] = 0.0
         return SailSpec(**values)

@@ -16,6 +16,7 @@ import numpy as np
 from esail_opt import __version__
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError
+from esail_opt.ocp.cutoff import BALLISTIC
 from esail_opt.ocp.endpoints.base import EndpointKind
 from esail_opt.ocp.problem import Problem
 
@@ -40,6 +41,15 @@ class SolvedPhase:
     @property
     def control_times_days(self) -> np.ndarray:
         return self.t_start_days + (self.t_end_days - self.t_start_days) * self.control_tau
+
+
+def _cutoff_report(model, departure_jd: float, day: float, state) -> dict:
+    """The summary keys of a sail cut-off at ``day`` (days after departure), in the state there."""
+    from esail_opt.astro.ephemeris import iso_from_jd
+
+    r = float(np.linalg.norm(model.to_cartesian(np.asarray(state, dtype=float)[:, None])[:3, 0]))
+    return {"sail_cutoff_day": day, "sail_cutoff_date": iso_from_jd(departure_jd + day)[:10],
+            "sail_cutoff_sun_distance_au": r}
 
 
 @dataclass
@@ -72,8 +82,11 @@ class Solution:
         total = sum(p.duration for p in result.phases)
         kept = [p for p in result.phases if p.duration > 1e-9 * total]  # drop phases that collapsed to an instant
         phases, t = [], 0.0
+        extra = {}
         for p in kept:
-            phases.append(SolvedPhase(p.kind, t * tu, (t + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls))
+            if p.kind == BALLISTIC:  # the sail cut-off: flown, planned and replayed as a coast
+                extra.update(_cutoff_report(model, epoch_jd + result.t_dep * tu, t * tu, p.states[:, 0]))
+            phases.append(SolvedPhase("coast" if p.kind == BALLISTIC else p.kind, t * tu, (t + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls))
             t += p.duration
         return cls(
             problem=problem, frame=problem.frame, law=problem.sail.law, transcription=transcription.name,
@@ -81,7 +94,7 @@ class Solution:
             departure_offset_days=result.t_dep * tu, phases=phases, iterations=iterations,
             build_seconds=build_seconds, solve_seconds=solve_seconds, wall_seconds=wall_seconds,
             max_violation=result.max_violation, ipopt_status=result.status, coordinates=model.coordinates,
-            multipliers=result.multipliers if len(kept) == len(result.phases) else None,
+            multipliers=result.multipliers if len(kept) == len(result.phases) else None, extra=extra,
         )
 
     # --- derived quantities -------------------------------------------------------------------------

@@ -254,7 +254,8 @@ class _Run:
         """The automatic guesses: a spiral, outbound steering laws, or (3-D) the planar template phased to the target."""
         model, problem = self.model, self.model.problem
         if self.arrival.guess == OUTBOUND:
-            return outbound_guesses(model, self.departure, self.arrival.mean_radius_au(), self.relax)
+            return outbound_guesses(model, self.departure, self.arrival.mean_radius_au(), self.relax,
+                                    reached=self.arrival.guess_reached())
         if not model.planar:
             template = solve(planar_template_problem(problem, *template_radii(model, self.departure, self.arrival)),
                              cache=self.cache)

@@ -171,6 +171,11 @@ class EndpointKind:
         """A state of the endpoint at ``t_tu`` for initial guesses (planar: polar; 3-D: Cartesian, canonical)."""
         raise NotImplementedError
 
+    def guess_reached(self):
+        """Outbound guesses: a function of the canonical Cartesian state that crosses zero where this arrival's
+        condition is met (None: where the Sun distance :meth:`mean_radius_au` is reached)."""
+        return None
+
     def mean_radius_au(self) -> float:
         """A representative Sun distance (the planar template of a 3-D transfer is built between these)."""
         x = self.guess_state(0.0, 1.0)

@@ -1,4 +1,4 @@
-"""A planet of the problem's ephemeris: leave it at the departure date, meet it at the arrival (rendezvous).
+"""A body by name: a planet of the problem's ephemeris or a small body of the shipped catalogue (rendezvous).
 
 Departure: the spacecraft starts at the planet's heliocentric state at ``date``, or at a date free
 in [date, date + window_days]; with a launcher (``c3_km2_s2``) it starts at the planet's position
@@ -7,6 +7,10 @@ launch: the escape from the planet's sphere of influence takes no time). Arrival
 arrival date, free or fixed by ``date``. Planets come from ``ephemeris`` (Standish's mean elements,
 or JPL's DE421); the plan's target names both, so the replay measures the miss against the planet
 the optimizer aimed at. Ensembles approach the planet with its own radius and gravity.
+
+A small body of the catalogue (:mod:`esail_opt.astro.small_bodies`: ``body = "apophis"``) moves on
+its catalogue elements by two-body motion; its plan target is the ``elements`` kind with those
+elements, so a plan does not depend on the catalogue it was made with.
 """
 
 from __future__ import annotations
@@ -26,7 +30,14 @@ def _planets() -> tuple:
     return PLANETS
 
 
-BODY = Key("body", TEXT, "the planet (lower case)", required=True, choices=_planets)
+def _bodies() -> tuple:
+    from esail_opt.astro.small_bodies import small_body_names
+
+    return _planets() + small_body_names()
+
+
+BODY = Key("body", TEXT, "a planet or a small body of the catalogue (lower case; esail-opt bodies lists them)",
+           required=True, choices=_bodies)
 DEPARTURE_DATE = Key("date", DATE, "departure date (ISO); with window_days the first date of the window", required=True)
 C3 = Key("c3_km2_s2", FLOAT, "the launcher's characteristic energy: the departure's hyperbolic excess speed squared "
          "relative to the planet, its direction free (absent: leave with the planet's velocity)", low=0.0, high=400.0)
@@ -36,7 +47,7 @@ WINDOW = Key("window_days", FLOAT, "days after date in which the departure date 
 
 class Planet(MovingBody):
     kind = "body"
-    summary = "a planet of the ephemeris at the departure or arrival date (rendezvous; 3-D)"
+    summary = "a planet or a catalogued small body at the departure or arrival date (rendezvous; 3-D)"
     target_kind = "planet"
     target_fields = (("name",), ("ephemeris",))
     uses_planet_ephemeris = True
@@ -85,9 +96,20 @@ class Planet(MovingBody):
     def name(self) -> str:
         return str(self["body"]).lower()
 
-    def build_state_function(self):
-        from esail_opt.astro.symbolic_ephemeris import planet_state_function
+    @property
+    def small_body(self):
+        """The catalogue entry of a small body (:class:`~esail_opt.astro.small_bodies.SmallBodyEntry`), else None."""
+        from esail_opt.astro.small_bodies import find_small_body
 
+        return None if self.name in _planets() else find_small_body(self.name)
+
+    def build_state_function(self):
+        from esail_opt.astro.symbolic_ephemeris import body_state_function, planet_state_function
+
+        entry = self.small_body
+        if entry is not None:
+            self.ephemeris = "catalogue"
+            return body_state_function(entry.elements(), self.epoch_jd)
         span = None
         self.ephemeris = "standish"
         if self.problem.ephemeris == "de421":
@@ -99,18 +121,33 @@ class Planet(MovingBody):
         return planet_state_function(self.name, self.epoch_jd, self.problem.ephemeris, span)
 
     def identity(self):
-        return ("planet", self.name)
+        entry = self.small_body
+        if entry is None:
+            return ("planet", self.name)
+        el = entry.elements()
+        return ("small_body", self.name, el.semi_major_axis_m, el.eccentricity, el.inclination_rad, el.raan_rad,
+                el.argument_of_perihelion_rad, el.mean_anomaly_rad, el.epoch_jd)
+
+    def small_body_target(self) -> dict:
+        """The elements fields (SI) of a small body's plan target."""
+        from esail_opt.ocp.endpoints.elements import elements_target
+
+        return elements_target(self.small_body.elements())
 
     def plan_target(self):
+        if self.small_body is not None:
+            return {"kind": "elements", "name": self.name, **self.small_body_target()}
         return {"kind": "planet", "name": self.name, "ephemeris": self.problem.ephemeris}
 
     def label(self):
-        return self.name.capitalize()
+        entry = self.small_body
+        return self.name.capitalize() if entry is None else entry.full_name
 
     def elements_at(self, jd):
         from esail_opt.astro.ephemeris import planet_elements
 
-        return planet_elements(self.name, jd)
+        entry = self.small_body
+        return planet_elements(self.name, jd) if entry is None else entry.elements()
 
     @classmethod
     def target_text(cls, target):

@@ -41,6 +41,15 @@ def elements_of(values) -> "OrbitalElements":  # noqa: F821 -- astro.ephemeris.O
                            jd_from_iso(values["epoch"]))
 
 
+def elements_target(el) -> dict:
+    """The SI fields of an ``elements`` plan target (or a flyby's) for OrbitalElements ``el``."""
+    return {f: float(getattr(el, f.replace("elements_", ""))) for f in _ELEMENTS_SI}
+
+
+def has_elements(target) -> bool:
+    return all(f in target for f in _ELEMENTS_SI)
+
+
 class SmallBody(MovingBody):
     kind = "elements"
     summary = "a small body given by its elements at an epoch (rendezvous; 3-D)"
@@ -67,9 +76,8 @@ class SmallBody(MovingBody):
                                                                     "mean_anomaly_rad", "epoch_jd"))
 
     def plan_target(self):
-        el = elements_of(self.values)
         return {"kind": "elements", "name": self.values.get("body") or "small body",
-                **{f: float(getattr(el, f.replace("elements_", ""))) for f in _ELEMENTS_SI}}
+                **elements_target(elements_of(self.values))}
 
     def label(self):
         return str(self.values.get("body") or "target body").capitalize()
@@ -85,14 +93,18 @@ class SmallBody(MovingBody):
     def check_target(cls, target, check):
         if "name" in target:
             check.text("target.name", target["name"])
-        values = {key: check.real(f"target.{key}", target[key]) for key in _ELEMENTS_SI}
-        if values["semi_major_axis_m"] <= 0:
-            check.bad("target.semi_major_axis_m", target["semi_major_axis_m"], "a positive length (m)")
-        if not 0 <= values["eccentricity"] < 1:
-            check.bad("target.eccentricity", target["eccentricity"], "0 <= e < 1 (an elliptic orbit)")
-        if not EPOCH_RANGE_JD[0] <= values["elements_epoch_jd"] <= EPOCH_RANGE_JD[1]:
-            check.bad("target.elements_epoch_jd", target["elements_epoch_jd"],
-                      f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}]")
+        check_elements(target, check)
+
+    @classmethod
+    def body(cls, target):
+        """A catalogued body's size and gravity (by the target's name), else None: a point without gravity."""
+        from esail_opt.astro.small_bodies import find_small_body
+        from esail_opt.ocp.endpoints.base import TargetBody
+
+        entry = find_small_body(target.get("name", ""))
+        if entry is None or entry.radius_m is None:
+            return None
+        return TargetBody(entry.full_name, entry.gm_m3_s2 or 0.0, entry.radius_m)
 
     @classmethod
     def target_elements(cls, target):
@@ -104,3 +116,15 @@ class SmallBody(MovingBody):
     def target_state(cls, target, epoch_jd, t_s):
         r, v = cls.target_elements(target).state(epoch_jd + t_s / DAY_S)
         return np.concatenate([r, v])
+
+
+def check_elements(target, check) -> None:
+    """Check the elements fields of a plan target (``check``: the plan's checker)."""
+    values = {key: check.real(f"target.{key}", target[key]) for key in _ELEMENTS_SI}
+    if values["semi_major_axis_m"] <= 0:
+        check.bad("target.semi_major_axis_m", target["semi_major_axis_m"], "a positive length (m)")
+    if not 0 <= values["eccentricity"] < 1:
+        check.bad("target.eccentricity", target["eccentricity"], "0 <= e < 1 (an elliptic orbit)")
+    if not EPOCH_RANGE_JD[0] <= values["elements_epoch_jd"] <= EPOCH_RANGE_JD[1]:
+        check.bad("target.elements_epoch_jd", target["elements_epoch_jd"],
+                  f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}]")

@@ -1,4 +1,4 @@
-"""A flyby of a planet: meet its position at a free or fixed date, with any velocity (arrival only).
+"""A flyby of a planet or a catalogued small body: meet its position at a free or fixed date, with any velocity (arrival only).
 
 The spacecraft must be at the body's heliocentric position at the arrival date (free: minimum time,
 or fixed by ``date``); its velocity is free, and the hyperbolic excess speed relative to the body,
@@ -18,6 +18,8 @@ import numpy as np
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary
 from esail_opt.ocp.endpoints.body import BODY, Planet
+from esail_opt.ocp.endpoints.elements import _ELEMENTS_SI as ELEMENTS_SI
+from esail_opt.ocp.endpoints.elements import SmallBody, check_elements, has_elements
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE
 from esail_opt.ocp.schema import FLOAT, Key
 
@@ -28,10 +30,10 @@ V_INF_KEY = "arrival_v_inf_km_s"
 
 class Flyby(Planet):
     kind = "flyby"
-    summary = "fly by a planet: its position at the arrival date, any velocity; reports the arrival v_inf (3-D)"
+    summary = "fly by a planet or small body: its position at the arrival date, any velocity; reports the arrival v_inf (3-D)"
     roles = ("arrival",)
     target_kind = "flyby"
-    target_fields = (("name",), ("ephemeris", "max_v_inf_m_s"))
+    target_fields = (("name",), ("ephemeris", "max_v_inf_m_s") + ELEMENTS_SI)
     quantity_names = ("v_inf_squared",)
     template_kind = "distance"  # 3-D guesses: the planar template reaches the body's distance, any velocity
 
@@ -73,24 +75,39 @@ class Flyby(Planet):
         return {V_INF_KEY: self.relative_speed_km_s(cartesian, t_tu)}
 
     def plan_target(self):
-        out = {"kind": "flyby", "name": self.name, "ephemeris": self.problem.ephemeris}
+        out = {"kind": "flyby", "name": self.name}
+        out.update(self.small_body_target() if self.small_body is not None else {"ephemeris": self.problem.ephemeris})
         if self.max_v_inf is not None:
             out["max_v_inf_m_s"] = float(self.values["max_v_inf_km_s"]) * 1e3
         return out
 
     def label(self):
-        return f"{self.name.capitalize()} flyby"
+        return f"{super().label()} flyby"
 
     @classmethod
     def check_target(cls, target, check):
-        super().check_target(target, check)
+        if has_elements(target):  # a small body, by the elements the plan carries
+            check.text("target.name", target["name"])
+            check_elements(target, check)
+        else:
+            super().check_target(target, check)
         if "max_v_inf_m_s" in target and not check.real("target.max_v_inf_m_s", target["max_v_inf_m_s"]) > 0:
             check.bad("target.max_v_inf_m_s", target["max_v_inf_m_s"], "a positive speed (m/s)")
 
     @classmethod
     def target_text(cls, target):
-        return (f"target: {target['name'].capitalize()}'s position at t_f (flyby)\n"
-                f"  ({target.get('ephemeris', 'standish')}; miss = position only)")
+        source = "catalogue elements" if has_elements(target) else target.get("ephemeris", "standish")
+        return f"target: {target['name'].capitalize()}'s position at t_f (flyby)\n  ({source}; miss = position only)"
+
+    @classmethod
+    def target_state(cls, target, epoch_jd, t_s):
+        if has_elements(target):
+            return SmallBody.target_state(target, epoch_jd, t_s)
+        return super().target_state(target, epoch_jd, t_s)
+
+    @classmethod
+    def body(cls, target):
+        return SmallBody.body(target) if has_elements(target) else super().body(target)
 
     @classmethod
     def measure_miss(cls, target, epoch_jd, t_s, state):

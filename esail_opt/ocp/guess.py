@@ -196,7 +196,8 @@ def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
         name=f"{problem.name}_planar_template", frame="planar",
         departure=EndpointSpec(kind="circular", radius_au=r_dep_au),
         arrival=EndpointSpec(kind=problem.endpoint_class("arrival").template_kind, radius_au=r_arr_au),
-        sail=problem.sail.replace(cutoff_date=None), path=problem.path,  # no calendar in the template: no cut-off date coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
+        sail=problem.sail.replace(cutoff_date=None),  # the template has no calendar: no cut-off date
+        path=problem.path, coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
         solver=dataclasses_replace(problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)),
         source=problem.source,
     )

@@ -55,6 +55,7 @@ def test_a_flyby_meets_the_planet_and_reports_its_arrival_v_inf(free_flyby, tmp_
     assert 3.0 < s["arrival_v_inf_km_s"] < 30.0  # no rendezvous: a Hohmann-like arrival is ~2.6 km/s, this flies by
 
 
+@pytest.mark.slow
 def test_a_flyby_is_faster_than_the_rendezvous_with_the_same_sail(free_flyby):
     rendezvous = solve_verified(_problem(arrival__kind="body"))
     assert free_flyby.solution.tf_days < rendezvous.solution.tf_days - 30.0
@@ -153,7 +154,8 @@ def test_the_catalogue_names_its_sources_and_derives_comet_elements():
 def test_an_asteroid_by_name_is_a_verified_3d_rendezvous_and_its_plan_carries_the_elements(tmp_path):
     from esail_opt.astro.small_bodies import find_small_body
 
-    outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", ['solver.search="single"']))
+    fixed_date = ['solver.search="single"', "departure.window_days=0.0", "solver.multistart=1"]  # the suite's quick case
+    outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", fixed_date))
     assert outcome.verified
     target = outcome.plan.target
     assert target["kind"] == "elements" and target["name"] == "apophis"
@@ -217,7 +219,7 @@ def test_a_speed_floor_at_a_sun_distance_holds_and_costs_time():
 
 # --- the sail's cut-off ----------------------------------------------------------------------------
 
-def test_a_cutoff_distance_is_an_exact_switch_to_a_ballistic_arc(tmp_path):
+def test_a_cutoff_distance_is_an_exact_switch_to_a_ballistic_arc(free_flyby, tmp_path):
     outcome = solve_verified(_problem(sail__cutoff_sun_distance_au=1.2))
     s = outcome.summary()
     assert outcome.verified
@@ -229,16 +231,47 @@ def test_a_cutoff_distance_is_an_exact_switch_to_a_ballistic_arc(tmp_path):
     t_cut = s["sail_cutoff_day"] * 86400.0
     before = flown.dense_states[:3, flown.dense_times_s <= t_cut + 1.0]  # the powered flight stays inside 1.2 au
     assert np.linalg.norm(before, axis=0).max() / 1.495978707e11 <= 1.2 + 1e-6
-    free = solve_verified(_problem())
-    assert outcome.solution.tf_days >= free.solution.tf_days - 1e-3  # a constraint cannot make it faster
+    assert outcome.solution.tf_days >= free_flyby.solution.tf_days - 1e-3  # a constraint cannot make it faster
 
 
-def test_a_cutoff_date_is_the_switch_and_a_planar_problem_refuses_it():
+@pytest.mark.slow
+def test_a_cutoff_date_is_the_switch():
     outcome = solve_verified(_problem(**{"sail__cutoff_date": "2031-01-01"}))
     s = outcome.summary()
     assert outcome.verified and s["sail_cutoff_date"] == "2031-01-01"
     assert s["sail_cutoff_day"] == pytest.approx(214.0, abs=1e-6)  # 2030-06-01 to 2031-01-01
+
+
+def test_a_cutoff_date_needs_a_dated_problem_and_one_cutoff():
     with pytest.raises(ProblemError, match=r"sail\.cutoff_date.*needs a dated departure"):
         Problem.from_file("problems/earth_mars.toml", ['sail.cutoff_date="2031-01-01"'])
     with pytest.raises(ProblemError, match="give one cut-off, not both"):
         _problem(sail__cutoff_date="2031-01-01", sail__cutoff_sun_distance_au=1.2)
+
+
+# --- the mission library -----------------------------------------------------------------------------
+
+LIBRARY = {  # shipped problem: the key its summary must report
+    "uranus_flyby": "arrival_v_inf_km_s", "uranus_flyby_jettison": "sail_cutoff_date",
+    "neptune_flyby": "arrival_v_inf_km_s", "apophis_rendezvous": "replay_miss_position_km",
+    "comet_67p_rendezvous": "replay_miss_position_km", "earth_mars_sizing": "characteristic_acceleration_mm_s2",
+    "escape_10kms": "asymptotic_speed_km_s",
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(LIBRARY))
+def test_every_mission_of_the_library_solves_and_verifies_through_the_command_line(name):
+    import json
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", name, "--json"], capture_output=True,
+                         text=True, timeout=1800)
+    assert run.returncode == 0, run.stderr[-2000:]
+    s = json.loads(run.stdout)
+    assert s["verified"] is True and LIBRARY[name] in s
+    if name == "uranus_flyby_jettison":
+        assert s["sail_cutoff_sun_distance_au"] == pytest.approx(9.5, abs=1e-6)
+    if name == "earth_mars_sizing":
+        assert s["tf_days"] == pytest.approx(500.0, rel=1e-4) and s["characteristic_acceleration_mm_s2"] > 0.5

@@ -66,8 +66,7 @@ class Cutoff:
 def with_ballistic_tail(specs: list, cutoff: Cutoff, guess, model, tail_segments: int) -> list:
     """``specs`` ending in a ballistic phase: a final coast becomes it; otherwise the flight is cut where the
     guess reaches the cut-off and a ballistic phase of the rest is appended."""
-    from esail_opt.ocp.nlp import PhaseSpec
-
+    PhaseSpec = type(specs[-1])  # noqa: N806 -- the caller's spec class (esail_opt.ocp.nlp.PhaseSpec)
     if specs[-1].kind == BALLISTIC:
         return specs
     if specs[-1].kind == "coast":

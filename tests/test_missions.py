@@ -173,6 +173,13 @@ def test_a_small_body_flyby_carries_its_elements_in_the_plan():
     assert outcome.plan.target["semi_major_axis_m"] > 0 and "replay_arrival_v_inf_km_s" in outcome.summary()
 
 
+def test_a_rendezvous_beyond_the_coordinates_is_refused_by_name_and_a_flyby_is_not():
+    with pytest.raises(ProblemError, match=r"rendezvous with halley \(e = 0\.968, i = 162\.2 deg\).*arrival\.kind = 'flyby'"):
+        _problem(arrival__kind="body", arrival__body="halley")
+    assert _problem(arrival__body="halley").arrival.get("body") == "halley"  # a flyby's end state is free
+    assert _problem(arrival__kind="body", arrival__body="halley", solver__coordinates="cartesian")
+
+
 def test_an_unknown_body_is_refused_naming_the_catalogue():
     with pytest.raises(ProblemError, match=r"arrival\.body = 'apophys'.*apophis"):
         _problem(arrival__body="apophys")

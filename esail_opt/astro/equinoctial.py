@@ -14,6 +14,24 @@ import numpy as np
 
 from esail_opt import backend as bk
 
+# The box the NLP keeps modified equinoctial states in (bound orbits of moderate eccentricity and
+# inclination): |f|, |g| = e |cos|, e |sin| (omega + Omega) and |h|, |k| = tan(i/2) |cos|, |sin| Omega.
+MEE_ECCENTRICITY_LIMIT = 0.99
+MEE_NODE_LIMIT = 3.0  # tan(i/2) up to 3 along each axis: i up to 143 deg at any node, more at some
+
+
+def mee_of_elements(e: float, i_rad: float, raan_rad: float, argp_rad: float) -> tuple[float, float, float, float]:
+    """(f, g, h, k) of an orbit's eccentricity, inclination, node and argument of perihelion."""
+    lon_peri = raan_rad + argp_rad
+    t = float(np.tan(i_rad / 2.0))
+    return e * np.cos(lon_peri), e * np.sin(lon_peri), t * np.cos(raan_rad), t * np.sin(raan_rad)
+
+
+def outside_mee_box(e: float, i_rad: float, raan_rad: float, argp_rad: float) -> bool:
+    """Whether an orbit lies outside the box of :data:`MEE_ECCENTRICITY_LIMIT` and :data:`MEE_NODE_LIMIT`."""
+    f, g, h, k = mee_of_elements(e, i_rad, raan_rad, argp_rad)
+    return max(abs(f), abs(g)) > MEE_ECCENTRICITY_LIMIT or max(abs(h), abs(k)) > MEE_NODE_LIMIT
+
 
 def _stack(*items):
     if bk.is_symbolic(*items):

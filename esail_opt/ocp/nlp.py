@@ -28,6 +28,7 @@ from esail_opt.errors import SolveError
 from esail_opt.ocp.endpoints.base import BoundaryContext, EndpointKind
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
+from esail_opt.astro.equinoctial import MEE_ECCENTRICITY_LIMIT, MEE_NODE_LIMIT
 from esail_opt.ocp.cutoff import BALLISTIC, COAST_KINDS, Cutoff, with_ballistic_tail
 from esail_opt.ocp.layout import NlpLayout
 from esail_opt.ocp.model import TransferModel
@@ -409,7 +410,8 @@ def _state_bounds(model: TransferModel) -> tuple[np.ndarray, np.ndarray]:
         r_min = max(model.problem.path.min_sun_distance_au, 0.02)
         return np.array([r_min, -big, -big, -big]), np.array([big, big, big, big])
     if model.coordinates == "mee":  # p > 0, bound orbits of moderate eccentricity and inclination
-        return np.array([0.01, -0.99, -0.99, -3.0, -3.0, -big]), np.array([big, 0.99, 0.99, 3.0, 3.0, big])
+        e, n = MEE_ECCENTRICITY_LIMIT, MEE_NODE_LIMIT
+        return np.array([0.01, -e, -e, -n, -n, -big]), np.array([big, e, e, n, n, big])
     return np.full(6, -big), np.full(6, big)
 
 

@@ -96,6 +96,14 @@ class Planet(MovingBody):
     def name(self) -> str:
         return str(self["body"]).lower()
 
+    @classmethod
+    def orbit_elements(cls, values):
+        from esail_opt.astro.small_bodies import find_small_body
+
+        name = str(values.get("body", "")).lower()
+        entry = None if name in _planets() else find_small_body(name)
+        return None if entry is None else entry.elements()
+
     @property
     def small_body(self):
         """The catalogue entry of a small body (:class:`~esail_opt.astro.small_bodies.SmallBodyEntry`), else None."""

@@ -64,6 +64,10 @@ class SmallBody(MovingBody):
     def calendar_date(cls, values, role):
         return values.get("date") or (values.get("epoch") if role == "departure" else None)
 
+    @classmethod
+    def orbit_elements(cls, values):
+        return elements_of(values)
+
     def build_state_function(self):
         from esail_opt.astro.symbolic_ephemeris import body_state_function
 

@@ -9,9 +9,12 @@ source of its states are part of the NLP cache key.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.astro.equinoctial import MEE_ECCENTRICITY_LIMIT, MEE_NODE_LIMIT, outside_mee_box
 from esail_opt.errors import ProblemError
 from esail_opt.ocp.endpoints.base import Boundary, EndpointKind, canonical_state
 from esail_opt.ocp.schema import DATE, Key
@@ -30,10 +33,30 @@ class MovingBody(EndpointKind):
         super().__init__(problem, role, values)
         self.state_function = self.build_state_function()
 
+    rendezvous = True  # the arrival matches the body's velocity too (a flyby does not)
+
     @classmethod
     def check(cls, values, problem, role, source):
         if role == "arrival" and values.get("date") and not problem.departure_date:
             raise ProblemError(f"{source}: arrival.date = {values['date']!r} needs a dated departure (departure.date)")
+        if role == "arrival" and cls.rendezvous and problem.solver.coordinates != "cartesian":
+            el = cls.orbit_elements(values)
+            if el is not None and outside_mee_box(el.eccentricity, el.inclination_rad, el.raan_rad,
+                                                  el.argument_of_perihelion_rad):
+                raise ProblemError(
+                    f"{source}: a rendezvous with {cls.body_name(values)} (e = {el.eccentricity:.3f}, i = "
+                    f"{math.degrees(el.inclination_rad):.1f} deg) ends outside the equinoctial coordinates' bounds "
+                    f"(e cos, e sin <= {MEE_ECCENTRICITY_LIMIT}, tan(i/2) cos, sin <= {MEE_NODE_LIMIT}); fly by it "
+                    "(arrival.kind = 'flyby') or set solver.coordinates = 'cartesian'")
+
+    @classmethod
+    def orbit_elements(cls, values):
+        """The body's orbit (OrbitalElements) as the problem file gives it, where known without building it."""
+        return None
+
+    @classmethod
+    def body_name(cls, values) -> str:
+        return str(values.get("body") or "the body")
 
     def build_state_function(self):
         raise NotImplementedError

@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from esail_opt import backend as bk
 
@@ -22,6 +21,23 @@ from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.errors import PlanError
 from esail_opt.physics.thrust_law import SailDesign, acceleration_m_s2, power_limited_voltage_v, thrust_per_length_n_m
 from esail_opt.physics.solar_wind import SolarWind
+
+
+VOLTAGE_TOL_V = 1e-6  # the nominal voltage is found to this
+
+
+def _increasing_root(f, low: float, high: float, tol: float) -> float:
+    """The root of an increasing ``f`` in [low, high] (f(low) < 0 < f(high)) by bisection, to ``tol``.
+
+    About 40 halvings for a voltage: cheaper than importing scipy for one root on every command's path.
+    """
+    while high - low > tol:
+        mid = 0.5 * (low + high)
+        if f(mid) < 0.0:
+            low = mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
 
 
 @dataclass(frozen=True)
@@ -52,7 +68,7 @@ class SailInWind:
         sail = cls(design, max_voltage_v, a_c_m_s2, wind.electron_temperature_ev)
         f = lambda v: sail.acceleration_m_s2(v, wind.density_m3, wind.speed_m_s) - a_c_m_s2
         if f(max_voltage_v) > 1e-9 * a_c_m_s2:
-            sail = cls(design, brentq(f, 1.0, max_voltage_v, xtol=1e-6), a_c_m_s2, wind.electron_temperature_ev)
+            sail = cls(design, _increasing_root(f, 1.0, max_voltage_v, VOLTAGE_TOL_V), a_c_m_s2, wind.electron_temperature_ev)
         return sail
 
     @property

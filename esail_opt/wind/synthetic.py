@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from datetime import datetime
 
 import numpy as np
-from scipy.signal import lfilter
 
 from esail_opt.wind.omni import WindRecord
+from esail_opt.wind.recursion import recursion
 from esail_opt.wind.statistics import RECURRENCE_HOURS, wind_statistics
 
 
@@ -68,10 +68,8 @@ class SyntheticWind:
         ys = []
         for e, tau, beta in ((e1, self.speed_efold_hours, self.speed_recurrence), (e2, self.density_efold_hours, self.density_recurrence)):
             phi = math.exp(-1.0 / tau)
-            eta = lfilter([math.sqrt(1.0 - phi**2)], [1.0, -phi], e)  # OU with unit variance
-            den = np.zeros(period + 1)
-            den[0], den[period] = 1.0, -beta
-            y = lfilter([math.sqrt(1.0 - beta**2)], den, eta)  # seasonal AR, unit variance
+            eta = recursion(e, math.sqrt(1.0 - phi**2), phi)  # OU with unit variance
+            y = recursion(eta, math.sqrt(1.0 - beta**2), beta, lag=period)  # seasonal AR, unit variance
             ys.append(y[burn:])
         speed = np.exp(self.log_speed_mean + self.log_speed_std * ys[0])
         density = np.exp(self.log_density_mean + self.log_density_std * ys[1])

@@ -8,6 +8,12 @@ before it the sail may thrust or coast as usual (and stays inside the cut-off di
 solution and its plan keep the ballistic arc as a coast, so it is replayed and exported like one;
 the summary gives the switch as ``sail_cutoff_date``, ``sail_cutoff_day`` and
 ``sail_cutoff_sun_distance_au``.
+
+The flight must reach the cut-off: a distance the transfer never attains (a target inside it), or
+a date after the arrival, leaves the switch nowhere to be, and IPOPT reports the problem infeasible.
+The automatic guess knows the cut-off only through the planar template (a distance) or not at all
+(a date): a cut-off date much earlier than the unconstrained optimum's last thrust may not converge
+from it (a later date, or a warm start from a solved neighbour, does).
 """
 
 from __future__ import annotations
@@ -42,6 +48,12 @@ class Cutoff:
         from esail_opt.astro.ephemeris import jd_from_iso
 
         return cls(time_tu=(jd_from_iso(date) - problem.epoch_jd) / CANONICAL.time_days)
+
+    @classmethod
+    def key_of(cls, problem) -> tuple:
+        """The NLP cache key's part for the cut-off of ``problem`` (its kind; its value is a parameter)."""
+        cutoff = cls.of(problem)
+        return ("cutoff", None) if cutoff is None else cutoff.cache_key()
 
     @property
     def by_distance(self) -> bool:

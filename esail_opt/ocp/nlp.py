@@ -264,7 +264,7 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
         ("free_departure", free_departure_window > 0),
         ("sun_distance_limit", problem.path.min_sun_distance_au > 0 and not model.planar),
         ("max_tf_days", problem.solver.max_tf_days),
-        Cutoff.of(problem).cache_key() if Cutoff.of(problem) is not None else ("cutoff", None),
+        Cutoff.key_of(problem),
     )
 
 

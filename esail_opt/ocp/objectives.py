@@ -97,14 +97,13 @@ class MaximumVInf(ObjectiveKind):
             raise ProblemError(f"{source}: objective.kind = 'maximum_v_inf' needs a fixed time: give arrival.date or "
                                f"objective.tf_days, one of them (got {'both' if fixed_date else 'neither'})")
 
+        _check_within_max_tf(values, problem, source, cls.kind)
+
     def cost(self, ctx):
         return -ctx.arrival["v_inf_squared"]
 
     def fixed_tf_days(self):
         return self.values.get("tf_days")
-
-    def cache_key(self):
-        return (self.kind,)
 
 
 class MinimumAcceleration(ObjectiveKind):
@@ -129,9 +128,7 @@ class MinimumAcceleration(ObjectiveKind):
             raise ProblemError(f"{source}: objective.kind = 'minimum_acceleration' sizes "
                                "sail.characteristic_acceleration_mm_s2; a physical design (sail.max_voltage_kv = "
                                f"{problem.sail.get('max_voltage_kv')!r}) is not sized here: give the acceleration")
-        if values["tf_days"] > problem.solver.max_tf_days:
-            raise ProblemError(f"{source}: objective.tf_days = {values['tf_days']!r} exceeds solver.max_tf_days = "
-                               f"{problem.solver.max_tf_days!r}; raise solver.max_tf_days")
+        _check_within_max_tf(values, problem, source, cls.kind)
 
     def cost(self, ctx):
         return ctx.tf
@@ -140,6 +137,13 @@ class MinimumAcceleration(ObjectiveKind):
         from esail_opt.ocp.sizing import size_sail
 
         return lambda problem, solve_verified: size_sail(problem, float(self.values["tf_days"]), solve_verified)
+
+
+def _check_within_max_tf(values, problem, source: str, kind: str) -> None:
+    tf = values.get("tf_days")
+    if tf is not None and tf > problem.solver.max_tf_days:
+        raise ProblemError(f"{source}: objective.tf_days = {tf!r} exceeds solver.max_tf_days = "
+                           f"{problem.solver.max_tf_days!r} (objective.kind = '{kind}'); raise solver.max_tf_days")
 
 
 def endpoint_kinds() -> dict:

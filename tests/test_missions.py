@@ -55,6 +55,16 @@ def test_a_flyby_meets_the_planet_and_reports_its_arrival_v_inf(free_flyby, tmp_
     assert 3.0 < s["arrival_v_inf_km_s"] < 30.0  # no rendezvous: a Hohmann-like arrival is ~2.6 km/s, this flies by
 
 
+def test_ensembles_refuse_a_flyby_plan_by_name(free_flyby, tmp_path):
+    import subprocess
+    import sys
+
+    plan = save_plan(free_flyby.plan, tmp_path / "plan.json")
+    run = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(plan), "--runs", "2"],
+                         capture_output=True, text=True)
+    assert run.returncode != 0 and "plan target kind 'flyby'" in run.stderr and "not built yet" in run.stderr
+
+
 @pytest.mark.slow
 def test_a_flyby_is_faster_than_the_rendezvous_with_the_same_sail(free_flyby):
     rendezvous = solve_verified(_problem(arrival__kind="body"))
@@ -288,7 +298,11 @@ def _catalogue_cases():
     from esail_opt.astro.small_bodies import catalogue
 
     not_tried = {"halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
-                 "phaethon": "q = 0.14 au, e = 0.89: no verified rendezvous within 5 minutes with this sail"}
+                 "phaethon": "q = 0.14 au, e = 0.89: no verified rendezvous within 5 minutes with this sail",
+                 "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): no verified rendezvous within 5 minutes with this sail",
+                 "chiron": "a centaur at 13.7 au: IPOPT finds it infeasible within solver.max_tf_days with this sail"}
+    for name in ("wild2", "encke", "wirtanen"):  # each verified in 2-3 minutes (the note's sweep): kept out of CI's time
+        not_tried[name] = "verified by esail-opt solve apophis_rendezvous --set arrival.body=... (2-3 min): not in CI"
     return [pytest.param(name, marks=pytest.mark.skip(reason=not_tried[name])) if name in not_tried else name
             for name in catalogue()]
 

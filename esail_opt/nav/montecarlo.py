@@ -43,6 +43,7 @@ from esail_opt.nav.flight_kernel import compiler
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sizing import DEFAULT_SIZING, Sizing, sizing_summary
+from esail_opt.nav.target import target_class
 from esail_opt.nav.truth import TruthModel
 from esail_opt.wind.omni import WindRecord
 
@@ -239,6 +240,11 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
         raise PhysicalRangeError(f"runs = {runs!r}; allowed: a whole number >= 1")
     t_wall = time.perf_counter()
+    target = target_class(plan.target)
+    if not target.rendezvous_statistics:
+        raise EsailError(f"plan target kind {plan.target['kind']!r}: the ensembles grade rendezvous arrivals (distance "
+                         "and relative speed at the target); a flyby's or an escape's statistics (the miss at closest "
+                         "approach, the asymptotic speed) are not built yet")
     resolved = resolve_mode(mode, reading, extend_days)
     closed = resolved.mode.closed_loop
     if not closed and any(x is not None for x in (truth, navigation, guidance)):

@@ -109,6 +109,7 @@ class EndpointKind:
     moving: ClassVar[bool] = False  # whether its state is a function of time (planets, small bodies)
     uses_planet_ephemeris: ClassVar[bool] = False  # whether the problem's ephemeris (standish, de421) must cover it
     quantity_names: ClassVar[tuple[str, ...]] = ()  # the names :meth:`quantities` gives (objectives check them)
+    rendezvous_statistics: ClassVar[bool] = True  # whether ensembles may grade its arrivals (distance, relative speed)
     template_kind: ClassVar[str] = "circular"  # the arrival kind of the planar template of a 3-D guess
     guess: ClassVar[str] = "spiral"  # the family of initial guesses (esail_opt.ocp.guess): "spiral" or "outbound"
 

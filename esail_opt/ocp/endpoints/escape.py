@@ -39,6 +39,7 @@ class Escape(EndpointKind):
     target_kind = "escape"
     target_fields = (("v_inf_m_s",), ())
     guess = "outbound"
+    rendezvous_statistics = False
 
     @classmethod
     def keys(cls, role):

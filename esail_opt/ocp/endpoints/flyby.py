@@ -36,6 +36,7 @@ class Flyby(Planet):
     target_fields = (("name",), ("ephemeris", "max_v_inf_m_s") + ELEMENTS_SI)
     quantity_names = ("v_inf_squared",)
     rendezvous = False
+    rendezvous_statistics = False
     template_kind = "distance"  # 3-D guesses: the planar template reaches the body's distance, any velocity
 
     @classmethod

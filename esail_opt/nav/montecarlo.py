@@ -240,11 +240,6 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
         raise PhysicalRangeError(f"runs = {runs!r}; allowed: a whole number >= 1")
     t_wall = time.perf_counter()
-    target = target_class(plan.target)
-    if not target.rendezvous_statistics:
-        raise EsailError(f"plan target kind {plan.target['kind']!r}: the ensembles grade rendezvous arrivals (distance "
-                         "and relative speed at the target); a flyby's or an escape's statistics (the miss at closest "
-                         "approach, the asymptotic speed) are not built yet")
     resolved = resolve_mode(mode, reading, extend_days)
     closed = resolved.mode.closed_loop
     if not closed and any(x is not None for x in (truth, navigation, guidance)):
@@ -253,6 +248,10 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     if margin is not None and sizing is not None:
         raise PhysicalRangeError(f"give the sail's margin ({margin!r}) or its sizing ({sizing.label}), not both")
     sizing = sizing or (DEFAULT_SIZING if margin is None else Sizing("design-margin", margin))
+    if not target_class(plan.target).rendezvous_statistics:
+        raise EsailError(f"plan target kind {plan.target['kind']!r}: the ensembles grade rendezvous arrivals (distance "
+                         "and relative speed at the target); a flyby's or an escape's statistics (the miss at closest "
+                         "approach, the asymptotic speed) are not built yet")
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
         raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
     sail = sizing.sail(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, record.density_m3, record.speed_m_s,

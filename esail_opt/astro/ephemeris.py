@@ -52,8 +52,9 @@ PLANET_PHYSICAL = {
     "uranus": (5.7939399e15, 25362e3),
     "neptune": (6.8365299e15, 24622e3),
 }
-# the sources of planet states: these mean elements, or JPL's DE421 (esail_opt.astro.jpl, optional packages)
-EPHEMERIDES = ("standish", "de421")
+# the sources of planet states: these mean elements, or JPL's DE421 or a user's SPK kernel (esail_opt.astro.jpl,
+# optional packages)
+EPHEMERIDES = ("standish", "de421", "spk")
 
 
 def jd_from_iso(date: str) -> float:

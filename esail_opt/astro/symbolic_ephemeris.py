@@ -1,7 +1,8 @@
 """Positions of targets as CasADi expressions of time, for dates that are decision variables.
 
 Planets follow Standish's elements with their rates (:func:`esail_opt.astro.ephemeris.planet_state`),
-or DE421 (:mod:`esail_opt.astro.jpl`, a B-spline through the JPL series, when ``ephemeris = "de421"``);
+or JPL series (:mod:`esail_opt.astro.jpl`, a B-spline through DE421 or an SPK kernel, when ``ephemeris`` is
+"de421" or "spk");
 small bodies two-body motion from their elements; both go through the one Kepler solver of
 :func:`esail_opt.astro.kepler.elements_to_state`. Canonical units (au, TU, mu = 1); ``t`` in TU after a
 reference Julian date.
@@ -24,20 +25,24 @@ def _canonical(r, v):
 
 
 def planet_state_function(name: str, jd_ref: float, ephemeris: str = "standish",
-                          span_jd: tuple[float, float] | None = None) -> ca.Function:
+                          span_jd: tuple[float, float] | None = None, kernel: str | None = None) -> ca.Function:
     """CasADi Function t [TU after jd_ref] -> canonical 6-state of a planet.
 
-    ``ephemeris``: one of :data:`EPHEMERIDES`; for "de421", ``span_jd`` = (first, last Julian date)
-    the function must hold on (the problem's departure window and longest flight).
+    ``ephemeris``: one of :data:`EPHEMERIDES`; for "de421" and "spk", ``span_jd`` = (first, last Julian
+    date) the function must hold on (the problem's departure window and longest flight); for "spk",
+    ``kernel`` is the path of the SPK kernel.
     """
     t = ca.SX.sym("t")
     jd = jd_ref + t * CANONICAL.time_s / DAY_S
     if ephemeris == "standish":
         r, v = planet_state(name, jd)
-    elif ephemeris == "de421":
+    elif ephemeris in ("de421", "spk"):
         from esail_opt.astro import jpl
 
-        r, v = jpl.planet_state_expression(name, jd, span_jd if span_jd is not None else (jd_ref, jd_ref + 5000.0))
+        if ephemeris == "spk" and not kernel:
+            raise ValueError("ephemeris = 'spk' needs the kernel's path")
+        source = jpl.DE421 if ephemeris == "de421" else str(kernel)
+        r, v = jpl.planet_state_expression(name, jd, span_jd if span_jd is not None else (jd_ref, jd_ref + 5000.0), source)
     else:
         raise ValueError(f"ephemeris = {ephemeris!r}; allowed: {', '.join(EPHEMERIDES)}")
     return ca.Function(f"{name}_state_{ephemeris}", [t], [_canonical(r, v)])

@@ -56,8 +56,10 @@ TOP_KEYS = (
     Key("description", TEXT, "one line on what the problem is (at most 1000 printable characters)", default=""),
     Key("frame", TEXT, "planar: polar coordinates in the ecliptic; 3d: heliocentric ecliptic J2000", default="planar",
         choices=FRAMES),
-    Key("ephemeris", TEXT, "where planet states come from: standish (embedded mean elements) or de421 (JPL, optional "
-        "packages)", default="standish", choices=_ephemerides),
+    Key("ephemeris", TEXT, "where planet states come from: standish (embedded mean elements), de421 (JPL, optional "
+        "packages) or spk (an SPK kernel of your own: ephemeris_kernel)", default="standish", choices=_ephemerides),
+    Key("ephemeris_kernel", TEXT, "ephemeris = 'spk': the SPK kernel's path (a JPL planetary kernel such as de440s.bsp), "
+        "relative to the problem file's folder", default=""),
 )
 SAIL_KEYS = (
     Key("law", TEXT, "the thrust-vector law (esail_opt.physics.laws)", default="cone", choices=lambda: tuple(law_registry.LAWS)),
@@ -226,6 +228,7 @@ class Problem:
     description: str = ""
     frame: str = "planar"
     ephemeris: str = "standish"
+    ephemeris_kernel: str = ""
     departure: EndpointSpec | None = None
     arrival: EndpointSpec | None = None
     sail: SailSpec | None = None
@@ -406,23 +409,52 @@ class Problem:
 
     def _validate_ephemeris(self) -> None:
         src = self.source
+        if self.ephemeris_kernel and self.ephemeris != "spk":
+            raise ProblemError(f"{src}: ephemeris_kernel = {self.ephemeris_kernel!r} applies to ephemeris = 'spk' only "
+                               f"(ephemeris = {self.ephemeris!r})")
         if self.ephemeris == "standish":
             return
         from esail_opt.astro import jpl
 
-        if not jpl.available():
+        if self.ephemeris == "de421" and not jpl.available():
             raise ProblemError(f"{src}: ephemeris = 'de421' needs the optional packages jplephem and de421: {jpl.INSTALL_HINT}")
-        if not any(self.endpoint_class(role).uses_planet_ephemeris for role in ("departure", "arrival")):
+        if self.ephemeris == "spk":
+            if not self.ephemeris_kernel:
+                raise ProblemError(f"{src}: ephemeris = 'spk' needs ephemeris_kernel, the path of an SPK kernel of the "
+                                   "planets (a JPL planetary kernel such as de440s.bsp)")
+            if not jpl.reader_available():
+                raise ProblemError(f"{src}: ephemeris = 'spk' needs the optional package jplephem: {jpl.INSTALL_HINT}")
+        planets = [self.endpoint(role).name for role in ("departure", "arrival")
+                   if self.endpoint_class(role).uses_planet_ephemeris and self.endpoint(role).small_body is None]
+        if not planets:
             return
         from esail_opt.astro.ephemeris import iso_from_jd
 
+        source = self.ephemeris_source
         start, end = self.ephemeris_span_jd()
-        if start < jpl.COVERAGE_JD[0] or end > jpl.COVERAGE_JD[1]:
-            first, last = iso_from_jd(jpl.COVERAGE_JD[0])[:10], iso_from_jd(jpl.COVERAGE_JD[1])[:10]
-            raise ProblemError(
-                f"{src}: ephemeris = 'de421' covers {first} .. {last}, but this problem's dates reach "
-                f"{iso_from_jd(start)[:10]} .. {iso_from_jd(end)[:10]} (departure.date + departure.window_days + "
-                "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'")
+        for planet in planets:
+            try:
+                first_jd, last_jd = jpl.coverage_jd(planet, source)
+            except ProblemError as exc:
+                raise ProblemError(f"{src}: {exc}") from None
+            if start < first_jd or end > last_jd:
+                first, last = iso_from_jd(first_jd)[:10], iso_from_jd(last_jd)[:10]
+                raise ProblemError(
+                    f"{src}: ephemeris = {self.ephemeris!r} covers {first} .. {last} for {planet}, but this problem's dates "
+                    f"reach {iso_from_jd(start)[:10]} .. {iso_from_jd(end)[:10]} (departure.date + departure.window_days + "
+                    "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'")
+
+    @property
+    def ephemeris_source(self) -> str:
+        """Where the JPL reader takes planets from: "de421", or the SPK kernel's absolute path (``ephemeris = "spk"``;
+        a relative ``ephemeris_kernel`` is taken from the problem file's folder, or the current one)."""
+        if self.ephemeris != "spk":
+            return self.ephemeris
+        path = Path(self.ephemeris_kernel).expanduser()
+        if not path.is_absolute():
+            folder = Path(self.source).parent if Path(self.source).is_file() else Path.cwd()
+            path = folder / path
+        return str(path.resolve())
 
     # --- what the endpoints say -------------------------------------------------------------------------
     def endpoint_class(self, role: str):

@@ -5,7 +5,7 @@ in [date, date + window_days]; with a launcher (``c3_km2_s2``) it starts at the 
 with a hyperbolic excess speed of at most sqrt(C3) in a free direction (the patched-conic view of a
 launch: the escape from the planet's sphere of influence takes no time). Arrival: it ends at the planet's state (position and velocity) at the
 arrival date, free or fixed by ``date``. Planets come from ``ephemeris`` (Standish's mean elements,
-or JPL's DE421); the plan's target names both, so the replay measures the miss against the planet
+JPL's DE421, or an SPK kernel of the user's); the plan's target names which (and the kernel's path), so the replay measures the miss against the planet
 the optimizer aimed at. Ensembles approach the planet with its own radius and gravity.
 
 A small body of the catalogue (:mod:`esail_opt.astro.small_bodies`: ``body = "apophis"``) moves on
@@ -49,7 +49,7 @@ class Planet(MovingBody):
     kind = "body"
     summary = "a planet or a catalogued small body at the departure or arrival date (rendezvous; 3-D)"
     target_kind = "planet"
-    target_fields = (("name",), ("ephemeris",))
+    target_fields = (("name",), ("ephemeris", "kernel"))
     uses_planet_ephemeris = True
 
     @classmethod
@@ -118,15 +118,17 @@ class Planet(MovingBody):
         if entry is not None:
             self.ephemeris = "catalogue"
             return body_state_function(entry.elements(), self.epoch_jd)
-        span = None
+        span, kernel = None, None
         self.ephemeris = "standish"
-        if self.problem.ephemeris == "de421":
+        if self.problem.ephemeris in ("de421", "spk"):
             from esail_opt.astro.jpl import spline_span
 
+            source = self.problem.ephemeris_source
+            kernel = source if self.problem.ephemeris == "spk" else None
             span = self.problem.ephemeris_span_jd()
-            table = spline_span(*span)
-            self.ephemeris = f"de421:{table[0]:.1f}-{table[1]:.1f}"
-        return planet_state_function(self.name, self.epoch_jd, self.problem.ephemeris, span)
+            table = spline_span(*span, self.name, source)
+            self.ephemeris = f"{source}:{table[0]:.1f}-{table[1]:.1f}"
+        return planet_state_function(self.name, self.epoch_jd, self.problem.ephemeris, span, kernel)
 
     def identity(self):
         entry = self.small_body
@@ -145,7 +147,13 @@ class Planet(MovingBody):
     def plan_target(self):
         if self.small_body is not None:
             return {"kind": "elements", "name": self.name, **self.small_body_target()}
-        return {"kind": "planet", "name": self.name, "ephemeris": self.problem.ephemeris}
+        return {"kind": "planet", "name": self.name, **self.ephemeris_target()}
+
+    def ephemeris_target(self) -> dict:
+        """The plan target's fields naming a planet's ephemeris: its name, and for "spk" the kernel's path."""
+        if self.problem.ephemeris == "spk":
+            return {"ephemeris": "spk", "kernel": self.problem.ephemeris_source}
+        return {"ephemeris": self.problem.ephemeris}
 
     def label(self):
         entry = self.small_body
@@ -159,7 +167,8 @@ class Planet(MovingBody):
 
     @classmethod
     def target_text(cls, target):
-        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f\n  ({target.get('ephemeris', 'standish')})"
+        source = target.get("kernel", target.get("ephemeris", "standish"))
+        return f"target: {target['name'].capitalize()}'s ephemeris state at t_f\n  ({source})"
 
     @classmethod
     def check_target(cls, target, check):
@@ -169,6 +178,9 @@ class Planet(MovingBody):
             check.bad("target.name", target["name"], f"allowed: {', '.join(PLANETS)}")
         if "ephemeris" in target and (not isinstance(target["ephemeris"], str) or target["ephemeris"] not in EPHEMERIDES):
             check.bad("target.ephemeris", target["ephemeris"], f"allowed: {', '.join(EPHEMERIDES)} (absent: standish)")
+        if target.get("ephemeris") == "spk" and not (isinstance(target.get("kernel"), str) and target["kernel"]):
+            check.bad("target.kernel", target.get("kernel"), "the path of the SPK kernel the plan was made with "
+                      "(ephemeris = 'spk')")
 
     @classmethod
     def target_state(cls, target, epoch_jd, t_s):
@@ -176,11 +188,16 @@ class Planet(MovingBody):
 
         from esail_opt.units import DAY_S
 
-        if target.get("ephemeris", "standish") == "de421":  # plans written before the field existed used Standish
-            from esail_opt.astro.jpl import planet_state
+        ephemeris = target.get("ephemeris", "standish")  # plans written before the field existed used Standish
+        if ephemeris in ("de421", "spk"):
+            from esail_opt.astro import jpl
+
+            source = jpl.DE421 if ephemeris == "de421" else target["kernel"]
+            r, v = jpl.planet_state(target["name"], epoch_jd + t_s / DAY_S, source)
         else:
             from esail_opt.astro.ephemeris import planet_state
-        r, v = planet_state(target["name"], epoch_jd + t_s / DAY_S)
+
+            r, v = planet_state(target["name"], epoch_jd + t_s / DAY_S)
         return np.concatenate([r, v])
 
     @classmethod

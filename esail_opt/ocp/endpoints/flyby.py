@@ -33,7 +33,7 @@ class Flyby(Planet):
     summary = "fly by a planet or small body: its position at the arrival date, any velocity; reports the arrival v_inf (3-D)"
     roles = ("arrival",)
     target_kind = "flyby"
-    target_fields = (("name",), ("ephemeris", "max_v_inf_m_s") + ELEMENTS_SI)
+    target_fields = (("name",), ("ephemeris", "kernel", "max_v_inf_m_s") + ELEMENTS_SI)
     quantity_names = ("v_inf_squared",)
     rendezvous = False
     rendezvous_statistics = False
@@ -78,7 +78,7 @@ class Flyby(Planet):
 
     def plan_target(self):
         out = {"kind": "flyby", "name": self.name}
-        out.update(self.small_body_target() if self.small_body is not None else {"ephemeris": self.problem.ephemeris})
+        out.update(self.small_body_target() if self.small_body is not None else self.ephemeris_target())
         if self.max_v_inf is not None:
             out["max_v_inf_m_s"] = float(self.values["max_v_inf_km_s"]) * 1e3
         return out
@@ -98,7 +98,7 @@ class Flyby(Planet):
 
     @classmethod
     def target_text(cls, target):
-        source = "catalogue elements" if has_elements(target) else target.get("ephemeris", "standish")
+        source = "catalogue elements" if has_elements(target) else target.get("kernel", target.get("ephemeris", "standish"))
         return f"target: {target['name'].capitalize()}'s position at t_f (flyby)\n  ({source}; miss = position only)"
 
     @classmethod

@@ -107,7 +107,7 @@ class EndpointKind:
     target_kind: ClassVar[str | None] = None  # the plan target kind it writes (arrivals)
     target_fields: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ())  # (required, optional)
     moving: ClassVar[bool] = False  # whether its state is a function of time (planets, small bodies)
-    uses_planet_ephemeris: ClassVar[bool] = False  # whether the problem's ephemeris (standish, de421) must cover it
+    uses_planet_ephemeris: ClassVar[bool] = False  # whether the problem's ephemeris (standish, de421, spk) must cover it
     quantity_names: ClassVar[tuple[str, ...]] = ()  # the names :meth:`quantities` gives (objectives check them)
     rendezvous_statistics: ClassVar[bool] = True  # whether ensembles may grade its arrivals (distance, relative speed)
     template_kind: ClassVar[str] = "circular"  # the arrival kind of the planar template of a 3-D guess

@@ -4,8 +4,8 @@
 
 Rows: the Uranus flybys of a 0.5 N E-sail at 550 (and 300, 800) kg total mass (a_c = 0.5 N / m,
 thrust ~1/r), with and without the jettison near Saturn's distance; the earth_mars sail
-sized for its own 587.2432 days and for 500 days; escape at 10 km/s; rendezvous with Apophis and the
-other NEA/comet by name. Each row is ``esail-opt solve`` of a shipped problem with ``--set`` overrides
+sized for its own 587.2432 days and for 500 days; escape at 10 km/s; 100 au with a dive toward the Sun
+to a minimum distance; rendezvous with Apophis and the other NEA/comet by name. Each row is ``esail-opt solve`` of a shipped problem with ``--set`` overrides
 (printed), so it can be re-run alone. The published figures: Merikallio et al. (2013) and Janhunen et
 al. (2014) for the flybys (travel time in years and the entry speed, which adds the planet's escape
 speed to v_inf: entry = sqrt(v_inf^2 + v_esc^2)); Mengali et al. (2008) for earth_mars.
@@ -51,6 +51,8 @@ def rows(masses: tuple[int, ...]) -> list[tuple[str, str, list[str], str]]:
     out.append(("Apophis rendezvous", "apophis_rendezvous", [], "none checked"))
     out.append(("67P rendezvous", "comet_67p_rendezvous", [], "none checked"))
     out.append(("escape at 10 km/s", "escape_10kms", [], "none checked"))
+    out.append(("100 au with a solar dive", "outbound_100au", [],
+                "about 15 yr for a 'medium-performance' sail, jettisoned at escape (Quarta & Mengali 2010)"))
     return out
 
 
@@ -66,6 +68,8 @@ def figures(summary: dict, label: str) -> str:
         parts.append(f"a_c {summary['characteristic_acceleration_mm_s2']:.4f} mm/s^2")
     if "sail_cutoff_date" in summary:
         parts.append(f"cut-off {summary['sail_cutoff_date']} at {summary['sail_cutoff_sun_distance_au']:.2f} au")
+    if "arrival_speed_km_s" in summary:
+        parts.append(f"arrival speed {summary['arrival_speed_km_s']:.2f} km/s")
     if "asymptotic_speed_km_s" in summary:
         parts.append(f"v_inf(Sun) {summary['asymptotic_speed_km_s']:.3f} km/s at {summary['arrival_sun_distance_au']:.1f} au")
     return ", ".join(parts)

@@ -120,6 +120,14 @@ def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
         assert miss_km < 1.0
     if problem.has_free_departure_date:
         assert 0.0 <= s.departure_offset_days <= problem.departure_window_days
+    summary = s.summary()
+    if problem.is_dated:  # the calendar dates a user books a launch by, consistent with the day counts
+        from esail_opt.astro.ephemeris import jd_from_iso
+
+        assert abs(jd_from_iso(summary["departure_date"]) - s.departure_jd) < 1.0 / 1440.0 + 1e-9
+        assert abs(jd_from_iso(summary["arrival_date"]) - (s.departure_jd + s.tf_days)) < 1.0 / 1440.0 + 1e-9
+    else:  # circle to circle: the times are not dates, and no date is printed
+        assert "departure_date" not in summary and "arrival_date" not in summary
     if name == "outbound_100au":
         # the solar dive: the way out first brakes toward the Sun, down to the limit or near it (which
         # of the local optima 7656-7862 d the multistart reaches depends on the CasADi version: the

@@ -117,6 +117,7 @@ def optimality_line(s: dict) -> str:
 
 
 MISSION_FIGURES = (  # what the endpoints and objectives report, as the summary prints it
+    ("departure_date", "departure", "{} (TDB) -> arrival {arrival_date}"),
     ("characteristic_acceleration_mm_s2", "a_c (sized)", "{:.6f} mm/s^2 (t_f asked: {sizing_tf_days:.4f} d)"),
     ("departure_c3_km2_s2", "departure C3", "{:.4f} km^2/s^2 (v_inf {departure_v_inf_km_s:.4f} km/s)"),
     ("arrival_v_inf_km_s", "arrival v_inf", "{:.4f} km/s"),

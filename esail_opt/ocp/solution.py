@@ -149,6 +149,7 @@ class Solution:
             "coast_days": [b - a for a, b in self.coast_arcs_days],
             "phases": [p.kind for p in self.phases],
             "departure_jd": self.departure_jd,
+            **self.calendar_dates(),
             "iterations": self.iterations,
             "build_seconds": self.build_seconds,
             "solve_seconds": self.solve_seconds,
@@ -164,6 +165,16 @@ class Solution:
             **self.endpoint_report(),
             **self.extra,
         }
+
+    def calendar_dates(self) -> dict:
+        """ISO departure and arrival dates (``departure_date``, ``arrival_date``) of a dated problem (a
+        departure date or a moving target); none for a problem whose times are not dates (circle to circle)."""
+        if not self.problem.is_dated:
+            return {}
+        from esail_opt.astro.ephemeris import iso_from_jd
+
+        return {"departure_date": iso_from_jd(self.departure_jd)[:16],
+                "arrival_date": iso_from_jd(self.departure_jd + self.tf_days)[:16]}
 
     def endpoint_report(self) -> dict:
         """What the departure and arrival kinds report of this transfer (a flyby: ``arrival_v_inf_km_s``)."""

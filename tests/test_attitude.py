@@ -49,7 +49,7 @@ def fig4_run():
 # --- shape coefficient and linear model ----------------------------------------------------------------
 
 def test_shape_coefficient_at_40_rph_is_computed_0_0053_and_h_matches_eq41():
-    # REFERENCE.md: Eq. (6) with the log shape gives M ~ 0.0053 at 40 rph, not the printed 0.0026.
+    # docs/readings.md: Eq. (6) with the log shape gives M ~ 0.0053 at 40 rph, not the printed 0.0026.
     assert SAIL.m_coefficient == pytest.approx(0.0053, abs=2e-4)
     assert SAIL.p_coefficient == pytest.approx(1.0, abs=1e-3)  # "P ~ 1"
     # Eq. (41) writes M as ln(2) b / L (Eq. 14, small slopes b/x_t ~ 0.008): equal to 0.1 %
@@ -252,7 +252,7 @@ def test_sail_angle_inverts_the_planar_thrust_angle_eq44_on_its_monotonic_branch
     alpha = np.radians(np.linspace(0.0, 54.73, 200))
     psi = cs.planar_thrust_angle_rad(alpha)
     np.testing.assert_allclose(sail_angle_from_thrust_angle(psi), alpha, atol=1e-9)
-    # REFERENCE.md: 18.43 deg at 45 deg; maximum 19.47 deg at 54.74 deg
+    # docs/readings.md: 18.43 deg at 45 deg; maximum 19.47 deg at 54.74 deg
     assert math.degrees(float(sail_angle_from_thrust_angle(math.radians(18.4349)))) == pytest.approx(45.0, abs=1e-3)
     top = float(sail_angle_from_thrust_angle(math.asin(1.0 / 3.0)))
     assert math.degrees(top) == pytest.approx(54.7356, abs=1e-3) and top == pytest.approx(FLAT_SAIL_MAX_SAIL_ANGLE_RAD)
@@ -331,7 +331,7 @@ def test_plan_check_flags_a_turn_faster_than_the_torque_allows():
 
 @pytest.mark.parametrize("cone_deg, reachable", [(20.0, False), (19.0, True)])
 def test_earth_mars_plan_at_a_20_deg_cone_asks_more_than_a_flat_sail_can_give(cone_deg, reachable):
-    # REFERENCE.md: Mengali's 20 deg cone bound vs the flat sail's largest thrust angle of 19.47 deg.
+    # docs/readings.md: Mengali's 20 deg cone bound vs the flat sail's largest thrust angle of 19.47 deg.
     from pathlib import Path
 
     from esail_opt.nav.plan import plan_from_solution

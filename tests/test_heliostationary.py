@@ -91,7 +91,7 @@ def test_critical_damping_follows_eq26_and_needs_kp_nu0_of_voltage(kp):
     # the nonlinear motion departs from Eq. (26) at O(nu_0^2)
     assert np.max(np.abs(hist.nu - eq26)) < 2.0 * NU0**2
     assert np.all(np.diff(hist.nu) <= 1e-15)  # no overshoot: monotonic decay
-    # REFERENCE.md: the largest voltage change is k_p nu_0 (printed: nu_0), at t = 0, never exceeded
+    # docs/readings.md: the largest voltage change is k_p nu_0 (printed: nu_0), at t = 0, never exceeded
     assert hist.max_throttle_deviation == pytest.approx(kp * NU0, rel=1e-9)
     # along Eq. (26), u - 1 = -nu_0 exp(-x) (k_p + (2 - k_p) x), x = omega_n t: for k_p > 2 the
     # voltage overshoots the nominal by (k_p - 2) exp(-(2 k_p - 2)/(k_p - 2)) nu_0
@@ -134,7 +134,7 @@ def test_lyapunov_function_eq51_is_a_first_integral_with_dv_dq1_equal_minus_g():
 
 @pytest.mark.parametrize("kp", [1.5, 2.0, 4.0])
 def test_lyapunov_function_is_positive_only_above_a_negative_bound(kp):
-    # REFERENCE.md: V > 0 near the origin only, for q1 above a negative bound (the stability is local).
+    # docs/readings.md: V > 0 near the origin only, for q1 above a negative bound (the stability is local).
     q_b = lyapunov_positivity_bound(kp)
     q_star = lyapunov_saddle(kp)
     assert -1.0 < q_b < q_star < 0.0

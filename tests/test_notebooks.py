@@ -5,7 +5,7 @@ temporary kernelspec whose argv is ``sys.executable``), with ``MPLBACKEND=Agg`` 
 working directory. A probe cell prepended in memory checks the kernel's ``sys.executable``. New
 notebooks are picked up by the glob. The physics tour also publishes its key numbers as JSON in its
 last cell; they are checked here against the values the papers print (or, where the papers are
-inconsistent, the values of ``shared/REFERENCE.md``), in addition to the notebook's own asserts.
+inconsistent, the values of ``docs/readings.md``), in addition to the notebook's own asserts.
 """
 
 from __future__ import annotations

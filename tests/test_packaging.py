@@ -75,4 +75,4 @@ def test_wheel_flies_the_embedded_solar_wind(wheel_env):
     res = _run(venv, tmp, "wind", "stats", "--wind", "omni", "--json")
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout)
-    assert s["hours"] == 173_631 and s["speed_mean_km_s"] == pytest.approx(434.8, abs=0.5)  # REFERENCE.md
+    assert s["hours"] == 173_631 and s["speed_mean_km_s"] == pytest.approx(434.8, abs=0.5)  # docs/readings.md

@@ -34,3 +34,48 @@ def test_every_readme_command_runs_as_shown(tmp_path):
         res = subprocess.run([str(script), *args], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
         assert res.returncode == 0, f"{command}\n{res.stderr[-2000:]}"
         assert "Traceback" not in res.stderr and "Warning" not in res.stderr, f"{command}\n{res.stderr[-2000:]}"
+
+
+DOCUMENTS = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs").glob("*.md"))]
+REPO_PATH = re.compile(r"`((?:esail_opt|tests|docs|benchmarks|problems|notebooks|scripts)/[A-Za-z0-9_./-]+)`")
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
+def test_every_repository_path_a_document_names_exists(document):
+    text = (ROOT / document).read_text(encoding="utf-8")
+    named = sorted(set(REPO_PATH.findall(text)))
+    missing = [p for p in named if not any(ROOT.glob(p.rstrip("/")))]
+    assert named and not missing, f"{document} names {missing}, which are not in the repository"
+
+
+def test_nothing_shipped_cites_files_outside_the_repository():
+    # the papers' readings are in docs/readings.md; a user's clone has no ../shared
+    texts = [p for pattern in ("esail_opt/**/*.py", "tests/*.py", "notebooks/*.ipynb", "docs/*.md", "README.md")
+             for p in ROOT.glob(pattern)]
+    citing = [str(p.relative_to(ROOT)) for p in texts if "REFERENCE.md" in p.read_text(encoding="utf-8")
+              and p.name != "test_readme.py"]
+    assert texts and not citing
+
+
+DOTTED = re.compile(r"`(esail_opt(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
+
+
+def _resolves(dotted: str) -> bool:
+    """A module of the package, or a name defined in one (``esail_opt.nav.verify.solve_verified``)."""
+    parts = dotted.split(".")
+    for k in range(len(parts), 0, -1):
+        module = ROOT.joinpath(*parts[:k])
+        if module.with_suffix(".py").is_file() or (module / "__init__.py").is_file():
+            if k == len(parts):
+                return True
+            source = (module.with_suffix(".py") if module.with_suffix(".py").is_file() else module / "__init__.py").read_text()
+            return re.search(rf"^(?:def|class) {parts[k]}\b|^{parts[k]}\b\s*[:=]|import .*\b{parts[k]}\b", source, re.M) is not None
+    return False
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
+def test_every_module_a_document_names_exists(document):
+    text = (ROOT / document).read_text(encoding="utf-8")
+    named = sorted(set(DOTTED.findall(text)))
+    missing = [d for d in named if not _resolves(d)]
+    assert not missing, f"{document} names {missing}, which esail_opt does not define"

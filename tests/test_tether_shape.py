@@ -1,5 +1,5 @@
 """Tests of esail_opt.physics.tether_shape against T&J 2017 Sec. 2, Bassetto et al. (2019) and the
-values re-derived in /work/shared/REFERENCE.md."""
+values re-derived as docs/readings.md lists them."""
 
 import math
 
@@ -33,7 +33,7 @@ def omega_for_period(minutes: float) -> float:
 W125 = omega_for_period(125.0)
 W70 = omega_for_period(70.0)
 
-# Bassetto et al. (2019): 20 kV sail (Eq. 4, REFERENCE), aluminium tether.
+# Bassetto et al. (2019): 20 kV sail (Eq. 4, docs/readings.md), aluminium tether.
 SIGMA = 9.3e-13
 U_SW = 400e3
 RHO_LIN = 1e-5
@@ -61,7 +61,7 @@ def analytic(minutes: float, sign: int):
 
 
 def test_root_tension_125_min_is_1p5_gram_force():
-    # Fig. 3: "low tether tension of 1.5 grams" = root tension (REFERENCE: shooting ~1.53 gf).
+    # Fig. 3: "low tether tension of 1.5 grams" = root tension (docs/readings.md: shooting ~1.53 gf).
     t_plus = numeric(125.0, +1).root_tension_n / GRAM_FORCE_N
     t_minus = numeric(125.0, -1).root_tension_n / GRAM_FORCE_N
     assert max(t_plus, t_minus) == pytest.approx(1.53, rel=0.02)
@@ -71,7 +71,7 @@ def test_root_tension_125_min_is_1p5_gram_force():
 
 @pytest.mark.parametrize("sign", [+1, -1])
 def test_root_tension_70_min_is_5_gram_force(sign):
-    # Fig. 4: "maximum tether tension of 5 grams" (REFERENCE: shooting ~5.00 gf).
+    # Fig. 4: "maximum tether tension of 5 grams" (docs/readings.md: shooting ~5.00 gf).
     assert numeric(70.0, sign).root_tension_n / GRAM_FORCE_N == pytest.approx(5.00, rel=0.02)
 
 
@@ -168,7 +168,7 @@ def test_force_ratio_eq22():
 
 @pytest.mark.parametrize("sign", [+1, -1])
 def test_analytic_root_tangent_within_1_percent_at_70_min(sign):
-    # REFERENCE: at 70 min the approximation of Eqs. (21)-(22) is within 1 % of the shooting.
+    # docs/readings.md: at 70 min the approximation of Eqs. (21)-(22) is within 1 % of the shooting.
     num, ana = numeric(70.0, sign), analytic(70.0, sign)
     assert ana.root_tangent == pytest.approx(num.root_tangent, rel=0.01)
     assert ana.rho_tip_m == pytest.approx(num.rho_tip_m, rel=1e-3)  # Eq. (19)
@@ -176,7 +176,7 @@ def test_analytic_root_tangent_within_1_percent_at_70_min(sign):
 
 
 def test_analytic_root_tangent_fails_for_strong_coning_at_125_min():
-    # REFERENCE: k = 0.65 is not weak coning; Eq. (21) is ~12 % off at -alpha, a few % at +alpha.
+    # docs/readings.md: k = 0.65 is not weak coning; Eq. (21) is ~12 % off at -alpha, a few % at +alpha.
     err_minus = 1.0 - analytic(125.0, -1).root_tangent / numeric(125.0, -1).root_tangent
     err_plus = 1.0 - analytic(125.0, +1).root_tangent / numeric(125.0, +1).root_tangent
     assert err_minus > 0.01
@@ -215,7 +215,7 @@ def test_sail_coning_tangent_eqs_23_24():
 
 
 def test_spin_rate_window_for_2_km():
-    # Printed [5.63, 45.74] rph with x_t the tip distance of the log shape (REFERENCE).
+    # Printed [5.63, 45.74] rph with x_t the tip distance of the log shape (docs/readings.md).
     w_min, w_max = spin_rate_window(L_B, SIGMA, U_SW, RHO_LIN, TAU_MAX)
     assert w_min / RPH_RAD_S == pytest.approx(5.63, abs=0.02)
     assert w_max / RPH_RAD_S == pytest.approx(45.74, abs=0.02)
@@ -240,7 +240,7 @@ def test_shape_coefficients_at_40_rph():
     length, p, m = shape_coefficients(x_t, b)
     assert length == pytest.approx(L_B, rel=1e-9)  # quadrature of Eq. (1) vs the root finder
     assert p == pytest.approx(1.0, abs=1e-3)
-    assert m == pytest.approx(0.0053, rel=0.03)  # REFERENCE; the printed 0.0026 is wrong
+    assert m == pytest.approx(0.0053, rel=0.03)  # docs/readings.md; the printed 0.0026 does not follow from Eq. (6)
     assert m > 0.004
     assert m == pytest.approx(b * math.log(2.0) / x_t, rel=0.02)  # Eq. (14)
 

@@ -13,14 +13,14 @@ CM3 = 1.0e6
 
 def test_thrust_per_length_at_1au_is_5e8_n_per_m():
     # T&J (2009) Sec. 1: ~5e-8 N/m at 10 kV, 400 km/s, 7.3 cm^-3, 12 eV with the two-line radius.
-    # REFERENCE.md: T_e in joules in both places gives about 5.2e-8 N/m.
+    # docs/readings.md: T_e in joules in both places gives about 5.2e-8 N/m.
     r_eff = tl.effective_radius_m(10e-6, 0.025, "two_line")
     f = tl.thrust_per_length_n_m(10e3, 7.3 * CM3, 400e3, 12.0, r_eff)
     assert f == pytest.approx(5.2e-8, rel=0.02)
 
 
 def test_mengali_wire_radius_design_gives_half_mm_s2():
-    # REFERENCE.md: with r_w as effective radius, eta = 0.72, 10 kV, Mengali's wind: a0 close to 0.5 mm/s^2.
+    # docs/readings.md: with r_w as effective radius, eta = 0.72, 10 kV, Mengali's wind: a0 close to 0.5 mm/s^2.
     design = tl.SailDesign(max_voltage_v=10e3, payload_fraction=0.72, reference_density_m3=7.3 * CM3, effective_radius="wire")
     assert design.acceleration_m_s2(7.3 * CM3, 400e3, 12.0) == pytest.approx(0.5e-3, rel=0.01)
 
@@ -34,7 +34,7 @@ def test_payload_fraction_for_design_case_10kv_is_0_82():
 
 @pytest.mark.parametrize("voltage_kv, printed_eta", [(20, 0.80), (30, 0.76), (40, 0.70)])
 def test_printed_payload_fractions_give_3_to_6_percent_more(voltage_kv, printed_eta):
-    # REFERENCE.md: the printed eta for 20-40 kV give 3-6 % more than 0.5 mm/s^2.
+    # docs/readings.md: the printed eta for 20-40 kV give 3-6 % more than 0.5 mm/s^2.
     design = tl.SailDesign(max_voltage_v=voltage_kv * 1e3, payload_fraction=printed_eta)
     excess = design.acceleration_m_s2(3.4 * CM3, 421e3, 12.15) / 0.5e-3 - 1.0
     assert 0.02 < excess < 0.07
@@ -76,7 +76,7 @@ def test_self_reefing_high_voltage_gains_with_speed():
 
 
 def test_physical_radial_decay_exponent_between_1_22_and_1_25():
-    # REFERENCE.md: Eq. (3) with n ~ r^-2, constant v, T_e ~ r^(-1/3) decays as r^-(1.22..1.25), not 7/6.
+    # docs/readings.md: Eq. (3) with n ~ r^-2, constant v, T_e ~ r^(-1/3) decays as r^-(1.22..1.25), not 7/6.
     design = tl.SailDesign(max_voltage_v=20e3)
     for r_au in (0.7, 1.5, 5.0):
         f = physical_acceleration_factor(r_au * AU_M, design, SolarWind())

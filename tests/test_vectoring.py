@@ -19,7 +19,7 @@ def _cone_angle_deg(acc):
 
 
 def test_flat_sail_largest_cone_angle_19_47_deg_at_54_74_deg():
-    # REFERENCE.md / T&J 2017 Eq. (44): max thrust angle 19.47 deg at a pitch of 54.74 deg.
+    # docs/readings.md / T&J 2017 Eq. (44): max thrust angle 19.47 deg at a pitch of 54.74 deg.
     law = FlatSail(1e-3)
     res = minimize_scalar(
         lambda p: -_cone_angle_deg(law.acceleration_rtn(normal_from_pitch_clock(p, 0.3), 1.0, AU_M)),
@@ -85,7 +85,7 @@ def test_torque_free_modulation_leaves_zero_torque_by_azimuth_quadrature(alpha_d
     assert abs(untrimmed[1]) > 1e-3  # there is a torque to cancel
     np.testing.assert_allclose(total, 0.0, atol=1e-12)
     g = cs.modulation(phi, a)
-    assert g.min() >= 0.0 and g.max() <= 1.0 + 1e-15  # REFERENCE.md: g in [0, 1] with signed u_s
+    assert g.min() >= 0.0 and g.max() <= 1.0 + 1e-15  # docs/readings.md: g in [0, 1] with signed u_s
 
 
 def test_first_order_amplitude_matches_eq39_for_small_coning():
@@ -120,7 +120,7 @@ def test_numerical_sail_load_agrees_with_second_order_closed_forms():
 
 
 def test_table1_fx_second_order_sign_follows_integration_not_print():
-    # REFERENCE.md: integrating Eq. (33) with Eq. (37) gives the F_x second-order term +0.019
+    # docs/readings.md: integrating Eq. (33) with Eq. (37) gives the F_x second-order term +0.019
     # (printed -0.019) at 45 deg, |u_s| = 0.15. F_x / (1/2 N xi L v sin a (1 + u_s tan a)) - 1.
     alpha, u_s = math.radians(45.0), -0.15
     x, _ = cs.coned_thrust_coefficients(math.cos(alpha), math.sin(alpha), u_s)

@@ -36,7 +36,7 @@ def files_record():
 
 
 def test_embedded_record_has_all_20_years(omni_record):
-    assert len(omni_record) == 175_320  # 1999-2018, hourly (REFERENCE / omni README)
+    assert len(omni_record) == 175_320  # 1999-2018, hourly (docs/readings.md; the omni README)
     assert omni_record.start == datetime(1999, 1, 1)
     assert np.all(np.diff(omni_record.hours) == 1.0)
     assert 0.98 < omni_record.complete.mean() < 1.0
@@ -95,7 +95,7 @@ def test_derivation_script_reproduces_the_shipped_file(tmp_path):
 
 
 def test_omni_statistics_match_the_reference_facts(omni_record):
-    # shared/REFERENCE.md: speed mean 434.8, median 412 km/s; density mean 6.05, median 4.70 cm^-3;
+    # docs/readings.md: speed mean 434.8, median 412 km/s; density mean 6.05, median 4.70 cm^-3;
     # corr(ln V, ln N) about -0.49; e-folding about 57 h (speed) and 27 h (ln density).
     s = wind_statistics(omni_record)
     assert s["speed_mean_km_s"] == pytest.approx(434.8, abs=0.5)

@@ -20,7 +20,7 @@ Two models of the same rigid body:
 
 The shape coefficients P and M come from the logarithmic tether shape at the spin rate
 (Bassetto Eqs. 1, 5, 6, 10, 11; :mod:`esail_opt.physics.tether_shape`). For L = 2 km at 40 rph that
-gives M = 0.0053, not the 0.0026 printed after Eq. (44) (see ``shared/REFERENCE.md``); the printed
+gives M = 0.0053, not the 0.0026 printed after Eq. (44) (see ``docs/readings.md``); the printed
 periods (46 s nutation, about 6.5 min precession) follow from the computed value. The printed value
 can be imposed with ``m_coefficient_override`` for comparison.
 

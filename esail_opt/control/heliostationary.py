@@ -23,7 +23,7 @@ Delta V / V_bar); ``voltage_*`` results use Eq. (4).
 
 Printed values checked here: for P control with ``nu_dot_0 = 0`` Eq. (21) gives
 ``Delta V_max / V_bar = 2 k_p nu_0`` (peak to peak); for PD control at zeta = 1 the largest voltage
-change is ``k_p nu_0``, not the printed ``nu_0`` (``shared/REFERENCE.md``). The Lyapunov function of
+change is ``k_p nu_0``, not the printed ``nu_0`` (``docs/readings.md``). The Lyapunov function of
 Eq. (51) is positive only for ``q_1`` above a negative bound (:func:`lyapunov_positivity_bound`), so
 the stability it proves is local, not for all q as printed.
 """

@@ -5,7 +5,7 @@ plane, tether azimuth phi measured from x. The sail shape is the analytic approx
 Eq. (17) with root tangent u_s (Eqs. 23-24); the tether voltage is modulated as
 g(phi) = 1 - a (1 + s cos phi), s = +-1 (Eq. 37).
 
-Sign convention adopted (see ``shared/REFERENCE.md``): the coning tangent u_s is *signed*, the sail
+Sign convention adopted (see ``docs/readings.md``): the coning tangent u_s is *signed*, the sail
 cones downwind. Here the spin axis z points sunward, so v_z = -v cos(alpha) < 0, v_x = -s v sin(alpha),
 v_x / v_z = s tan(alpha) (the replacement below Eq. 39) and u_s = -k cos(alpha) < 0 (Eq. 24 with its
 sign). With it the torque-free amplitude a of Eq. (39) is positive and g stays in [0, 1]; with the

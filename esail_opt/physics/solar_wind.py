@@ -3,7 +3,7 @@
 Toivanen & Janhunen (2009), Sec. 3: density n ~ r^-2, constant speed, electron temperature
 T_e ~ r^(-1/3) (Sittler & Scudder 1980). Their Eq. (1), a ~ r^(-7/6), is a fit (after Mengali et al.
 2008); the physical law (Eq. 3 with the scaled wind) decays a little faster because of the logarithm
-(see ``shared/REFERENCE.md``). Both the fitted power laws and the physical law are offered.
+(see ``docs/readings.md``). Both the fitted power laws and the physical law are offered.
 """
 
 from __future__ import annotations

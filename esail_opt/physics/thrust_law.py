@@ -7,7 +7,7 @@ All functions take SI values (V, m^-3, m/s, eV only where the name says ``_ev``)
 symbols as well as floats and numpy arrays (see :mod:`esail_opt.backend`). Numeric inputs are checked
 against their physical range.
 
-Readings adopted (see ``shared/REFERENCE.md``): in Eq. (3) the electron temperature enters in joules
+Readings adopted (see ``docs/readings.md``): in Eq. (3) the electron temperature enters in joules
 (T_e[eV] times e), both under the square root and in the Debye length; Eq. (5) is the current per
 wire and Eq. (6) carries the multiline factor k_t; Eq. (2) includes the (1 - eta) payload factor.
 """

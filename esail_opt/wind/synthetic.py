@@ -8,7 +8,7 @@ y is a unit-variance "seasonal" autoregression with the solar rotation period P 
 Its autocorrelation falls as exp(-lag / tau) over hours to days and comes back to beta after one
 rotation: the 27-day recurrence of corotating streams. The two innovations eta_V, eta_N are
 correlated so that corr(ln V, ln N) matches the record. The defaults are the statistics of the
-OMNI2 hours 1999-2018 (see ``shared/REFERENCE.md``); :meth:`SyntheticWind.calibrate` fits any record.
+OMNI2 hours 1999-2018 (see ``docs/readings.md``; ``tests/test_wind.py`` measures them); :meth:`SyntheticWind.calibrate` fits any record.
 """
 
 from __future__ import annotations

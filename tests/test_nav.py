@@ -357,6 +357,20 @@ def test_a_directory_is_not_a_plan(tmp_path):
         load_plan(tmp_path)
 
 
+def test_the_other_files_of_a_solve_are_named_for_what_they_are(tmp_path):
+    # a user who passes solution.json, solution.npz or the --out folder to replay is told which file to pass
+    folder = tmp_path / "out"
+    solution = solve(Problem.from_file(PROBLEMS / "earth_mars.toml"))
+    solution.save(folder)
+    save_plan(plan_from_solution(solution), folder / "plan.json")
+    with pytest.raises(PlanError, match=r"solution.json: a solution file .*not a navigation plan; pass the plan.json"):
+        load_plan(folder / "solution.json")
+    with pytest.raises(PlanError, match=r"solution.npz: a NumPy archive .*pass the plan.json"):
+        load_plan(folder / "solution.npz")
+    with pytest.raises(PlanError, match=r"is a directory, not a plan file; the plan of that solve is .*plan.json"):
+        load_plan(folder)
+
+
 def test_replay_stops_with_plan_error_when_cvodes_gives_up(earth_mars_plan, monkeypatch):
     import casadi as ca
 

@@ -43,6 +43,7 @@ def save_plan(plan: NavigationPlan, path: str | Path) -> Path:
     return write_text_atomic(path, text)
 
 
+ZIP_MAGIC = b"PK\x03\x04"  # the first bytes of a zip file, such as a NumPy .npz archive
 MAX_PLAN_BYTES = 512 * 1024 * 1024  # a plan file larger than this is refused unread
 _SEGMENT_REQUIRED = ("kind", "t_start_s", "t_end_s")
 _SEGMENT_ARRAYS = ("mesh", "control_tau", "controls")  # JSON lists held as tuples
@@ -59,7 +60,9 @@ def load_plan(path: str | Path) -> NavigationPlan:
     path = Path(path)
     try:
         if path.is_dir():
-            raise PlanError(f"{path}: is a directory, not a plan file")
+            inside = path / "plan.json"
+            hint = f"; the plan of that solve is {inside}" if inside.is_file() else ""
+            raise PlanError(f"{path}: is a directory, not a plan file{hint}")
         size = path.stat().st_size
         if size > MAX_PLAN_BYTES:
             raise PlanError(f"{path}: {size} bytes; a plan file holds at most MAX_PLAN_BYTES = {MAX_PLAN_BYTES} bytes")
@@ -68,6 +71,9 @@ def load_plan(path: str | Path) -> NavigationPlan:
         raise PlanError(f"{path}: plan file not found") from exc
     except OSError as exc:
         raise PlanError(f"{path}: cannot read the plan file ({exc.strerror or exc})") from exc
+    if raw[:4] == ZIP_MAGIC:
+        raise PlanError(f"{path}: a NumPy archive (a solution's arrays, solution.npz), not a JSON plan; "
+                        f"pass the plan.json written beside it")
     try:
         data = json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
     except UnicodeDecodeError as exc:
@@ -96,6 +102,9 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
     """The validated NavigationPlan of a plan's JSON object (PlanError names ``source`` and the field)."""
     if not isinstance(data, dict):
         raise PlanError(f"{source}: a plan is a JSON object, got {type(data).__name__}")
+    if "schema_version" not in data and {"schema", "summary"} <= set(data):
+        raise PlanError(f"{source}: a solution file (what esail-opt solve --out writes as solution.json), not a "
+                        "navigation plan; pass the plan.json written beside it")
     version = data.get("schema_version")
     if version != PLAN_SCHEMA_VERSION or isinstance(version, bool) or not isinstance(version, int):
         raise PlanError(f"{source}: field 'schema_version' = {version!r}; this esail_opt reads schema "

@@ -11,24 +11,29 @@ OUT    ?= out
 # (setuptools' notice that an editable install was made is the one warning silenced here; the package
 # is byte-compiled as pip does for a regular install: an editable one is not, and where
 # PYTHONDONTWRITEBYTECODE is set every command would compile its modules again, 0.07 s each)
+# `make demo` installs the package and its core dependencies only; the test targets add the test extras.
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test]"
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e .
 	$(BIN)/python -m compileall -q esail_opt > /dev/null
+	touch $@
+
+$(BIN)/.installed-test: $(BIN)/.installed
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $@
 
 demo: $(BIN)/.installed
 	$(BIN)/esail-opt summary --out $(OUT)/physics
 	$(BIN)/esail-opt run earth_mars --out $(OUT)/earth_mars
 
-test: $(BIN)/.installed
+test: $(BIN)/.installed-test
 	$(BIN)/python -m pytest -m "not slow" -q
 
-test-all: $(BIN)/.installed
+test-all: $(BIN)/.installed-test
 	$(BIN)/python -m pytest -q
 
-bench: $(BIN)/.installed
+bench: $(BIN)/.installed-test
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -126,3 +126,10 @@ def test_a_launch_window_scan_finds_the_free_window_optimum(tmp_path):
     assert best["tf_days"] - free.solution.tf_days < 1.0  # and the scan finds it within a day
     paths = sweep_figures(scan, tmp_path)
     assert [p.name for p in paths] == ["sweep.png", "launch_window.png"]
+
+
+def test_the_progress_bar_counts_points_not_chains(earth_mars, capsys):
+    # two chains of 2 and 1 points: the bar ends at 3 points (tqdm writes its last state to stderr)
+    sweep(earth_mars, [parse_grid(f"{AC}=0.8:1.2:3")], workers=1, chain_length=2, progress=True)
+    err = capsys.readouterr().err
+    assert "sweep points" in err and "3/3" in err and ("point/s" in err or "s/point" in err), err[-500:]

@@ -50,13 +50,16 @@ def _call(task):
 
 def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object], None], *, workers: int = 1,
                scheduler: str | None = None, progress: bool = False, desc: str = "chunks",
-               prepare: Callable | None = None) -> None:
+               prepare: Callable | None = None, sizes: dict[int, int] | None = None, unit: str = "chunk") -> None:
     """Run ``fn(*args)`` for each ``(i, args)`` of ``tasks``; ``done(i, result)`` as each finishes.
 
     ``prepare(client, args) -> args`` may move large arguments to the cluster first (Dask only).
+    ``sizes`` (task -> how many ``unit`` it holds, such as a sweep chain's points) makes the progress
+    bar count those units instead of tasks.
     """
     tasks = list(tasks)
-    bar = progress_bar(len(tasks), progress, desc)
+    weight = (lambda i: sizes[i]) if sizes else (lambda i: 1)
+    bar = _Weighted(progress_bar(sum(weight(i) for i, _ in tasks), progress, desc, unit), weight)
     try:
         if scheduler:
             with dask_client(scheduler, workers) as client:
@@ -65,14 +68,14 @@ def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object
                 futures = {client.submit(fn, *(prepare(client, a) if prepare else a), pure=False): i for i, a in tasks}
                 for fut in dask_completed(futures):
                     done(futures[fut], fut.result())
-                    bar.update(1)
+                    bar.update(futures[fut])
         elif len(tasks) > 1 and workers > 1:
             pool = multiprocessing.get_context("fork").Pool(min(workers, len(tasks)), initializer=_watch_parent,
                                                             initargs=(os.getpid(),))
             try:
                 for i, result in pool.imap_unordered(_call, [(i, fn, a) for i, a in tasks]):
                     done(i, result)
-                    bar.update(1)
+                    bar.update(i)
                 pool.close()
             finally:
                 pool.terminate()  # a failed chunk, Ctrl-C or SIGTERM: no worker computes on
@@ -80,7 +83,7 @@ def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object
         else:
             for i, a in tasks:
                 done(i, fn(*a))
-                bar.update(1)
+                bar.update(i)
     finally:
         bar.close()
 
@@ -127,7 +130,20 @@ class _NoBar:
         pass
 
 
-def progress_bar(total: int, enabled: bool, desc: str = "chunks"):
+class _Weighted:
+    """A bar advanced by a finished task's weight."""
+
+    def __init__(self, bar, weight: Callable[[int], int]):
+        self.bar, self.weight = bar, weight
+
+    def update(self, task: int) -> None:
+        self.bar.update(self.weight(task))
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def progress_bar(total: int, enabled: bool, desc: str = "chunks", unit: str = "chunk"):
     """A tqdm bar on stderr when enabled (and tqdm is installed), else one that shows nothing."""
     if not enabled:
         return _NoBar()
@@ -135,4 +151,4 @@ def progress_bar(total: int, enabled: bool, desc: str = "chunks"):
         from tqdm import tqdm
     except ImportError:
         return _NoBar()
-    return tqdm(total=total, desc=desc, unit="chunk", file=sys.stderr)
+    return tqdm(total=total, desc=desc, unit=unit, file=sys.stderr)

@@ -179,7 +179,7 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
 
         workers = workers or min(len(todo), os.cpu_count() or 1) or 1
         run_chunks(_solve_chain, todo, finished, workers=workers, scheduler=scheduler, progress=progress,
-                   desc="sweep chains")
+                   desc="sweep points", sizes={c: len(chains[c]) for c, _ in todo}, unit="point")
         rows = sorted((r for c in range(len(chains)) for r in done[c]["rows"]), key=lambda r: r["index"])
         post = ckpt.load(len(chains), [r["index"] for r in rows], name=AFTER_CHAINS) if ckpt else None
         if post is None:  # the passes after the chains, from the chains' results alone: a resumed run repeats them

@@ -33,7 +33,13 @@ test: $(BIN)/.installed-test
 test-all: $(BIN)/.installed-test
 	$(BIN)/python -m pytest -q
 
-bench: $(BIN)/.installed-test
+$(BIN)/.installed-bench: $(BIN)/.installed-test
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	touch $@
+
+# the peers: rockit from the bench extra; ASSET from ESAIL_ASSET_PYTHON (a venv with asset-asrl) when set
+bench: $(BIN)/.installed-bench
+	$(BIN)/python benchmarks/speed.py
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -11,11 +11,17 @@ Tables:
    fresh build and solve in the same process (primal, and primal + dual warm starts);
 4. time per IPOPT iteration against the mesh, and the share of it spent in function evaluations
    (CasADi) against IPOPT itself (its linear algebra, MUMPS);
-5. an 18-point acceleration sweep against one verified solve (whole processes);
-6. with ``--jit``: the build of the last round's NLP with its functions compiled (CasADi jit), against
+5. an 18-point acceleration sweep against one verified solve, and a 27-date launch-window scan of
+   earth_mars_3d (whole processes);
+6. ``esail-opt navigate PLAN --wind synthetic --mode active --runs 100`` against the same 100 flights
+   in numpy (``benchmarks/numpy_navigate.py``; whole processes);
+7. with ``--jit``: the build of the last round's NLP with its functions compiled (CasADi jit), against
    its interpreted build.
-The ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`. ASSET runs
-from ``$ESAIL_ASSET_PYTHON`` (a virtual environment with asset-asrl), or this interpreter if it has it.
+The user-facing rows (1, 5, 6) are also written to ``benchmarks/results.json`` with the cores, the
+versions and the import floor (``--results PATH`` to write elsewhere; ``make bench`` runs this).
+The in-process ensemble kernel against a hand-written numpy flight is `benchmarks/ensemble_bench.py`.
+ASSET runs from ``$ESAIL_ASSET_PYTHON`` (a virtual environment with asset-asrl), or this interpreter if
+it has it.
 """
 
 from __future__ import annotations
@@ -32,6 +38,15 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 PY = sys.executable
 CLI = str(Path(PY).with_name("esail-opt"))
+RESULTS: dict = {"rows": []}  # what results.json holds
+
+
+def record(command: str, seconds: float, peer: str | None = None, peer_seconds: float | None = None, **extra) -> None:
+    """One row of results.json: a command's wall time, and its peer's where one runs beside it."""
+    row = {"command": command, "wall_s": seconds, **extra}
+    if peer is not None:
+        row.update(peer=peer, peer_wall_s=peer_seconds)
+    RESULTS["rows"].append(row)
 
 
 def _process_seconds(cmd: list[str], repeat: int) -> tuple[float, str]:
@@ -67,6 +82,7 @@ def processes(repeat: int) -> None:
     ours, out = _process_seconds([CLI, "solve", "problems/earth_mars.toml", "--replay-tol-km", "1", "--json"], repeat)
     s = json.loads(out)
     print(f"import floor (python -c 'import casadi, numpy'): {floor:.3f} s")
+    RESULTS["import_floor_s"] = floor
     print(f"{'command':62s} {'wall_s':>7s} {'-floor':>7s} {'tf_days':>10s} {'miss_km':>8s}")
     print(f"{'esail-opt solve earth_mars --replay-tol-km 1 --json':62s} {ours:7.3f} {ours - floor:7.3f} "
           f"{s['tf_days']:10.4f} {s['replay_miss_position_km']:8.3f}")
@@ -78,6 +94,8 @@ def processes(repeat: int) -> None:
               f"{'n/a':>8s}")
         print(f"ratio rockit / esail_opt (floor subtracted): {(peer - floor) / (ours - floor):.1f}; t_f differ by "
               f"{abs(r['tf_days'] - s['tf_days']):.4f} days")
+        record("esail-opt solve earth_mars --replay-tol-km 1 --json", ours, "rockit Radau-3, 80 intervals", peer,
+               ratio_floor_removed=(peer - floor) / (ours - floor), tf_days=s["tf_days"], peer_tf_days=r["tf_days"])
     except ImportError:
         print("rockit is not installed (pip install -e '.[bench]'): peer skipped")
     asset_python = os.environ.get("ESAIL_ASSET_PYTHON", PY)
@@ -90,6 +108,8 @@ def processes(repeat: int) -> None:
               f"{'n/a':>8s}")
         print(f"  (ASSET's own import floor, python -c 'import asset_asrl, numpy': {a_floor:.3f} s; "
               f"whole processes: ASSET / esail_opt = {peer / ours:.2f})")
+        record("esail-opt solve earth_mars --replay-tol-km 1 --json", ours, "ASSET LGL3, 128 segments", peer,
+               ratio_whole_processes=peer / ours, tf_days=s["tf_days"], peer_tf_days=r["tf_days"])
     else:
         print("ASSET is not installed (pip install asset-asrl, or set ESAIL_ASSET_PYTHON to the python of a venv "
               "that has it): peer skipped")
@@ -200,21 +220,62 @@ def sweep_vs_solve(repeat: int) -> None:
     s = json.loads(out)["summary"]
     print(f"\none verified earth_mars solve {one:.3f} s; 18-point acceleration sweep {grid:.3f} s ({s['verified']} "
           f"verified): {grid / one:.1f} times one solve")
+    record("esail-opt sweep earth_mars --grid sail.characteristic_acceleration_mm_s2=0.3:2.0:18 --json", grid,
+           "esail-opt solve earth_mars --json (one point)", one, times_one_solve=grid / one, verified=s["verified"])
+
+
+LAUNCH_WINDOW = "departure.date=2030-01-01:2032-03-01:27"  # 27 dates over 26 months, as tests/test_sweep.py
+
+
+def launch_window() -> None:
+    """The 27-date launch-window scan of earth_mars_3d, one whole process (once: it is the long one)."""
+    wall, out = _process_seconds([CLI, "sweep", "earth_mars_3d", "--grid", LAUNCH_WINDOW, "--json"], 1)
+    s = json.loads(out)["summary"]
+    print(f"launch-window scan of earth_mars_3d, {LAUNCH_WINDOW}: {wall:.1f} s, {s['verified']} of {s['points']} verified")
+    record(f"esail-opt sweep earth_mars_3d --grid {LAUNCH_WINDOW} --json", wall, verified=s["verified"], points=s["points"])
+
+
+def navigate_vs_numpy(repeat: int) -> None:
+    """100 actively navigated flights in synthetic wind: the command against the same flights in numpy."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([CLI, "solve", "earth_mars", "--out", tmp + "/s"], capture_output=True, check=True, cwd=ROOT)
+        plan = tmp + "/s/plan.json"
+        ours, out = _process_seconds([CLI, "navigate", plan, "--wind", "synthetic", "--mode", "active", "--runs", "100",
+                                      "--json"], repeat)
+        env_py = [PY, str(HERE / "numpy_navigate.py"), plan, "--runs", "100"]
+        peer, peer_out = _process_seconds(env_py, repeat)
+    ours_km = json.loads(out)["median_distance_km"]
+    peer_km = json.loads(peer_out)["median_final_distance_from_the_plan_km"]
+    print(f"\n{'command':62s} {'wall_s':>7s} {'median km':>10s}")
+    print(f"{'esail-opt navigate PLAN --wind synthetic --mode active --runs 100':62s} {ours:7.3f} {ours_km:10.0f}")
+    print(f"{'numpy RK4 of the same 100 flights (benchmarks/numpy_navigate.py)':62s} {peer:7.3f} {peer_km:10.0f}")
+    print(f"ratio numpy / esail-opt navigate (whole processes): {peer / ours:.2f}")
+    record("esail-opt navigate PLAN --wind synthetic --mode active --runs 100 --json", ours,
+           "numpy RK4 of the same 100 flights", peer, ratio_whole_processes=peer / ours)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--jit", action="store_true", help="also time compiling the NLP (about 20 s of gcc)")
+    parser.add_argument("--results", default=str(HERE / "results.json"), help="where to write the rows as JSON")
     args = parser.parse_args()
     print(f"esail_opt speed benchmarks, {os.cpu_count()} cores, best of {args.repeat}")
+    RESULTS.update(cores=os.cpu_count(), versions=_versions(), python=sys.version.split()[0], repeat=args.repeat,
+                   date=time.strftime("%Y-%m-%d %H:%M"))
     processes(args.repeat)
     verified_vs_unverified(args.repeat)
     warm_resolve(args.repeat)
     iteration_costs()
     sweep_vs_solve(args.repeat)
+    launch_window()
+    navigate_vs_numpy(args.repeat)
     if args.jit:
         jit_cost()
+    Path(args.results).write_text(json.dumps(RESULTS, indent=1) + "\n")
+    print(f"\nrows written to {args.results}")
 
 
 if __name__ == "__main__":

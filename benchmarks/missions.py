@@ -3,7 +3,7 @@
     PYTHONPATH=. python benchmarks/missions.py [--only NAME,...] [--masses 550,300,800]
 
 Rows: the Uranus flybys of a 0.5 N E-sail at 550 (and 300, 800) kg total mass (a_c = 0.5 N / m,
-thrust ~1/r), with and without the jettison near Saturn's distance; the earth_mars sail
+thrust ~1/r), with and without the jettison near Saturn's distance, and the Neptune flybys with it; the earth_mars sail
 sized for its own 587.2432 days and for 500 days; escape at 10 km/s; 100 au with a dive toward the Sun
 to a minimum distance; rendezvous with Apophis and the other NEA/comet by name. Each row is ``esail-opt solve`` of a shipped problem with ``--set`` overrides
 (printed), so it can be re-run alone. The published figures: Merikallio et al. (2013) and Janhunen et
@@ -35,15 +35,15 @@ PUBLISHED_FLYBY = {  # (planet, total mass kg): (travel time yr, entry speed km/
 def rows(masses: tuple[int, ...]) -> list[tuple[str, str, list[str], str]]:
     """(label, problem, overrides, published) of every row, the flybys at the given total masses (kg)."""
     out = []
-    for planet in ("uranus",):  # Neptune: see the note (no verified solve within 10 minutes)
+    for planet in ("uranus", "neptune"):
         for mass in masses:
             a_c = THRUST_N / mass * 1e3
             years, entry = PUBLISHED_FLYBY[(planet, mass)]
             sets = [f"sail.characteristic_acceleration_mm_s2={a_c!r}"]
-            out.append((f"{planet} flyby {mass} kg", f"{planet}_flyby", sets, f"{years} yr, entry {entry:g} km/s"))
-            if planet == "uranus":
-                out.append((f"uranus flyby {mass} kg, jettison 9.5 au", "uranus_flyby_jettison", sets,
-                            f"{years} yr, entry {entry:g} km/s"))
+            if planet == "uranus":  # Neptune thrusting to the end: see neptune_flyby_jettison's note
+                out.append((f"{planet} flyby {mass} kg", f"{planet}_flyby", sets, f"{years} yr, entry {entry:g} km/s"))
+            out.append((f"{planet} flyby {mass} kg, jettison 9.5 au", f"{planet}_flyby_jettison", sets,
+                        f"{years} yr, entry {entry:g} km/s"))
     out.append(("earth_mars sized for 587.2432 d", "earth_mars_sizing", ["objective.tf_days=587.2432",
                                                                            "sail.characteristic_acceleration_mm_s2=1.0"],
                 "a_c 0.5 mm/s^2 (Mengali et al. 2008: 587 d)"))

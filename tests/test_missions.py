@@ -270,7 +270,7 @@ def test_a_cutoff_date_needs_a_dated_problem_and_one_cutoff():
 
 LIBRARY = {  # shipped problem: the key its summary must report
     "uranus_flyby": "arrival_v_inf_km_s", "uranus_flyby_jettison": "sail_cutoff_date",
-"apophis_rendezvous": "replay_miss_position_km",
+    "neptune_flyby_jettison": "sail_cutoff_date", "apophis_rendezvous": "replay_miss_position_km",
     "comet_67p_rendezvous": "replay_miss_position_km", "earth_mars_sizing": "characteristic_acceleration_mm_s2",
     "escape_10kms": "asymptotic_speed_km_s",
 }
@@ -288,7 +288,7 @@ def test_every_mission_of_the_library_solves_and_verifies_through_the_command_li
     assert run.returncode == 0, run.stderr[-2000:]
     s = json.loads(run.stdout)
     assert s["verified"] is True and LIBRARY[name] in s
-    if name == "uranus_flyby_jettison":
+    if name.endswith("_flyby_jettison"):
         assert s["sail_cutoff_sun_distance_au"] == pytest.approx(9.5, abs=1e-6)
     if name == "earth_mars_sizing":
         assert s["tf_days"] == pytest.approx(500.0, rel=1e-4) and s["characteristic_acceleration_mm_s2"] > 0.5

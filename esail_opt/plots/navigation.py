@@ -106,6 +106,9 @@ CLASS_RANGES = {"A": "ratio >= 1", "B": "0.1 - 1", "C": "0.01 - 0.1", "D": "0.00
                 "F": "speed < 1 m/s"}
 
 
+ENSEMBLE_LAYOUT = {"left": 0.08, "right": 0.71, "bottom": 0.10, "top": 0.93}  # the legend and classes at the right
+
+
 def build_ensemble_figure(result) -> Figure:
     """Closest approaches in the (distance, relative speed) plane with T&J 2009 Table 2's classes.
 
@@ -169,7 +172,7 @@ def build_ensemble_figure(result) -> Figure:
             "(F counts across A-E)")
     ax.text(1.02, 0.0, text, transform=ax.transAxes, ha="left", va="bottom", fontsize=8, family="monospace",
             bbox=dict(boxstyle="round", facecolor="white", edgecolor="0.6"))
-    fig.tight_layout()
+    fig.subplots_adjust(**ENSEMBLE_LAYOUT)  # a fixed layout: tight_layout measured every text, as long as the flights
     return fig
 
 

@@ -106,11 +106,14 @@ def test_earth_mars_3d_on_the_kernel_solves_as_on_de421_and_replays(kernel):
     assert r.miss_position_km < 100.0, r.summary()
 
 
-def test_a_relative_kernel_path_is_read_from_the_problem_files_folder(kernel, tmp_path):
+def test_a_relative_kernel_path_is_read_beside_the_problem_file_then_in_the_current_folder(kernel, monkeypatch):
     text = (PROBLEMS / "earth_mars_3d.toml").read_text()
     problem_file = kernel.parent / "mine.toml"
     problem_file.write_text(f'ephemeris = "spk"\nephemeris_kernel = "{kernel.name}"\n' + text)
     assert Problem.from_file(problem_file).ephemeris_source == str(kernel)
+    monkeypatch.chdir(kernel.parent)  # a shipped problem (no kernel beside it) with --set: the current folder
+    shipped = Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{kernel.name}"'])
+    assert shipped.ephemeris_source == str(kernel)
 
 
 def test_a_kernel_too_short_for_the_problem_is_refused_with_its_span(kernel):

@@ -58,8 +58,8 @@ TOP_KEYS = (
         choices=FRAMES),
     Key("ephemeris", TEXT, "where planet states come from: standish (embedded mean elements), de421 (JPL, optional "
         "packages) or spk (an SPK kernel of your own: ephemeris_kernel)", default="standish", choices=_ephemerides),
-    Key("ephemeris_kernel", TEXT, "ephemeris = 'spk': the SPK kernel's path (a JPL planetary kernel such as de440s.bsp), "
-        "relative to the problem file's folder", default=""),
+    Key("ephemeris_kernel", TEXT, "ephemeris = 'spk': the SPK kernel's path (a JPL planetary kernel such as de440s.bsp); "
+        "a relative path is looked for beside the problem file, then in the current folder", default=""),
 )
 SAIL_KEYS = (
     Key("law", TEXT, "the thrust-vector law (esail_opt.physics.laws)", default="cone", choices=lambda: tuple(law_registry.LAWS)),
@@ -446,14 +446,17 @@ class Problem:
 
     @property
     def ephemeris_source(self) -> str:
-        """Where the JPL reader takes planets from: "de421", or the SPK kernel's absolute path (``ephemeris = "spk"``;
-        a relative ``ephemeris_kernel`` is taken from the problem file's folder, or the current one)."""
+        """Where the JPL reader takes planets from: "de421", or the SPK kernel's absolute path (``ephemeris = "spk"``).
+
+        A relative ``ephemeris_kernel`` is the file of that name beside the problem file when there is
+        one there, else in the current folder (a shipped problem with ``--set ephemeris_kernel=...``).
+        """
         if self.ephemeris != "spk":
             return self.ephemeris
         path = Path(self.ephemeris_kernel).expanduser()
         if not path.is_absolute():
-            folder = Path(self.source).parent if Path(self.source).is_file() else Path.cwd()
-            path = folder / path
+            beside = Path(self.source).parent / path
+            path = beside if Path(self.source).is_file() and beside.is_file() else Path.cwd() / path
         return str(path.resolve())
 
     # --- what the endpoints say -------------------------------------------------------------------------

@@ -55,7 +55,7 @@ from esail_opt.sweep import monotone
 from esail_opt.sweep.grid import GridAxis, check_grid
 from esail_opt.sweep.table import ROW_KEYS, Table, row_of
 
-CHAIN_LENGTH = 20  # points continued from one another; chains are the units of parallel work
+CHAIN_LENGTH = 10  # points continued from one another; chains are the units of parallel work (18 points: 2)
 NEIGHBOUR_MAX_ITER = 200  # a warm start from the neighbour that needs more is no help: start cold
 AFTER_CHAINS = "after_chains"  # the checkpoint's name for the table after the passes that follow the chains
 
@@ -337,8 +337,8 @@ def _best_verified(point: Problem, previous, warm_first: bool = True, cache: Nlp
     warm = None
     if previous is not None:
         try:
-            warm = solve_verified(_on_the_mesh_of(point, previous), warm_start=previous.solution, require=False,
-                                  first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain", cache=cache)
+            warm = solve_verified(point, warm_start=previous.solution, require=False, first_max_iter=NEIGHBOUR_MAX_ITER,
+                                  warm_mode="plain", cache=cache)
         except EsailError:
             warm = None
         if warm is not None and warm.verified:
@@ -347,14 +347,6 @@ def _best_verified(point: Problem, previous, warm_first: bool = True, cache: Nlp
     if warm is not None and warm.verified and warm.solution.tf_days < cold.solution.tf_days:
         return warm, "warm"
     return cold, "cold"
-
-
-def _on_the_mesh_of(point: Problem, previous) -> Problem:
-    """``point`` on the mesh its verified neighbour ended on, when that is finer than the problem's: a
-    neighbour's refined mesh usually meets the tolerance here too, so the warm start needs one replay
-    instead of a solve on the coarse mesh, a replay that misses, and a refinement round."""
-    finest = previous.rounds[-1]["segments"] if previous.rounds else 0
-    return point.with_overrides([f"solver.segments={finest}"]) if finest > point.solver.segments else point
 
 
 def _check_chain(result, chain_number: int, indices) -> str | None:

@@ -251,9 +251,12 @@ def navigate_vs_numpy(repeat: int) -> None:
     print(f"\n{'command':62s} {'wall_s':>7s} {'median km':>10s}")
     print(f"{'esail-opt navigate PLAN --wind synthetic --mode active --runs 100':62s} {ours:7.3f} {ours_km:10.0f}")
     print(f"{'numpy RK4 of the same 100 flights (benchmarks/numpy_navigate.py)':62s} {peer:7.3f} {peer_km:10.0f}")
-    print(f"ratio numpy / esail-opt navigate (whole processes): {peer / ours:.2f}")
+    floor = RESULTS.get("import_floor_s", 0.0)
+    print(f"ratio numpy / esail-opt navigate: {peer / ours:.2f} whole processes, {(peer - floor) / (ours - floor):.2f} "
+          f"with the import floor ({floor:.3f} s) removed")
     record("esail-opt navigate PLAN --wind synthetic --mode active --runs 100 --json", ours,
-           "numpy RK4 of the same 100 flights", peer, ratio_whole_processes=peer / ours)
+           "numpy RK4 of the same 100 flights", peer, ratio_whole_processes=peer / ours,
+           ratio_floor_removed=(peer - floor) / (ours - floor))
 
 
 def main() -> None:

@@ -47,6 +47,7 @@ HOPS_WITHOUT_GAIN = 3
 THOROUGH_BUDGET_S = 120.0
 STRETCH = (0.9, 1.15)  # basin hopping: the best trajectory's flight time scaled by these
 CONE_WIDENING_DEG = 15.0
+CUTOFF_STEPS = 3  # steps of the cut-off date from the uncut flight's arrival back to the date asked
 
 
 @dataclass
@@ -148,6 +149,46 @@ class Search:
             return
         easier = p.with_overrides([f"sail.characteristic_acceleration_mm_s2={2 * p.sail.characteristic_acceleration_mm_s2!r}"])
         self._probe_from("continuation from 2 a_c", easier)
+
+    def uncut(self) -> None:
+        """A cut-off date the automatic guess does not reach (it knows nothing of the date): solve the flight
+        without the cut-off, then move the cut-off from that flight's arrival back to the date asked, in
+        :data:`CUTOFF_STEPS` steps, each warm-started from the last step that converged."""
+        from esail_opt.astro.dynamics import CANONICAL
+        from esail_opt.astro.ephemeris import iso_from_jd
+        from esail_opt.ocp.cutoff import Cutoff
+
+        cut = Cutoff.of(self.problem)
+        if cut is None or cut.by_distance:
+            return
+        family = "cut-off date moved back from the flight without it"
+        data = self.problem.to_dict()
+        data["sail"].pop("cutoff_date", None)
+        try:
+            previous = solve(Problem.from_dict(data, self.problem.source), cache=self.cache)
+        except EsailError as exc:
+            self.starts.append(Start(family, error=str(exc)))
+            return
+        tu_days = CANONICAL.time_days
+        free_end = (previous.departure_offset_days + previous.tf_days) / tu_days
+        asked = self.problem.sail.get("cutoff_date")
+        for k in range(1, CUTOFF_STEPS + 1):
+            last = k == CUTOFF_STEPS
+            t = free_end + (cut.time_tu - free_end) * k / CUTOFF_STEPS
+            date = asked if last else iso_from_jd(self.problem.epoch_jd + t * tu_days)[:10]
+            try:
+                previous = solve(self.problem.with_overrides([f'sail.cutoff_date="{date}"']), warm_start=previous,
+                                 cache=self.cache)
+            except SolveError as exc:
+                if last:
+                    self.starts.append(Start(family, error=str(exc)))
+                    return
+        start = Start(family, followed=True)
+        self.starts.append(start)
+        try:
+            self.offer(self.refine(self.problem, previous), start)
+        except EsailError as exc:
+            start.error = str(exc)
 
     def wider_cone(self) -> None:
         p = self.problem
@@ -260,6 +301,8 @@ def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | N
     search.quick(warm_started)
     if level == "thorough" or (search.best is None or not search.best.verified):
         search.continuation()
+    if level == "thorough" or (search.best is None or not search.best.verified):
+        search.uncut()
     if level == "thorough":
         search.pulses()
         search.wider_cone()

@@ -13,7 +13,9 @@ The flight must reach the cut-off: a distance the transfer never attains (a targ
 a date after the arrival, leaves the switch nowhere to be, and IPOPT reports the problem infeasible.
 The automatic guess knows the cut-off only through the planar template (a distance) or not at all
 (a date): a cut-off date much earlier than the unconstrained optimum's last thrust may not converge
-from it (a later date, or a warm start from a solved neighbour, does).
+from it. The search then solves the flight without the cut-off and moves the date back from its
+arrival to the date asked, warm-starting each step (:meth:`esail_opt.nav.search.Search.uncut`); with
+casadi 3.8.2 a Mars flyby cut off 214 days after launch converges only that way (tests/test_missions.py).
 """
 
 from __future__ import annotations

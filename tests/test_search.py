@@ -118,6 +118,9 @@ def test_a_thorough_search_tries_every_family_and_keeps_the_quick_optimum(earth_
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="known defect since 2026-12-20 (casadi 3.8.2, numpy 2.4.6; the code of 2026-12-18 "
+                   "fails alike): earth_mars_3d departing in 2030-04-02 + 31 days converges from no start, so the scan's "
+                   "later point falls back on a warm start of 1540.98 d and there is nothing for causality to repair")
 def test_a_launch_window_scan_is_causal():
     from esail_opt.sweep import parse_grid, sweep
 

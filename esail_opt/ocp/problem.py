@@ -304,6 +304,18 @@ class Problem:
                 out[key] = {f.name: thawed(getattr(section, f.name)) for f in fields(section)}
         return out
 
+    def to_toml(self) -> str:
+        """The problem as the text of a TOML problem file (reading it back gives an equal problem)."""
+        from esail_opt.ocp.toml_text import toml_text
+
+        return toml_text(self.to_dict())
+
+    def write_toml(self, path: str | Path) -> Path:
+        """Write :meth:`to_toml` to ``path`` (whole or not at all); return the path."""
+        from esail_opt.io_atomic import write_text_atomic
+
+        return write_text_atomic(path, self.to_toml())
+
     # --- validation -------------------------------------------------------------------------------
     def validate(self) -> None:
         """Raise :class:`ProblemError` naming the key, value and what is allowed; fill in defaults."""
@@ -345,66 +357,16 @@ class Problem:
         self._validate_ephemeris()
 
     def _validated_endpoint(self, role: str) -> EndpointSpec:
-        src, spec = self.source, getattr(self, role)
-        if not isinstance(spec, EndpointSpec):
-            raise ProblemError(f"{src}: {role} must be an EndpointSpec, got {type(spec).__name__}")
-        cls = endpoint_registry.endpoint_kind(spec.kind, role, self.frame, src)
-        keys = cls.keys(role)
-        _refuse_keys_that_do_not_apply(src, role, spec, keys, f"{role}.kind = '{spec.kind}'")
-        values = {"kind": spec.kind}
-        for key in keys:
-            value = spec.get(key.name, key.default)
-            key.check(value, f"{role}.{key.name}", src)
-            values[key.name] = value
-        cls.check(frozen(values), self, role, src)
+        cls, values = endpoint_section(getattr(self, role), role, self.frame, self.source)
+        cls.check(values, self, role, self.source)
         return EndpointSpec(**values)
 
     def _validated_sail(self) -> SailSpec:
-        src, sail = self.source, self.sail
-        if not isinstance(sail, SailSpec):
-            raise ProblemError(f"{src}: sail must be a SailSpec, got {type(sail).__name__}")
-        law_key = SAIL_KEYS[0]
-        law = sail.get("law", law_key.default)
-        law_key.check(law, "sail.law", src)
-        keys = SAIL_KEYS + _law_keys(law_registry.law_info(law))
-        _refuse_keys_that_do_not_apply(src, "sail", sail, keys, f"sail.law = '{law}'")
-        values = {}
-        for key in keys:
-            value = sail.get(key.name, key.default)
-            key.check(value, f"sail.{key.name}", src)
-            values[key.name] = value
-        a_c, volts = values["characteristic_acceleration_mm_s2"], values["max_voltage_kv"]
-        if a_c is not None and volts is not None:
-            raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 = {a_c!r} and sail.max_voltage_kv = "
-                               f"{volts!r}: give the acceleration or the physical design, not both")
-        if a_c is None and volts is None:
-            raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 is required (the acceleration at 1 au, "
-                               "mm/s^2; allowed: (0.001, 100.0]), or a physical design: sail.max_voltage_kv with "
-                               "sail.payload_fraction")
-        if volts is None and values["payload_fraction"] is not None:
-            raise ProblemError(f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
-                               "(a physical design); with characteristic_acceleration_mm_s2 leave it out")
-        if values["cutoff_sun_distance_au"] is not None and values["cutoff_date"] is not None:
-            raise ProblemError(f"{src}: sail.cutoff_sun_distance_au = {values['cutoff_sun_distance_au']!r} and "
-                               f"sail.cutoff_date = {values['cutoff_date']!r}: give one cut-off, not both")
-        if volts is not None and values["payload_fraction"] is None:
-            values["payload_fraction"] = 0.0
-        return SailSpec(**values)
+        return sail_section(self.sail, self.source)
 
     def _validated_objective(self) -> ObjectiveSpec:
-        src, spec = self.source, self.objective
-        if not isinstance(spec, ObjectiveSpec):
-            raise ProblemError(f"{src}: objective must be an ObjectiveSpec, got {type(spec).__name__}")
-        kind = spec.get("kind", "minimum_time")
-        cls = objective_registry.objective_kind(kind, src)
-        keys = cls.keys()
-        _refuse_keys_that_do_not_apply(src, "objective", spec, keys, f"objective.kind = '{kind}'")
-        values = {"kind": kind}
-        for key in keys:
-            value = spec.get(key.name, key.default)
-            key.check(value, f"objective.{key.name}", src)
-            values[key.name] = value
-        cls.check(frozen(values), self, src)
+        cls, values = objective_section(self.objective, self.source)
+        cls.check(values, self, self.source)
         return ObjectiveSpec(**values)
 
     def _validate_ephemeris(self) -> None:
@@ -503,6 +465,73 @@ class Problem:
         return start, start + self.departure_window_days + self.solver.max_tf_days
 
 
+def endpoint_section(spec, role: str, frame: str, src: str):
+    """The kind class of an endpoint section and its keys with defaults filled in, checked on their own.
+
+    What the kind checks against the rest of the problem (``cls.check``) is left to the caller.
+    """
+    if not isinstance(spec, EndpointSpec):
+        raise ProblemError(f"{src}: {role} must be an EndpointSpec, got {type(spec).__name__}")
+    cls = endpoint_registry.endpoint_kind(spec.kind, role, frame, src)
+    keys = cls.keys(role)
+    _refuse_keys_that_do_not_apply(src, role, spec, keys, f"{role}.kind = '{spec.kind}'")
+    values = {"kind": spec.kind}
+    for key in keys:
+        value = spec.get(key.name, key.default)
+        key.check(value, f"{role}.{key.name}", src)
+        values[key.name] = value
+    return cls, frozen(values)
+
+
+def sail_section(sail, src: str) -> SailSpec:
+    """The sail section with its law's keys and defaults filled in, checked (it depends on no other section)."""
+    if not isinstance(sail, SailSpec):
+        raise ProblemError(f"{src}: sail must be a SailSpec, got {type(sail).__name__}")
+    law_key = SAIL_KEYS[0]
+    law = sail.get("law", law_key.default)
+    law_key.check(law, "sail.law", src)
+    keys = SAIL_KEYS + _law_keys(law_registry.law_info(law))
+    _refuse_keys_that_do_not_apply(src, "sail", sail, keys, f"sail.law = '{law}'")
+    values = {}
+    for key in keys:
+        value = sail.get(key.name, key.default)
+        key.check(value, f"sail.{key.name}", src)
+        values[key.name] = value
+    a_c, volts = values["characteristic_acceleration_mm_s2"], values["max_voltage_kv"]
+    if a_c is not None and volts is not None:
+        raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 = {a_c!r} and sail.max_voltage_kv = "
+                           f"{volts!r}: give the acceleration or the physical design, not both")
+    if a_c is None and volts is None:
+        raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 is required (the acceleration at 1 au, "
+                           "mm/s^2; allowed: (0.001, 100.0]), or a physical design: sail.max_voltage_kv with "
+                           "sail.payload_fraction")
+    if volts is None and values["payload_fraction"] is not None:
+        raise ProblemError(f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
+                           "(a physical design); with characteristic_acceleration_mm_s2 leave it out")
+    if values["cutoff_sun_distance_au"] is not None and values["cutoff_date"] is not None:
+        raise ProblemError(f"{src}: sail.cutoff_sun_distance_au = {values['cutoff_sun_distance_au']!r} and "
+                           f"sail.cutoff_date = {values['cutoff_date']!r}: give one cut-off, not both")
+    if volts is not None and values["payload_fraction"] is None:
+        values["payload_fraction"] = 0.0
+    return SailSpec(**values)
+
+
+def objective_section(spec, src: str):
+    """The objective's class and its keys with defaults filled in (its checks against the problem: the caller's)."""
+    if not isinstance(spec, ObjectiveSpec):
+        raise ProblemError(f"{src}: objective must be an ObjectiveSpec, got {type(spec).__name__}")
+    kind = spec.get("kind", "minimum_time")
+    cls = objective_registry.objective_kind(kind, src)
+    keys = cls.keys()
+    _refuse_keys_that_do_not_apply(src, "objective", spec, keys, f"objective.kind = '{kind}'")
+    values = {"kind": kind}
+    for key in keys:
+        value = spec.get(key.name, key.default)
+        key.check(value, f"objective.{key.name}", src)
+        values[key.name] = value
+    return cls, frozen(values)
+
+
 def _refuse_keys_that_do_not_apply(source: str, section: str, spec: Section, keys, owner: str) -> None:
     names = [k.name for k in keys]
     for key, value in spec.values().items():
@@ -597,4 +626,4 @@ def _keys_of_new_kind(section: str, kind) -> tuple[str, ...]:
 
 
 __all__ = ["CoastingSpec", "EndpointSpec", "ObjectiveSpec", "PathSpec", "Problem", "SailSpec", "SolverSpec",
-           "apply_override", "problem_keys", "section_keys"]
+           "apply_override", "endpoint_section", "objective_section", "problem_keys", "sail_section", "section_keys"]

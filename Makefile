@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test test-all bench clean
+.PHONY: demo test test-all bench docs notebooks clean
 
 # (setuptools' notice that an editable install was made is the one warning silenced here; the package
 # is byte-compiled as pip does for a regular install: an editable one is not, and where
@@ -42,5 +42,26 @@ bench: $(BIN)/.installed-bench
 	$(BIN)/python benchmarks/speed.py
 	$(BIN)/python benchmarks/run.py
 
+# the documentation site: docs/_build/html/index.html; every warning is an error (broken links and
+# references among them), and the notebooks and the gallery are executed (cached between builds)
+$(BIN)/.installed-docs: $(BIN)/.installed
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[docs]"
+	touch $@
+
+docs: $(BIN)/.installed-docs
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs: docs/_build/html/index.html"
+
+# execute every notebook: copies in out/notebooks/ are run in place (the sources stay as they are)
+$(BIN)/.installed-notebook: $(BIN)/.installed
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[notebook]"
+	touch $@
+
+notebooks: $(BIN)/.installed-notebook
+	mkdir -p $(OUT)/notebooks
+	cp notebooks/*.ipynb $(OUT)/notebooks/
+	cd $(OUT)/notebooks && for nb in *.ipynb; do $(CURDIR)/$(BIN)/jupyter execute --inplace "$$nb" || exit 1; done
+	@echo "notebooks: executed in $(OUT)/notebooks/"
+
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache
+	rm -rf $(VENV) $(OUT) .pytest_cache docs/_build

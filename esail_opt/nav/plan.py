@@ -35,7 +35,7 @@ or booleans; lists of the right shape; objects where objects belong), the plan i
   transcription on that mesh (``control_tau`` within 1e-9), and controls of shape
   (rows of the layout, control points);
 * controls in the law's admissible set at every control point, within ``CONTROL_TOL`` (1e-6): a
-  sail normal of unit length, a throttle in [0, 1]; a thrust-vector fraction with |w| <= 1 inside the
+  sail normal of unit length, a throttle in [0, 1]; a thrust-vector fraction with ``|w| <= 1`` inside the
   cone of half-angle ``max_cone_angle_rad`` about R (w_T^2 + w_N^2 <= tan^2(angle) w_R^2, w_R >= 0);
 * at most ``MAX_CONTROL_POINTS`` (1 000 000) control points in all and ``MAX_NODES`` (1 000 000)
   nominal nodes;

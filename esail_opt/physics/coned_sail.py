@@ -125,7 +125,7 @@ def radial_transverse_thrust(alpha_rad, u_s):
 
     The transverse component is positive toward the side the sail normal tilts to. Compare Eqs.
     (42)-(43), whose signs refer to the sunward z* axis of the paper: F_radial = -F_perp,
-    F_transverse = |F_parallel|.
+    F_transverse = abs(F_parallel).
     """
     ca_, sa = bk.cos(alpha_rad), bk.sin(alpha_rad)
     x, z = coned_thrust_coefficients(ca_, sa, u_s)

@@ -7,7 +7,7 @@ A law is a frozen dataclass with ``acceleration_rtn(attitude_rtn, throttle, r_m)
 (:func:`register_law`), says:
 
 * its **control layout** (:attr:`LawInfo.control`): :data:`THRUST_VECTOR`, a thrust-vector
-  fraction w whose length is the throttle (|w| <= 1, inside a cone about the Sun line whose
+  fraction w whose length is the throttle (``|w| <= 1``, inside a cone about the Sun line whose
   half-angle is the law's ``max_cone_angle_rad`` field), or :data:`SAIL_NORMAL`, the unit sail normal
   (pitch limited by the problem's ``max_cone_angle_deg``) followed by a throttle in [0, 1] where the
   problem allows coasting;

@@ -40,5 +40,5 @@ def flat_sail_thrust(force_scale, r_hat, k_hat):
 
 
 def flat_sail_thrust_magnitude(force_scale, cos_pitch):
-    """|F| = 1/2 N L sigma u sqrt(1 + 3 (r_hat . k_hat)^2), Bassetto et al. Eq. (8)."""
+    """The thrust magnitude, ``|F|`` = 1/2 N L sigma u sqrt(1 + 3 (r_hat . k_hat)^2), Bassetto et al. Eq. (8)."""
     return 0.5 * force_scale * bk.sqrt(1.0 + 3.0 * cos_pitch**2)

@@ -9,6 +9,7 @@ Two models of Toivanen & Janhunen (2017):
   at phi = pi sees ``+alpha`` (caption of Fig. 4). :func:`solve_tether_shape` solves the
   equation of shape (Eqs. 13-14) numerically; :func:`analytic_tether_shape` is the
   weak-coning approximation of Eqs. (17)-(22).
+
 The logarithmic shape of Bassetto, Mengali & Quarta (2019) is in :mod:`esail_opt.physics.log_shape`.
 
 All quantities are SI (m, kg, s, N, rad). The code is numeric only (numpy/scipy).

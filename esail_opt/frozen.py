@@ -15,7 +15,7 @@ class FrozenDict(dict):
     def _refuse(self, *args, **kwargs):
         raise TypeError("this table belongs to a frozen object and cannot be changed; build a new one")
 
-    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = __ior__ = _refuse  # type: ignore[assignment]
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = __ior__ = _refuse
 
     def __reduce__(self):
         return (FrozenDict, (dict(self),))
@@ -25,7 +25,7 @@ class FrozenDict(dict):
 
         return FrozenDict({k: copy.deepcopy(v, memo) for k, v in self.items()})
 
-    def __hash__(self) -> int:  # a frozen table may key a cache
+    def __hash__(self) -> int:  # type: ignore[override]  # dict is unhashable; a frozen table may key a cache
         return hash(tuple(sorted((k, repr(v)) for k, v in self.items())))
 
 

@@ -70,8 +70,9 @@ def problem_file_reference() -> str:
         out += ["", f"## [{section}]", ""] + _key_table(p.section_keys(section).values())
     out += ["", "## [objective]", "", f"`kind` is one of {', '.join(f'`{k}`' for k in objectives.OBJECTIVES)} "
             "(default `minimum_time`).", ""]
-    for kind, cls in objectives.OBJECTIVES.items():
-        out += _kind_block(f'objective: kind = "{kind}"', (cls.__doc__ or "").strip().split("\n")[0], cls.keys())
+    for kind, objective in objectives.OBJECTIVES.items():
+        out += _kind_block(f'objective: kind = "{kind}"', (objective.__doc__ or "").strip().split("\n")[0],
+                           objective.keys())
     out += ["", "## [solver]", ""] + _key_table(p.SOLVER_KEYS)
     return "\n".join(out) + "\n"
 
@@ -79,7 +80,7 @@ def problem_file_reference() -> str:
 def _option_row(action: argparse.Action) -> str:
     names = ", ".join(f"`{s}`" for s in action.option_strings) or f"`{action.metavar or action.dest}`"
     if action.option_strings and action.nargs != 0 and action.metavar:
-        names += f" {_cell(action.metavar)}"
+        names += f" {_cell(str(action.metavar))}"
     text = (action.help or "").replace("%(default)s", str(action.default)).replace("%%", "%")
     if action.choices and not isinstance(action.choices, dict):
         text += " (one of " + ", ".join(f"`{c}`" for c in action.choices) + ")"

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -116,7 +117,7 @@ def planet_body(name: str) -> tuple[float, float]:
     return PLANET_PHYSICAL[_check_planet(name)]
 
 
-def planet_mean_elements(name: str, jd):
+def planet_mean_elements(name: str, jd) -> tuple[Any, Any, Any, Any, Any, Any]:
     """(a [m], e, I, Omega, omega, M [rad]) of a planet at ``jd`` from Standish's Table 1.
 
     ``jd`` may be a CasADi symbol (a free departure or arrival date).

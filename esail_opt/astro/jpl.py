@@ -207,6 +207,7 @@ def series(source: str = DE421):
         return _PackageSeries()
     import os
 
+    stamp: tuple[int, ...]
     try:
         st = os.stat(source)
         stamp = (st.st_mtime_ns, st.st_size)

@@ -30,7 +30,7 @@ def _cmd_bodies(args: argparse.Namespace) -> int:
     from esail_opt.units import AU_M
 
     if args.json:
-        rows = [{"name": n, "class": "planet", "ephemerides": "standish, de421, spk"} for n in PLANETS]
+        rows: list[dict] = [{"name": n, "class": "planet", "ephemerides": "standish, de421, spk"} for n in PLANETS]
         rows += [{"name": e.name, "class": e.body_class, "full_name": e.full_name, "aliases": list(e.aliases),
                   **e.problem_elements(), "radius_km": None if e.radius_m is None else e.radius_m / 1e3,
                   "gm_km3_s2": None if e.gm_m3_s2 is None else e.gm_m3_s2 / 1e9, "source": e.source,
@@ -43,9 +43,9 @@ def _cmd_bodies(args: argparse.Namespace) -> int:
         print(f"{n:18s} {'planet':8s} {el.semi_major_axis_m / AU_M:8.3f} {el.eccentricity:6.3f} "
               f"{math.degrees(el.inclination_rad):7.2f}  {'J2000':10s}  ephemeris standish, de421 or spk")
     for e in catalogue().values():
-        el = e.problem_elements()
-        print(f"{e.name:18s} {e.body_class:8s} {el['semi_major_axis_au']:8.3f} {el['eccentricity']:6.3f} "
-              f"{el['inclination_deg']:7.2f}  {el['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}")
+        keys = e.problem_elements()
+        print(f"{e.name:18s} {e.body_class:8s} {keys['semi_major_axis_au']:8.3f} {keys['eccentricity']:6.3f} "
+              f"{keys['inclination_deg']:7.2f}  {keys['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}")
     print("\nuse as departure.body or arrival.body (kind = \"body\" or \"flyby\"); --json gives elements and sources")
     return 0
 

@@ -156,7 +156,8 @@ class LinearAttitude:
     @property
     def inertial_frequencies(self) -> tuple[float, float]:
         """Frequencies sigma_j + 1 of the spin axis in T_I, units of omega (k_x + i k_y = -i z e^{i psi})."""
-        return tuple(sorted((s + 1.0 for s in self.body_frequencies), key=abs))
+        low, high = sorted((s + 1.0 for s in self.body_frequencies), key=abs)
+        return low, high
 
     @property
     def precession_period_s(self) -> float:

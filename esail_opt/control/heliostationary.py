@@ -265,8 +265,8 @@ def simulate_radial(
     def crossing(_tau, y):
         return y[0]
 
-    escape.terminal = collapse.terminal = True
-    crossing.direction = 1.0
+    escape.terminal = collapse.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event attributes
+    crossing.direction = 1.0  # type: ignore[attr-defined]
     rhs = _radial_rhs(controller)
     y0 = [nu0, nu_rate0_per_s / n]
     sol = solve_ivp(rhs, (0.0, tau_end), y0, method="DOP853", rtol=1e-11, atol=1e-14,

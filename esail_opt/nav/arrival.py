@@ -70,7 +70,7 @@ def closest_approach(flight: EnsembleFlight, track: np.ndarray, body: TargetBody
     }
 
 
-def classify(escape_ratio: np.ndarray, relative_speed_m_s: np.ndarray) -> dict:
+def classify(escape_ratio: np.ndarray | None, relative_speed_m_s: np.ndarray) -> dict:
     """Counts in Table 2's classes A-E (by speed over escape speed) and F (speed < 1 m/s); A-E None without a mass."""
     if escape_ratio is None:
         return {**{k: None for k in "ABCDE"}, "F": int(np.sum(np.asarray(relative_speed_m_s) < 1.0))}

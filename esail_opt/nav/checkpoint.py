@@ -133,7 +133,7 @@ class Checkpoint:
         self.inputs = inputs
         self.hash = inputs_hash(inputs)
         self.check = check
-        self._lock = None
+        self._lock: int | None = None
         self._open()
 
     def _claim(self) -> None:
@@ -207,14 +207,14 @@ class Checkpoint:
         n, mode, seed = self.inputs["chunks"], self.inputs["mode"], self.inputs["seed"]
         return self.directory / f"chunk_{i:04d}_of_{n:04d}_seed{seed}_{mode}.json"
 
-    def load(self, i: int, start_hours: np.ndarray, name: str | None = None) -> dict | None:
+    def load(self, i: int, start_hours: np.ndarray | list, name: str | None = None) -> dict | None:
         """The result of chunk ``i`` if its file is there and trustworthy, else None (it is flown again)."""
         f = self.chunk_path(i, name)
         if not f.exists():
             return None
         try:
             data = json.loads(f.read_text(encoding="utf-8"))
-            problem = self._problem(data, i, start_hours)
+            problem = self._problem(data, i, np.asarray(start_hours))
         except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
             problem = f"not readable JSON ({exc})"
         if problem:

@@ -235,7 +235,7 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     law = truth_law(plan, truth)
     flown_map = command_map(law, plan_pitch_rad(plan) if truth.law == "plan" else None)
     step = _truth_step(law, sail, truth.thrust_error_fraction).map(n_craft)
-    flights_of = {}  # steps between two decisions -> the step accumulated over them (one call per block)
+    flights_of: dict = {}  # steps between two decisions -> the step accumulated over them (one call per block)
     starts = sorted(k for k in set(decision_step) | {0} if k < t.size - 1)
     block_end = dict(zip(starts, starts[1:] + [t.size - 1]))
     z = np.zeros((7, n_craft))

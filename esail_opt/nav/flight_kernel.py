@@ -12,19 +12,17 @@ flag, the plan's reference speed) are one row per step shared by all spacecraft;
 from the caller's (hour, spacecraft) arrays through the hour of each step, so no per-step copy of
 the wind is made.
 
-Why this design (measured on the earth_mars plan, 100 spacecraft, 14,096 steps, a shared 2-core
-machine, see ``benchmarks/ensemble_bench.py``):
+Why this design (``benchmarks/ensemble_bench.py`` times both on the earth_mars plan):
 
-* CasADi's own ``step.map(n).mapaccum(n_steps)`` generated and compiled with ``-O3`` took about
-  2.5 s: its generated loop copies every input and output slice through work vectors, and its
-  sizes are frozen at code-generation time (a new library per chunk size);
-* the driver here took 0.36-0.58 s for the same flight (the spread is the machine's load), bit
-  for bit the numbers of the step-by-step path; the number of steps and spacecraft are arguments,
-  so one library serves every chunk of every ensemble of a plan and mode. Compiling takes about
-  0.2 s per mode. The time now goes to the step itself: nine ``pow`` (two per RK4 stage: gravity
-  and the (r0/r)^k law; one in Eq. 7), about 57 divisions and 15 square roots per spacecraft-step,
-  all scalar. The next step would be SIMD across spacecraft (vectorized ``pow``/``exp``/``log``
-  differ from libm's by a few ulp: the same numbers only to rounding then).
+* CasADi's own ``step.map(n).mapaccum(n_steps)``, generated and compiled with ``-O3``, is several
+  times slower: its generated loop copies every input and output slice through work vectors, and
+  its sizes are frozen at code-generation time (a new library per chunk size);
+* the driver here gives bit for bit the numbers of the step-by-step path; the number of steps and
+  spacecraft are arguments, so one library serves every chunk of every ensemble of a plan and
+  mode, compiled once per mode. The time goes to the step itself: nine ``pow`` (two per RK4 stage:
+  gravity and the (r0/r)^k law; one in Eq. 7), about 57 divisions and 15 square roots per
+  spacecraft-step, all scalar. The next step would be SIMD across spacecraft (vectorized
+  ``pow``/``exp``/``log`` differ from libm's by a few ulp: the same numbers only to rounding then).
 
 The library is loaded with :mod:`ctypes` (not ``casadi.external``): the numpy arrays are passed as
 pointers without a copy and the driver's signature is not a CasADi function's.

@@ -257,7 +257,7 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     sail = sizing.sail(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, record.density_m3, record.speed_m_s,
                        active=resolved.name != "passive")
     sized = {"rule": sizing.label, **sizing_summary(sail, record.density_m3, record.speed_m_s)}
-    margin = float(sizing.value) if sizing.kind == "design-margin" else sized["design_margin"]
+    margin = sizing.number if sizing.kind == "design-margin" else sized["design_margin"]
     body = body or arrival_body(plan, target_radius_m)
     closed_loop = None
     settings = resolved.as_dict()

@@ -50,6 +50,8 @@ or booleans; lists of the right shape; objects where objects belong), the plan i
 
 from __future__ import annotations
 
+from typing import Any
+
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -415,7 +417,7 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     return sail
 
 def _sail_parameters(law) -> dict:
-    out = {"law": info_of(law).name}
+    out: dict[str, Any] = {"law": info_of(law).name}
     for f in dataclasses.fields(law):
         out[f.name] = float(getattr(law, f.name))
     return out

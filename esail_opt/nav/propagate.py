@@ -16,6 +16,8 @@ asking for a time beyond the plan's end raises PlanError.
 
 from __future__ import annotations
 
+from typing import Any
+
 import time
 from dataclasses import dataclass
 
@@ -55,7 +57,7 @@ def _build_integrators(plan: NavigationPlan) -> _Integrators:
     s = ca.SX.sym("s")
     h = ca.SX.sym("h")
     span = ca.SX.sym("span")
-    opts = {"abstol": CVODES_TOL, "reltol": CVODES_TOL, "max_num_steps": 200000, "linear_multistep_method": "adams"}
+    opts: dict[str, Any] = {"abstol": CVODES_TOL, "reltol": CVODES_TOL, "max_num_steps": 200000, "linear_multistep_method": "adams"}
     coast = ca.integrator("coast", "cvodes", {"x": x, "p": ca.vertcat(h, span), "t": s,
                                               "ode": span * h * cartesian_rhs(x, ca.DM.zeros(3))}, 0.0, DENSE_GRID, opts)
     thrust = {}
@@ -91,7 +93,7 @@ class ReplayResult:
         return float(self.times_s[-1] / 86400.0)
 
     arrival_time_error_days: float | None = None
-    miss: object = None  # the ArrivalMiss of the target's endpoint kind (esail_opt.ocp.endpoints.base)
+    miss: Any = None  # the ArrivalMiss of the target's endpoint kind (esail_opt.ocp.endpoints.base)
 
     def summary(self) -> dict:
         out = {

@@ -170,6 +170,7 @@ class Search:
             self.starts.append(Start(family, error=str(exc)))
             return
         tu_days = CANONICAL.time_days
+        assert cut is not None and cut.time_tu is not None  # only a date cut-off comes here
         free_end = (previous.departure_offset_days + previous.tf_days) / tu_days
         asked = self.problem.sail.get("cutoff_date")
         for k in range(1, CUTOFF_STEPS + 1):
@@ -243,20 +244,21 @@ class Search:
         below the best by more than :data:`FOLLOW_FRACTION`) or, followed, gave a t_f within
         :data:`AGREEMENT_FRACTION` of the best.
         """
-        verified = [s.tf_days for s in self.starts if s.verified]
+        verified = [s.tf_days for s in self.starts if s.verified and s.tf_days is not None]
         other = [s for s in self.starts if s.family.startswith("other transcription") and s.relaxed_tf_days is not None]
+        relaxed = [s.relaxed_tf_days for s in other if s.relaxed_tf_days is not None]
         best = self.best_tf
         out = {"search": self.problem.solver.search, "starts_tried": len(self.starts),
                "verified_optima": len(verified), "search_seconds": time.perf_counter() - self.t0}
         if verified:
             out["verified_tf_spread_days"] = max(verified) - min(verified)
         if other:
-            out["other_transcription_relaxed_tf_days"] = min(s.relaxed_tf_days for s in other)
+            out["other_transcription_relaxed_tf_days"] = min(relaxed)
             followed = [s.other_tf_days for s in other if s.other_tf_days is not None]
             if followed:
                 out["other_transcription_tf_days"] = min(followed)
             out["other_transcription_agrees"] = bool(all(
-                (s.other_tf_days if s.other_tf_days is not None else s.relaxed_tf_days) >= best * (1.0 - (
+                (s.other_tf_days if s.other_tf_days is not None else float(s.relaxed_tf_days or 0.0)) >= best * (1.0 - (
                     AGREEMENT_FRACTION if s.other_tf_days is not None else FOLLOW_FRACTION)) for s in other))
         return out
 

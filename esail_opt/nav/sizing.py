@@ -53,6 +53,13 @@ class Sizing:
     kind: str
     value: float | None = None
 
+    @property
+    def number(self) -> float:
+        """``value`` where the rule has one (a margin or eta): every kind but the paper's own rule does."""
+        if self.value is None:
+            raise PhysicalRangeError(f"sizing {self.kind}: has no value")
+        return float(self.value)
+
     def __post_init__(self) -> None:
         if self.kind not in SIZING_KINDS:
             raise PhysicalRangeError(f"sizing kind = {self.kind!r}; allowed: {', '.join(SIZING_KINDS)}")
@@ -73,15 +80,15 @@ class Sizing:
                          speed_m_s: np.ndarray | None = None, active: bool = True) -> float:
         """The payload fraction eta for a plan's a_c at V0, over the wind record flown (needed by mean sizing)."""
         if self.kind == "payload-fraction":
-            return float(self.value)
+            return self.number
         if self.kind == "design-margin":
             wind = np.array([DESIGN_WIND.density_m3]), np.array([DESIGN_WIND.speed_m_s])
-            margin = float(self.value)
+            margin = self.number
         else:
             if density_m3 is None or speed_m_s is None:
                 raise PhysicalRangeError(f"sizing {self.kind}: needs the wind record flown (its mean thrust)")
             wind = np.asarray(density_m3), np.asarray(speed_m_s)
-            margin = float(self.value) if self.kind == "mean-margin" else (paper_mean_margin(*wind) if active else 0.0)
+            margin = self.number if self.kind == "mean-margin" else (paper_mean_margin(*wind) if active else 0.0)
         bare = _record_mean_at_v0(max_voltage_v, *wind)  # eta = 0
         eta = 1.0 - a_c_m_s2 * (1.0 + margin) / bare
         if not PAYLOAD_FRACTION_RANGE[0] <= eta < 1.0:

@@ -23,6 +23,8 @@ segments.
 
 from __future__ import annotations
 
+from typing import Any
+
 import time
 from dataclasses import dataclass, field
 
@@ -54,7 +56,7 @@ class ReplayTolerance:
     position_km: float
     velocity_m_s: float
     arrival_days: float
-    target: type = None  # the endpoint kind of the arrival, which judges a miss
+    target: Any = None  # the endpoint kind (a class) of the arrival, which judges a miss
 
     @classmethod
     def of(cls, problem: Problem, position_km: float | None = None, velocity_m_s: float | None = None) -> "ReplayTolerance":
@@ -248,7 +250,7 @@ def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, t
               cache: NlpCache | None = None) -> VerifiedSolve:
     """``outcome`` (called ``name``) against a cold solve of ``problem`` (called ``other``), refined
     until verified: the better verified optimum, with both in ``starts``."""
-    starts = [(name, outcome)]
+    starts: list[tuple[str, VerifiedSolve | str]] = [(name, outcome)]
     try:
         starts.append((other, _refined(problem, tolerance, solve(problem, cache=cache), cache)))
     except EsailError as exc:  # a start that fails is recorded with its error; the other is kept
@@ -268,7 +270,7 @@ def _keep_best(starts: list) -> VerifiedSolve:
 
 def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution, cache: NlpCache | None = None) -> VerifiedSolve:
     """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
-    rounds = []
+    rounds: list[dict[str, Any]] = []
     while True:
         t0 = time.perf_counter()
         plan = plan_from_solution(solution)

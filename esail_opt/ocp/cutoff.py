@@ -66,7 +66,9 @@ class Cutoff:
 
     def value(self) -> float:
         """The NLP parameter: the distance (au) or the time after the epoch (TU)."""
-        return float(self.sun_distance_au if self.by_distance else self.time_tu)
+        value = self.sun_distance_au if self.by_distance else self.time_tu
+        assert value is not None  # a cut-off holds one of the two
+        return float(value)
 
     def switch_time(self, guess, model) -> float | None:
         """When (TU after departure) ``guess`` reaches the cut-off, or None."""

@@ -9,6 +9,8 @@ thrust. An outbound ("distance") arrival is guessed by integrating that control 
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import math
 from dataclasses import dataclass
 
@@ -165,12 +167,12 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
     dives = [None] + ([r_min * (1.0 + LIMIT_DIVE_MARGIN)] + spread if 0.0 < r_min < r_start else [])
     guesses = []
     for r_dive in dives:
-        legs = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []
+        legs: list[tuple[np.ndarray, Callable]] = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []
         cart = lambda x: model.to_cartesian(np.asarray(x)[:, None])[:, 0]  # noqa: E731
         legs.append((out, (lambda t, x: reached(cart(x))) if reached is not None else (lambda t, x: dist(x) - radius)))
         t0, x, ts, xs, us = 0.0, x0, [], [], []
         for u, event in legs:
-            event.terminal = True
+            event.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads the event attribute
             from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
             sol = solve_ivp(lambda t, y, u=u: np.array(f(y, u)).ravel(), (t0, t0 + 3000.0), x, events=event,
                             rtol=1e-8, atol=1e-10, dense_output=True)

@@ -50,7 +50,7 @@ class _Choice:
 _TOL = _Number(1e-14, 1e-2)
 _PUSH = _Number(1e-12, 0.5)
 YES_NO = _Choice(("yes", "no"))
-ALLOWED = {
+ALLOWED: dict[str, _Number | _Choice] = {
     "tol": _TOL,
     "acceptable_tol": _Number(1e-14, 1e-1),
     "acceptable_iter": _Number(0, 1000, integer=True),

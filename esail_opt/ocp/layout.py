@@ -59,7 +59,8 @@ class NlpLayout:
 
     def adopt(self, name: str, symbol: ca.SX) -> ca.SX:
         """A block of symbols made elsewhere (a transcription's state matrix), of their shape."""
-        self._add(name, tuple(symbol.shape))
+        rows, cols = symbol.shape
+        self._add(name, (int(rows), int(cols)))
         self._symbols.append(ca.vec(symbol))
         return symbol
 
@@ -103,7 +104,7 @@ class NlpLayout:
             out[block.slice] = np.reshape(arr, block.shape, order="F").ravel(order="F")
         return out
 
-    def unpack(self, z) -> dict[str, np.ndarray]:
+    def unpack(self, z) -> dict[str, np.ndarray | float]:
         """Each block of vector ``z`` as an array of its shape (a single entry as a float)."""
         z = np.asarray(z, dtype=float).ravel()
         out = {}

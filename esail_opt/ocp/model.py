@@ -13,6 +13,8 @@ planar frame, 3 in 3-D; components in R, T(, N)):
 
 from __future__ import annotations
 
+from typing import Any
+
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -51,7 +53,7 @@ class TransferModel:
     """Dynamics and control limits of one problem, in canonical units."""
 
     problem: Problem
-    law: object  # a registered thrust-vector law (esail_opt.physics.laws)
+    law: Any  # a registered thrust-vector law (esail_opt.physics.laws): the laws share a contract, not a base class
     planar: bool
     coordinates: str  # "polar" | "cartesian" | "mee"
     nx: int

@@ -17,6 +17,8 @@ refinement rounds, continuation, re-planning and sweeps re-solve a built solver 
 
 from __future__ import annotations
 
+from typing import Any
+
 import time
 from dataclasses import dataclass, field
 
@@ -174,6 +176,7 @@ def solve_phases(
     build_seconds = time.perf_counter() - t_build
     args = {"x0": w0, "lbx": lbw, "ubx": ubw, "lbg": lbg, "ubg": ubg, "p": p_value}
     if mode == "dual":
+        assert multipliers is not None  # the dual mode is chosen only with multipliers
         args["lam_x0"], args["lam_g0"] = multipliers
     t0 = time.perf_counter()
     with stdout_to_stderr(options.get("print_level", 0) > 0):  # IPOPT's printing never reaches stdout
@@ -381,9 +384,9 @@ def _cutoff_constraints(g: NlpLayout, model, cutoff: Cutoff, phase: PhaseSpec, i
 def _initial_values(model, transcription, phases, guess, free_departure_window, layout: NlpLayout):
     """Initial point and simple bounds of the decision variables (by name), and each phase's grid."""
     tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
-    w0 = {"durations": [p.duration_guess for p in phases]}
-    lb = {"durations": [0.0 if p.kind != "relaxed" else 1e-3 for p in phases]}
-    ub = {"durations": [tf_max] * len(phases)}
+    w0: dict[str, Any] = {"durations": [p.duration_guess for p in phases]}
+    lb: dict[str, Any] = {"durations": [0.0 if p.kind != "relaxed" else 1e-3 for p in phases]}
+    ub: dict[str, Any] = {"durations": [tf_max] * len(phases)}
     if free_departure_window > 0:
         w0["t_dep"], lb["t_dep"], ub["t_dep"] = guess.t_dep, 0.0, free_departure_window
     x_lb, x_ub = _state_bounds(model)

@@ -56,7 +56,7 @@ def detect_arcs(model, relaxed: NlpResult, min_fraction: float = 0.01, pulse_spa
     thr = throttle_of(model, ph)
     edges = np.concatenate([[0.0], 0.5 * (t[1:] + t[:-1]), [ph.t_start + ph.duration]])
     label = np.where(thr >= FULL_THROTTLE, "thrust", np.where(thr <= NO_THROTTLE, "coast", "partial"))
-    runs = []  # (label, first point, last point)
+    runs: list[list] = []  # [label, first point, last point]
     for i, lab in enumerate(label):
         if runs and runs[-1][0] == lab:
             runs[-1][2] = i

@@ -229,9 +229,10 @@ class Problem:
     frame: str = "planar"
     ephemeris: str = "standish"
     ephemeris_kernel: str = ""
-    departure: EndpointSpec | None = None
-    arrival: EndpointSpec | None = None
-    sail: SailSpec | None = None
+    # required: a problem without them is refused when it is made, so a Problem always has all three
+    departure: EndpointSpec = None  # type: ignore[assignment]
+    arrival: EndpointSpec = None  # type: ignore[assignment]
+    sail: SailSpec = None  # type: ignore[assignment]
     path: PathSpec = PathSpec()
     coasting: CoastingSpec = CoastingSpec()
     objective: ObjectiveSpec = ObjectiveSpec()
@@ -324,10 +325,10 @@ class Problem:
             value = getattr(self, key.name)
             key.coerce(value, key.name, src)
             key.check(value, key.name, src)
-        for key, limit in (("name", 100), ("description", 1000)):
-            text = getattr(self, key)
+        for name, limit in (("name", 100), ("description", 1000)):
+            text = getattr(self, name)
             if len(text) > limit or any(not c.isprintable() for c in text):
-                raise ProblemError(f"{src}: {key} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
+                raise ProblemError(f"{src}: {name} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
                                    f"of at most {limit} characters (no newlines or control characters)")
         for section, (cls, keys) in _DATACLASS_SECTIONS.items():
             spec = getattr(self, section)

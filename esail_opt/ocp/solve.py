@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -20,13 +21,14 @@ from esail_opt.errors import EsailError, ProblemError, SolveError
 from esail_opt.ocp.guess import (OUTBOUND, Guess, guess_from_result, initial_guess, outbound_guesses,
                                  planar_template_problem, template_guesses, template_radii)
 from esail_opt.ocp.mesh import refined_mesh, segment_errors
-from esail_opt.ocp.model import build_model
+from esail_opt.ocp.endpoints.base import EndpointKind
+from esail_opt.ocp.model import TransferModel, build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
 from esail_opt.ocp.nlp_cache import NlpCache
 from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simplify_arcs
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
-from esail_opt.ocp.transcription import make_transcription
+from esail_opt.ocp.transcription import Transcription, make_transcription
 
 def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settings) -> bool:
     """Whether the warm start's phases differ from ``specs`` by at most one segment each (same kinds,
@@ -53,7 +55,7 @@ def refine_phases(model, transcription, result: NlpResult, departure, arrival, w
                   cache: NlpCache | None = None):
     """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
     tol = model.problem.solver.mesh_tol
-    totals = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
+    totals: dict[str, Any] = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
     for _ in range(model.problem.solver.mesh_iterations):
         errs = [segment_errors(model, transcription, p) for p in result.phases]
         worst = max(float(e.max()) for e in errs)
@@ -75,11 +77,13 @@ def _solve_by_continuation(problem: Problem, cache: NlpCache | None) -> Solution
     """Continuation in the characteristic acceleration: 2^n a_c, ..., 2 a_c, then a_c itself."""
     n = problem.solver.continuation_steps
     a_c = problem.sail.characteristic_acceleration_mm_s2
-    previous, iterations = None, 0
+    previous: Solution | None = None
+    iterations = 0
     for k in range(n, -1, -1):
         step = problem.with_overrides([f"sail.characteristic_acceleration_mm_s2={a_c * 2**k!r}", "solver.continuation_steps=0"])
         previous = solve(step, warm_start=previous, cache=cache)
         iterations += previous.iterations
+    assert previous is not None  # continuation_steps >= 1: the loop ran
     previous.problem = problem
     previous.iterations = iterations
     return previous
@@ -161,6 +165,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None and structure is None:
         return _solve_by_continuation(problem, cache)
     run = _Run.of(problem, warm_start, warm_duals, max_iter, warm_mode, cache)
+    starts: list[Guess | Structure]
     if structure is not None:
         starts = [structure]
     elif warm_start is not None:
@@ -168,7 +173,7 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
     elif guess is not None:
         starts = [guess]
     else:
-        starts = run.automatic_starts()
+        starts = list(run.automatic_starts())
     best, tried = None, []
     for k, start in enumerate(starts):
         try:  # a start that fails is recorded, and the others go on
@@ -200,7 +205,7 @@ def find_structures(problem: Problem, cache: NlpCache | None = None, guess: Gues
     phased solve from it (:func:`solve` with ``structure=``) is worth making.
     """
     run = _Run.of(problem, None, False, None, "warm", cache)
-    out = []
+    out: list[Structure | dict] = []
     for k, start in enumerate([guess] if guess is not None else run.automatic_starts()):
         try:
             out.append(run.structure(start))
@@ -219,10 +224,10 @@ def _start_error(problem: Problem, k: int, exc: Exception) -> str:
 class _Run:
     """One solve's pieces and the effort its NLP solves cost, summed over every start."""
 
-    model: object
-    transcription: object
-    departure: object
-    arrival: object
+    model: TransferModel
+    transcription: Transcription
+    departure: EndpointKind
+    arrival: EndpointKind
     window: float
     relax: bool
     segments: int
@@ -284,6 +289,8 @@ class _Run:
         phases, Sundman spacing, mesh refinement."""
         model, settings, warm_start = self.model, self.model.problem.solver, self.warm_start
         guess = start.seed if isinstance(start, Structure) else start
+        result: NlpResult | None
+        arcs: list | None
         if isinstance(start, Structure):
             result, arcs = start.relaxed, start.arcs
         elif warm_start is not None and self.relax:
@@ -302,7 +309,7 @@ class _Run:
                 seed = guess if result is None else guess_from_result(result)
                 duals = warm_start.multipliers if (self.warm_duals and warm_start is not None and result is None) else None
                 specs = phases_from_arcs(arcs, self.segments, model, seed)
-                if result is None and _same_layout_within_one(specs, warm_start, settings):
+                if result is None and warm_start is not None and _same_layout_within_one(specs, warm_start, settings):
                     # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
                     specs = [PhaseSpec(p.kind, np.asarray(p.mesh, dtype=float),
                                        (p.t_end_days - p.t_start_days) / CANONICAL.time_days) for p in warm_start.phases]
@@ -311,6 +318,7 @@ class _Run:
                 if len(simplified) == len(result.phases):
                     break
                 arcs = simplified
+        assert result is not None  # a relaxed or phased solve ran
         if settings.mesh_spacing == "sundman":  # re-space the mesh on the solved trajectory, once
             seed = guess_from_result(result)
             specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)

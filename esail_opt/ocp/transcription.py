@@ -20,7 +20,7 @@ ask the grid, so that a solution is interpolated exactly as the transcription im
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import casadi as ca
 import numpy as np
@@ -112,7 +112,7 @@ class Transcription:
     name: ClassVar[str] = ""
     title: ClassVar[str] = ""  # the name a figure or table prints
     states_per_segment: ClassVar[int] = 1  # state columns a segment adds
-    node_side: ClassVar[str] = "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
+    node_side: ClassVar[Literal["left", "right"]] = "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
 
     def __init__(self, degree: int = 3):
         """``degree``: the collocation points per segment, for the transcriptions that take one."""
@@ -153,7 +153,7 @@ class HermiteSimpson(Transcription):
     name = "hermite_simpson"
     title = "Hermite-Simpson"
     states_per_segment = 1
-    node_side = "right"  # the interpolant is continuous at a node: either segment gives the same control
+    node_side: ClassVar[Literal["left", "right"]] = "right"  # the interpolant is continuous at a node: either segment gives the same control
 
     @property
     def order(self) -> float:
@@ -190,7 +190,7 @@ class Radau(Transcription):
 
     name = "radau"
     title = "Radau"
-    node_side = "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
+    node_side: ClassVar[Literal["left", "right"]] = "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
 
     def __init__(self, degree: int = 3):
         self.degree = degree

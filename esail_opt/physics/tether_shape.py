@@ -143,8 +143,8 @@ class _TipToRootModel:
         def folds(s, y, _g):  # T_rho = 0: the tether turns back outward (Eq. 3 breaks down)
             return y[2] + y[3] if s > 0.0 else 1.0
 
-        crosses_axis.terminal = folds.terminal = True
-        crosses_axis.direction = folds.direction = -1.0
+        crosses_axis.terminal = folds.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event attributes
+        crosses_axis.direction = folds.direction = -1.0  # type: ignore[attr-defined]
         return solve_ivp(self.rhs, (0.0, self.length), y0, method=_ODE_METHOD, t_eval=s_eval,
                          rtol=1e-11, atol=atol, args=(gamma_tip,),
                          events=(crosses_axis, folds) if stop_events else None)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -25,8 +26,8 @@ COAST_SHADE = "0.9"
 DEPARTURE_COLOR = "tab:blue"
 ARRIVAL_COLOR = "tab:orange"
 SUN_COLOR = "gold"
-THRUST_STYLE = dict(color=THRUST_COLOR, ls="-", lw=1.8)
-COAST_STYLE = dict(color=COAST_COLOR, ls="--", lw=1.5)
+THRUST_STYLE: dict[str, Any] = dict(color=THRUST_COLOR, ls="-", lw=1.8)
+COAST_STYLE: dict[str, Any] = dict(color=COAST_COLOR, ls="--", lw=1.5)
 DPI = 120
 THRUST_LABEL = "thrust arc (sail on)"
 COAST_LABEL = "coast arc (sail off)"

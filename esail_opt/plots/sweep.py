@@ -54,7 +54,7 @@ def build_sweep_figure(result) -> Figure:
     xb = np.array(b.values, dtype=float)
     ya = np.array(a.values, dtype=float)
     cs = ax.contourf(xb, ya, grid, levels=14, cmap="viridis")
-    lines = ax.contour(xb, ya, grid, levels=cs.levels[::2], colors="k", linewidths=0.6)
+    lines = ax.contour(xb, ya, grid, levels=np.asarray(cs.levels)[::2], colors="k", linewidths=0.6)
     ax.clabel(lines, fmt="%.0f d", fontsize=7)
     bad = ~np.isfinite(grid)
     if bad.any():

@@ -66,7 +66,7 @@ def weaker_neighbours(axes, index: int) -> list[tuple[int, str]]:
         rank = _rank(axis)
         below = [j for j in range(len(axis.values)) if rank[j] == rank[coords[d]] - 1]
         for j in below:
-            c = list(coords)
+            c = [int(i) for i in coords]
             c[d] = j
             out.append((int(np.ravel_multi_index(c, shape)), axis.key))
     return out

@@ -424,7 +424,7 @@ def embedded_omni(gaps: str = "keep", path: str | Path | None = None) -> WindRec
             raise DataError(f"{resource}: array {name} is {a.dtype}[{a.shape}]; expected 1-d {np.dtype(dtype)} "
                             f"of {arrays['speed_km_s'].size} hours")
         c = a.astype(np.int64)
-        c[a == np.iinfo(dtype).max] = MISSING
+        c[a == np.iinfo(a.dtype).max] = MISSING  # the dtype was checked above
         counts[field] = c
     hours = np.arange(arrays["speed_km_s"].size, dtype=float)
     return _record_from_counts(start, hours, counts, EMBEDDED_SOURCE, gaps)

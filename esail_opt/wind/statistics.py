@@ -39,7 +39,7 @@ def wind_statistics(record) -> dict:
     bridged = record.bridged() if not np.all(ok) else record
     lag = int(RECURRENCE_HOURS) + 24
     constant = [name for name, x in (("speed", v), ("density", n)) if np.ptp(x) == 0.0]
-    out = {
+    out: dict[str, float | int | str | None] = {
         "hours": int(ok.sum()),
         "speed_mean_km_s": float(v.mean()),
         "speed_median_km_s": float(np.median(v)),

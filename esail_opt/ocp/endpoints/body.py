@@ -15,6 +15,8 @@ elements, so a plan does not depend on the catalogue it was made with.
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import casadi as ca
 import numpy as np
 
@@ -49,7 +51,7 @@ class Planet(MovingBody):
     kind = "body"
     summary = "a planet or a catalogued small body at the departure or arrival date (rendezvous; 3-D)"
     target_kind = "planet"
-    target_fields = (("name",), ("ephemeris", "kernel"))
+    target_fields: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = (("name",), ("ephemeris", "kernel"))
     uses_planet_ephemeris = True
 
     @classmethod

@@ -9,12 +9,16 @@ elements in SI and their epoch.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE, MovingBody
 from esail_opt.ocp.schema import DATE, FLOAT, TEXT, Key
 from esail_opt.units import AU_M, DAY_S
+
+if TYPE_CHECKING:
+    from esail_opt.astro.ephemeris import OrbitalElements
 
 ELEMENT_KEYS = (
     Key("semi_major_axis_au", FLOAT, "semi-major axis", required=True, low=0.05, high=1000.0, low_open=True),
@@ -32,7 +36,7 @@ _ELEMENTS_SI = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_ra
 EPOCH_RANGE_JD = (2086308.0, 2816788.0)  # about the years 1000 to 3000
 
 
-def elements_of(values) -> "OrbitalElements":  # noqa: F821 -- astro.ephemeris.OrbitalElements
+def elements_of(values) -> OrbitalElements:
     from esail_opt.astro.ephemeris import OrbitalElements, jd_from_iso
 
     return OrbitalElements(values["semi_major_axis_au"] * AU_M, values["eccentricity"],

@@ -6,6 +6,8 @@ Their key is ``radius_au``; their guess is the circular state at that distance, 
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from esail_opt.ocp.endpoints.base import EndpointKind, circular_state
@@ -20,7 +22,7 @@ def radius_key(doc: str) -> Key:
 class RadiusEndpoint(EndpointKind):
     """Base of the endpoints at a Sun distance ``radius_au``."""
 
-    target_fields = (("radius_m",), ())
+    target_fields: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = (("radius_m",), ())
 
     @property
     def radius(self) -> float:

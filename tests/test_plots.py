@@ -99,7 +99,7 @@ def test_control_history_follows_the_interpolant(solution):
     hist = plots.transfer.control_history(solution)
     assert hist["source"] == "interpolant"
     thrust = [a for a in hist["arcs"] if a[0] == "thrust"]
-    assert all(np.nanmax(np.abs(ang - solution.problem.sail.max_cone_angle_deg)) < 1.0 for _, _, _, ang in thrust)
+    assert all(np.nanmax(np.abs(ang - solution.problem.sail.max_cone_angle_deg)) < 1.0 for _, _, _, ang, _ in thrust)
 
 
 def test_sun_distance_figure_explains_arcs(solution):
@@ -164,3 +164,39 @@ def test_physics_figures_define_their_symbols(tmp_path):
     assert "coning parameter" in vec.axes[0].get_legend().get_title().get_text()
     paths = plots.physics_figures(tmp_path)
     assert [p.name for p in paths] == ["acceleration_profiles.png", "thrust_vectoring.png"]
+
+
+def _thrust_angles(solution):
+    hist = plots.transfer.control_history(solution)
+    arcs = [a for a in hist["arcs"] if a[0] == "thrust"]
+    return np.concatenate([a[3] for a in arcs]), np.concatenate([a[4] for a in arcs])
+
+
+def test_the_angle_is_signed_so_that_braking_toward_venus_is_negative():
+    venus = solve(Problem.from_file(PROBLEMS / "earth_venus.toml"))
+    angle, _ = _thrust_angles(venus)
+    bound = venus.problem.sail.max_cone_angle_deg
+    assert np.nanmedian(angle) < -0.5 * bound  # inward: thrust against the direction of flight
+    assert np.nanmin(angle) >= -bound - 1.0
+    ax = plots.build_controls_figure(venus).axes[1]
+    assert ax.get_ylim()[0] <= -bound and "against it (braking)" in ax.get_title()
+
+
+def test_a_3d_transfer_shows_its_out_of_plane_angle_and_view():
+    s = solve(Problem.from_file(PROBLEMS / "earth_mars_3d.toml"))
+    angle, out_of_plane = _thrust_angles(s)
+    assert np.isfinite(out_of_plane[np.isfinite(angle)]).all()
+    assert 0.0 < np.nanmax(np.abs(out_of_plane)) < 90.0  # Mars' orbit is inclined 1.85 deg: some thrust leaves the plane
+    fig = plots.build_controls_figure(s)
+    assert len(fig.axes) == 3 and "out of the orbital plane" in fig.axes[2].get_title()
+    side = plots.build_trajectory_figure(s).axes[1]
+    assert "out-of-plane view" in side.get_title() and "z (au)" in side.get_ylabel()
+    z_end = max(abs(ln.get_ydata()[-1]) for ln in side.get_lines() if len(ln.get_ydata()) > 2)
+    assert 0.0 < z_end < 0.1  # Mars is within 0.05 au of the ecliptic
+
+
+def test_a_flat_sail_plan_draws_finite_signed_pitch():
+    s = solve(Problem.from_file(PROBLEMS / "earth_mars_flat.toml"))
+    angle, out_of_plane = _thrust_angles(s)
+    assert np.isfinite(angle).any() and np.nanmax(np.abs(angle)) <= 90.0
+    assert np.nanmax(np.abs(out_of_plane)) == 0.0  # planar

@@ -313,7 +313,7 @@ def register(sub) -> None:
   esail-opt export out/earth_mars/plan.json --format csv --out earth_mars.csv""")
     p.add_argument("plan", metavar="PLAN", help="plan.json to export")
     p.add_argument("--format", choices=("csv", "oem"), required=True,
-                   help="csv: time and state columns with units; oem: CCSDS Orbit Ephemeris Message (needs the oem package)")
+                   help="csv: time, state and control columns (throttle, cone and clock angles) with units; oem: CCSDS Orbit Ephemeris Message (needs the oem package)")
     p.add_argument("--out", metavar="FILE", help="output file (default: beside the plan, with the format's suffix)")
     p.set_defaults(func=_cmd_export)
 

@@ -78,3 +78,30 @@ def controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.n
         tau = (t_s[idx] - seg.t_start_s) / seg.duration_s
         u[:, idx] = segment_grid(seg).interpolate_controls(np.asarray(seg.controls, dtype=float), tau)
     return u, on
+
+
+def throttle_cone_clock(plan: NavigationPlan, u: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The controls of :func:`controls_at` as a user reads them: throttle, cone and clock angles (deg).
+
+    The direction is the thrust fraction w (cone law) or the sail normal (sail laws) in the RTN
+    frame: the cone angle is its angle from the Sun-spacecraft line R (0 to 180 deg), the clock
+    angle its direction about that line, measured from the transverse axis T (the direction of
+    flight) toward the orbit normal N (-180 to 180 deg; 0 or 180 in a planar plan). The throttle is
+    ``|w|`` (cone law) or the plan's throttle row (1 where a sail law's plan has none). Coasts give
+    a throttle of 0 and NaN angles.
+    """
+    rows = {name: i for i, name in enumerate(plan.control_layout)}
+    prefix = "w_" if "w_R" in rows else "n_"
+    r, t = u[rows[prefix + "R"]], u[rows[prefix + "T"]]
+    n = u[rows[prefix + "N"]] if prefix + "N" in rows else np.zeros_like(r)
+    size = np.sqrt(r * r + t * t + n * n)
+    if prefix == "w_":
+        throttle = np.minimum(size, 1.0)
+    else:
+        throttle = u[rows["throttle"]] if "throttle" in rows else np.ones_like(r)
+    throttle = np.where(on, np.clip(throttle, 0.0, 1.0), 0.0)
+    pointed = on & (size > 1e-9)
+    cone = np.where(pointed, np.degrees(np.arctan2(np.hypot(t, n), r)), np.nan)
+    clock = np.where(pointed, np.degrees(np.arctan2(n, t)), np.nan)
+    return throttle, cone, clock
+

@@ -26,7 +26,8 @@ from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.plan import PLAN_SCHEMA_VERSION, NavigationPlan, PlanSegment
 from esail_opt.units import DAY_S
 
-CSV_COLUMNS = ("time_s", "time_days", "segment", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s")
+CSV_COLUMNS = ("time_s", "time_days", "segment", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
+               "throttle", "cone_angle_deg", "clock_angle_deg")
 
 
 # --- JSON --------------------------------------------------------------------------------------------
@@ -184,19 +185,31 @@ def safe_name(name: object, default: str = "UNNAMED") -> str:
 
 
 def export_csv(plan: NavigationPlan, path: str | Path, source: str | Path | None = None) -> Path:
-    """One row per nominal node; units in the column names.
+    """One row per nominal node: the state and the control there; units in the column names.
 
     The file carries no free text: the header is :data:`CSV_COLUMNS`, the segment column
-    ``index:kind``. With ``source`` (the plan's file), a ``path`` naming that file is refused.
+    ``index:kind``. The controls are the plan's interpolant at the node, as the replay flies it
+    (:func:`esail_opt.nav.controls.throttle_cone_clock`: throttle, cone and clock angles; empty
+    angles on a coast). The tether voltage is not a plan quantity (it is the navigation's answer to
+    the wind flown), so it is not here. With ``source`` (the plan's file), a ``path`` naming that
+    file is refused.
     """
+    from esail_opt.nav.controls import controls_at, throttle_cone_clock
+
     _refuse_source(path, source)
     t, x = plan.nominal()
+    segments = [_segment_index(plan, ti) for ti in t]
+    u, _ = controls_at(plan, np.clip(t, 0.0, plan.t_end_s))
+    on = np.array([plan.segments[k].kind == "thrust" for k in segments])  # a switching node: the arc it starts
+    throttle, cone, clock = throttle_cone_clock(plan, u, on)
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
     for i in range(t.size):
-        seg = _segment_index(plan, t[i])
-        w.writerow([repr(float(t[i])), repr(float(t[i] / DAY_S)), f"{seg}:{plan.segments[seg].kind}", *(repr(float(v)) for v in x[:, i])])
+        seg = segments[i]
+        angles = ["" if not math.isfinite(a) else repr(float(a)) for a in (cone[i], clock[i])]
+        w.writerow([repr(float(t[i])), repr(float(t[i] / DAY_S)), f"{seg}:{plan.segments[seg].kind}",
+                    *(repr(float(v)) for v in x[:, i]), repr(float(throttle[i])), *angles])
     return write_text_atomic(path, buf.getvalue())
 
 

@@ -27,13 +27,18 @@ def build_trajectory_figure(solution) -> Figure:
     Returns
     -------
     Figure
-        One axes (x, y in au); 3-D transfers are shown projected on the ecliptic.
+        The ecliptic view (x, y in au; 3-D transfers projected on it); a 3-D transfer adds its
+        out-of-plane view below, the height z above the ecliptic (au) against time.
     """
     problem = solution.problem
     dated = problem.is_dated
     jd0 = solution.departure_jd
     jd1 = jd0 + solution.tf_days
-    fig, ax = plt.subplots(figsize=(9.0, 6.2))
+    spatial = solution.frame != "planar"
+    if spatial:
+        fig, (ax, side) = plt.subplots(2, 1, figsize=(9.0, 8.4), gridspec_kw=dict(height_ratios=(3.0, 1.0)))
+    else:
+        fig, ax = plt.subplots(figsize=(9.0, 6.2))
     for role, jd, color, ls in (("departure", jd0, DEPARTURE_COLOR, ":"), ("arrival", jd1, ARRIVAL_COLOR, "-.")):
         label, pts = endpoint_orbit(problem, role, jd)
         if pts is not None:
@@ -62,7 +67,7 @@ def build_trajectory_figure(solution) -> Figure:
     for a, b in solution.coast_arcs_days:  # the switching dates, written at the path
         for t in (a, b):
             i = int(np.argmin(np.abs(np.concatenate([ph.state_times_days for ph in solution.phases]) - t)))
-            ax.annotate(f"day {t:.0f}", path[:, i], xytext=(6, -10), textcoords="offset points", fontsize=7.5, color=COAST_COLOR)
+            ax.annotate(f"day {t:.0f}", (float(path[0, i]), float(path[1, i])), xytext=(6, -10), textcoords="offset points", fontsize=7.5, color=COAST_COLOR)
     unique_legend(ax, [arrow_handle()], loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8.5, borderaxespad=0.0)
     ax.set_aspect("equal", adjustable="datalim")
     plane = solution.frame != "planar"
@@ -70,12 +75,36 @@ def build_trajectory_figure(solution) -> Figure:
     ax.set_ylabel("y (au)")
     ax.set_title(f"{problem.name}: transfer time $t_f$ = {solution.tf_days:.2f} days")
     ax.grid(alpha=0.3)
+    if spatial:
+        _out_of_plane_view(side, solution)
     fig.tight_layout()
     return fig
 
 
+def _out_of_plane_view(ax, solution) -> None:
+    """The height above the ecliptic (au) against time, thrust and coast arcs, departure and arrival."""
+    for p in solution.phases:
+        z = solution.cartesian(p.states)[2]
+        ax.plot(p.state_times_days, z, **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
+                label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL)
+    first, last = solution.phases[0], solution.phases[-1]
+    ax.plot(0.0, solution.cartesian(first.states)[2, 0], "o", color=DEPARTURE_COLOR, mec="k", ms=7, ls="none")
+    ax.plot(solution.tf_days, solution.cartesian(last.states)[2, -1], "s", color=ARRIVAL_COLOR, mec="k", ms=7, ls="none")
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.set_xlabel("time from departure (days)")
+    ax.set_ylabel("z (au), above\nthe ecliptic")
+    ax.set_title("out-of-plane view: height above the ecliptic (J2000)", fontsize=9)
+    ax.grid(alpha=0.3)
+
+
 def control_history(solution, points: int = 800) -> dict:
-    """Throttle and attitude angle of a solution over [0, t_f] from the transcription's interpolant.
+    """Throttle and attitude angles of a solution over [0, t_f] from the transcription's interpolant.
+
+    The angle is that of the thrust fraction (cone law) or of the sail normal (sail laws) from the
+    Sun-spacecraft line, signed: positive toward the direction of flight (the transverse axis T,
+    raising the orbit), negative against it (braking, as toward Venus or Mercury). The out-of-plane
+    angle is its elevation from the orbital plane, positive toward the orbit normal N (0 in a planar
+    problem).
 
     The plan's control interpolant (the rule the replay flies, ``esail_opt.nav.controls.controls_at``)
     is evaluated on a dense grid, so the curves cover every thrust arc from its start (the Radau
@@ -85,8 +114,9 @@ def control_history(solution, points: int = 800) -> dict:
     Returns
     -------
     dict
-        ``arcs``: list of (kind, t_days, throttle, angle_deg); ``points``: (t_days, throttle,
-        angle_deg) at the control points of the thrust arcs; ``source``: "interpolant" or "points".
+        ``arcs``: list of (kind, t_days, throttle, angle_deg, out_of_plane_deg); ``points``: (t_days,
+        throttle, angle_deg, out_of_plane_deg) at the control points of the thrust arcs; ``source``:
+        "interpolant" or "points".
     """
     from esail_opt.physics.laws import law_info
 
@@ -102,18 +132,23 @@ def control_history(solution, points: int = 800) -> dict:
             throttle = u[n_att]
         else:
             throttle = np.ones(u.shape[1])
-        angle = np.degrees(np.arctan2(np.linalg.norm(att[1:], axis=0), att[0]))
-        angle = np.where(norm > 1e-6, angle, np.nan)
-        return np.clip(throttle, 0.0, None), angle
+        off_sun_line = np.linalg.norm(att[1:], axis=0)
+        sign = np.where(att[1] < 0.0, -1.0, 1.0)  # against the direction of flight: negative
+        angle = np.where(norm > 1e-6, sign * np.degrees(np.arctan2(off_sun_line, att[0])), np.nan)
+        normal = att[2] if n_att == 3 else np.zeros(att.shape[1])
+        out_of_plane = np.where(norm > 1e-6, np.degrees(np.arcsin(np.clip(normal / np.maximum(norm, 1e-300), -1, 1))),
+                                np.nan)
+        return np.clip(throttle, 0.0, None), angle, out_of_plane
 
-    pts_t, pts_thr, pts_ang = [], [], []
+    pts_t, pts_thr, pts_ang, pts_oop = [], [], [], []
     for p in solution.phases:
         if p.kind == "thrust":
-            thr, ang = quantities(np.asarray(p.controls, dtype=float), True)
+            thr, ang, oop = quantities(np.asarray(p.controls, dtype=float), True)
             pts_t.append(p.control_times_days)
             pts_thr.append(thr)
             pts_ang.append(ang)
-    arcs = []
+            pts_oop.append(oop)
+    arcs: list[tuple] = []
     try:
         from esail_opt.nav.controls import controls_at
         from esail_opt.nav.plan import plan_from_solution
@@ -125,7 +160,7 @@ def control_history(solution, points: int = 800) -> dict:
             n = max(2, int(points * seg.duration_s / span))
             t_s = np.linspace(seg.t_start_s, seg.t_end_s, n)
             if seg.kind == "coast":
-                arcs.append(("coast", t_s / DAY_S, np.zeros(n), np.full(n, np.nan)))
+                arcs.append(("coast", t_s / DAY_S, np.zeros(n), np.full(n, np.nan), np.full(n, np.nan)))
                 continue
             # just inside the arc, so that a neighbouring coast does not take the end points
             t_in = np.clip(t_s, seg.t_start_s + 1e-6 * seg.duration_s, seg.t_end_s - 1e-6 * seg.duration_s)
@@ -136,16 +171,16 @@ def control_history(solution, points: int = 800) -> dict:
         k = 0
         for p in solution.phases:
             if p.kind == "coast":
-                arcs.append(("coast", np.array([p.t_start_days, p.t_end_days]), np.zeros(2), np.full(2, np.nan)))
+                arcs.append(("coast", np.array([p.t_start_days, p.t_end_days]), np.zeros(2), np.full(2, np.nan),
+                             np.full(2, np.nan)))
                 continue
             t = np.concatenate([[p.t_start_days], pts_t[k], [p.t_end_days]])
-            thr = np.concatenate([pts_thr[k][:1], pts_thr[k], pts_thr[k][-1:]])
-            ang = np.concatenate([pts_ang[k][:1], pts_ang[k], pts_ang[k][-1:]])
-            arcs.append(("thrust", t, thr, ang))
+            held = [np.concatenate([a[k][:1], a[k], a[k][-1:]]) for a in (pts_thr, pts_ang, pts_oop)]
+            arcs.append(("thrust", t, *held))
             k += 1
         source = "points"
     cat = (lambda xs: np.concatenate(xs)) if pts_t else (lambda xs: np.zeros(0))
-    return {"arcs": arcs, "points": (cat(pts_t), cat(pts_thr), cat(pts_ang)), "source": source}
+    return {"arcs": arcs, "points": (cat(pts_t), cat(pts_thr), cat(pts_ang), cat(pts_oop)), "source": source}
 
 
 def build_controls_figure(solution) -> Figure:
@@ -159,46 +194,59 @@ def build_controls_figure(solution) -> Figure:
     Returns
     -------
     Figure
-        Two panels over 0..t_f: throttle, and the angle (cone law: the thrust cone angle from the
-        Sun-spacecraft line; sail laws: the sail pitch, the sail normal from that line).
+        Panels over 0..t_f: throttle, and the signed angle (cone law: the thrust cone angle from the
+        Sun-spacecraft line; sail laws: the sail pitch, the sail normal from that line; positive
+        toward the direction of flight, negative braking); a 3-D problem adds the out-of-plane angle.
     """
     from esail_opt.physics.laws import law_info
 
     hist = control_history(solution)
     cone = law_info(solution.law).is_thrust_vector
     bound = float(solution.problem.sail.max_cone_angle_deg)
-    fig, axes = plt.subplots(2, 1, figsize=(9.5, 6.0), sharex=True)
+    spatial = solution.frame != "planar"
+    fig, axes = plt.subplots(3 if spatial else 2, 1, figsize=(9.5, 8.4 if spatial else 6.0), sharex=True)
     curve = "interpolant (as flown)" if hist["source"] == "interpolant" else "control points, first held to the arc start"
-    for kind, t, thr, ang in hist["arcs"]:
+    for kind, t, thr, ang, oop in hist["arcs"]:
         if kind == "coast":
             axes[0].plot(t, thr, **COAST_STYLE, label=COAST_LABEL + ": throttle 0")
             continue
         axes[0].plot(t, thr, **THRUST_STYLE, label=f"throttle, {curve}")
         axes[1].plot(t, ang, color="tab:blue", lw=3.0, label=f"angle, {curve}")
-    pt, pthr, pang = hist["points"]
+        if spatial:
+            axes[2].plot(t, oop, color="tab:purple", lw=2.0, label=f"out-of-plane angle, {curve}")
+    pt, pthr, pang, poop = hist["points"]
     from esail_opt.ocp.transcription import TRANSCRIPTIONS
 
     name = TRANSCRIPTIONS[solution.transcription].title
     axes[0].plot(pt, pthr, "o", color="k", ms=2.0, label=f"{name} control points", zorder=3)
     axes[1].plot(pt, pang, "o", color="k", ms=2.0, label=f"{name} control points", zorder=3)
-    axes[1].axhline(bound, color="k", ls=(0, (5, 3)), lw=1.0, label=f"cone bound ({bound:g} deg)", zorder=4)
+    axes[1].axhline(bound, color="k", ls=(0, (5, 3)), lw=1.0, label=f"cone bound (+-{bound:g} deg)", zorder=4)
+    axes[1].axhline(-bound, color="k", ls=(0, (5, 3)), lw=1.0, zorder=4)
+    axes[1].axhline(0.0, color="0.5", lw=0.6, zorder=1)
+    sign_note = "+ toward the direction of flight, - against it (braking)"
     if cone:
         axes[0].set_ylabel("throttle |w|\n(thrust / available thrust)")
         axes[1].set_ylabel("thrust cone angle\nfrom the Sun line (deg)")
-        axes[1].set_title("cone angle: angle between the thrust vector and the Sun-spacecraft line", fontsize=9)
+        axes[1].set_title(f"cone angle: thrust vector from the Sun-spacecraft line; {sign_note}", fontsize=9)
     else:
         axes[0].set_ylabel("throttle\n(thrust / available thrust)")
-        axes[1].set_ylabel("sail pitch angle (deg)")
-        axes[1].set_title("pitch: angle between the sail normal and the Sun-spacecraft line", fontsize=9)
+        axes[1].set_ylabel("sail pitch angle\nfrom the Sun line (deg)")
+        axes[1].set_title(f"pitch: sail normal from the Sun-spacecraft line; {sign_note}", fontsize=9)
+    if spatial:
+        axes[2].plot(pt, poop, "o", color="k", ms=2.0, label=f"{name} control points", zorder=3)
+        axes[2].axhline(0.0, color="0.5", lw=0.6, zorder=1)
+        axes[2].set_ylabel("out-of-plane angle\n(deg)")
+        axes[2].set_title("out of the orbital plane: + toward the orbit normal (angular momentum)", fontsize=9)
     axes[0].set_ylim(-0.05, 1.15)
     axes[0].set_title("throttle: 1 = full thrust, 0 = sail off", fontsize=9)
     axes[1].ticklabel_format(useOffset=False)
     top = max(bound * 1.3, 5.0) if cone else 90.0
     finite = pang[np.isfinite(pang)] if pang.size else np.zeros(0)
     if finite.size:
-        top = max(top, float(finite.max()) * 1.1)
-    axes[1].set_ylim(0.0, top)
-    axes[1].set_xlabel("time from departure (days)")
+        top = max(top, float(np.abs(finite).max()) * 1.1)
+    braking = bool(finite.size and finite.min() < 0.0)
+    axes[1].set_ylim(-top if braking else -0.1 * top, top if not braking or finite.max() > 0.0 else 0.1 * top)
+    axes[-1].set_xlabel("time from departure (days)")
     axes[1].set_xlim(-0.01 * solution.tf_days, 1.01 * solution.tf_days)
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -1,9 +1,12 @@
 """The house rules, checked on the import graph of esail_opt (every import, module level or deferred).
 
 Layers from the ground up (docs/architecture.md): base (units, errors, backend, io_atomic, data),
-physics, astro, wind, ocp, nav, control and sweep (side by side), plots, cli. A module imports only its own layer and the
-layers below (wind beside astro: neither imports the other); no two modules import each other,
-directly or around a longer circle; nothing imports the command line.
+physics, astro, wind, ocp, nav, control and sweep (side by side), plots, then at the top the Python API
+(esail_opt.api), the command line (cli) and the documentation's reference pages (esail_opt.reference). A
+module imports only its own layer and the layers below (wind beside astro: neither imports the other);
+no two modules import each other, directly or around a longer circle; nothing imports the command line
+but the reference pages, which document its parser. The one reach upward is the package's lazy facade:
+``esail_opt.__getattr__`` loads esail_opt.api on first use, so that ``import esail_opt`` stays light.
 """
 
 import ast
@@ -23,8 +26,11 @@ ALLOWED = {  # layer -> the layers it may import
     "control": {"base", "physics", "astro", "wind", "ocp", "nav", "control"},
     "sweep": {"base", "physics", "astro", "wind", "ocp", "nav", "sweep"},
     "plots": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots"},
+    "api": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots", "api"},
     "cli": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots", "cli"},
+    "reference": {"base", "physics", "astro", "wind", "ocp", "nav", "control", "sweep", "plots", "cli", "reference"},
 }
+FACADE = ("esail_opt", "esail_opt.api")  # the package root loads the API lazily (its module __getattr__)
 
 
 def module_name(path: Path) -> str:
@@ -63,13 +69,13 @@ def test_every_module_is_in_a_known_layer():
 
 def test_no_module_imports_a_layer_above_its_own():
     wrong = sorted(f"{m} -> {d}" for m, deps in graph().items() for d in deps
-                   if d != "esail_opt" and layer(d) not in ALLOWED[layer(m)])
+                   if d != "esail_opt" and layer(d) not in ALLOWED[layer(m)] and (m, d) != FACADE)
     assert not wrong, "imports that reach up:\n" + "\n".join(wrong)
 
 
 def test_nothing_imports_the_command_line():
     wrong = sorted(f"{m} -> {d}" for m, deps in graph().items() for d in deps
-                   if layer(d) == "cli" and layer(m) != "cli")
+                   if layer(d) == "cli" and layer(m) not in ("cli", "reference"))
     assert not wrong
 
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+import esail_opt
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -64,6 +66,8 @@ DOTTED = re.compile(r"`(esail_opt(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
 def _resolves(dotted: str) -> bool:
     """A module of the package, or a name defined in one (``esail_opt.nav.verify.solve_verified``)."""
     parts = dotted.split(".")
+    if len(parts) == 2 and parts[1] in esail_opt._API:  # the API names the package root loads lazily
+        return True
     for k in range(len(parts), 0, -1):
         module = ROOT.joinpath(*parts[:k])
         if module.with_suffix(".py").is_file() or (module / "__init__.py").is_file():

@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: demo test test-all bench docs notebooks clean
+.PHONY: demo test test-all bench docs notebooks lint clean
 
 # (setuptools' notice that an editable install was made is the one warning silenced here; the package
 # is byte-compiled as pip does for a regular install: an editable one is not, and where
@@ -62,6 +62,16 @@ notebooks: $(BIN)/.installed-notebook
 	cp notebooks/*.ipynb $(OUT)/notebooks/
 	cd $(OUT)/notebooks && for nb in *.ipynb; do $(CURDIR)/$(BIN)/jupyter execute --inplace "$$nb" || exit 1; done
 	@echo "notebooks: executed in $(OUT)/notebooks/"
+
+# ruff (lint and format, [tool.ruff] of pyproject.toml) and mypy (types, [tool.mypy]); CI runs it
+$(BIN)/.installed-lint: $(BIN)/.installed
+	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[lint]"
+	touch $@
+
+lint: $(BIN)/.installed-lint
+	$(BIN)/ruff check
+	$(BIN)/ruff format --check
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache docs/_build

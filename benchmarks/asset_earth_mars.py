@@ -25,9 +25,8 @@ import json
 import math
 import time
 
-import numpy as np
-
 import asset_asrl as ast
+import numpy as np
 
 vf = ast.VectorFunctions
 oc = ast.OptimalControl
@@ -55,12 +54,14 @@ class PolarESail(oc.ODEBase):
         r, th, vr, vt = XtU.XVec().tolist()
         wr, wt = XtU.UVec().tolist()
         acc = a_c * (1.0 / r) ** exponent
-        ode = vf.stack([
-            vr,
-            vt / r,
-            vt * vt / r - 1.0 / (r * r) + acc * wr,
-            -1.0 * vr * vt / r + acc * wt,
-        ])
+        ode = vf.stack(
+            [
+                vr,
+                vt / r,
+                vt * vt / r - 1.0 / (r * r) + acc * wr,
+                -1.0 * vr * vt / r + acc * wt,
+            ]
+        )
         super().__init__(ode, 4, 2)
 
 
@@ -74,8 +75,14 @@ def initial_guess(n: int = 100) -> list:
     return out
 
 
-def solve_with_asset(segments: int, transcription: str = "LGL3", tol: float = 1e-8, threads: int = 1,
-                     print_level: int = 3, cone_form: str = "linear") -> dict:
+def solve_with_asset(
+    segments: int,
+    transcription: str = "LGL3",
+    tol: float = 1e-8,
+    threads: int = 1,
+    print_level: int = 3,
+    cone_form: str = "linear",
+) -> dict:
     t0 = time.perf_counter()
     ode = PolarESail(A_C, EXPONENT)
     phase = ode.phase(transcription, initial_guess(), segments)
@@ -130,22 +137,31 @@ def main() -> None:
     parser.add_argument("--transcription", default="LGL3", help="LGL3 (default), LGL5, LGL7, Trapezoidal")
     parser.add_argument("--tol", type=float, default=1e-8)
     parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--cone-form", choices=("linear", "quadratic"), default="linear",
-                        help="linear: |w_t| <= tan(c) w_r (default); quadratic: w_r >= 0, w_t^2 <= tan^2(c) w_r^2")
+    parser.add_argument(
+        "--cone-form",
+        choices=("linear", "quadratic"),
+        default="linear",
+        help="linear: |w_t| <= tan(c) w_r (default); quadratic: w_r >= 0, w_t^2 <= tan^2(c) w_r^2",
+    )
     parser.add_argument("--verbose", action="store_true", help="print PSIOPT's console")
     args = parser.parse_args()
-    r = solve_with_asset(args.segments, args.transcription, args.tol, args.threads,
-                         0 if args.verbose else 3, args.cone_form)
-    print(json.dumps({
-        "tf_days": r["tf"] * TU_DAYS,
-        "segments": args.segments,
-        "transcription": args.transcription,
-        "build_seconds": r["build_seconds"],
-        "solve_seconds": r["solve_seconds"],
-        "iterations": r["iterations"],
-        "converged": bool(r["converged"]),
-        "cone_form": args.cone_form,
-    }))
+    r = solve_with_asset(
+        args.segments, args.transcription, args.tol, args.threads, 0 if args.verbose else 3, args.cone_form
+    )
+    print(
+        json.dumps(
+            {
+                "tf_days": r["tf"] * TU_DAYS,
+                "segments": args.segments,
+                "transcription": args.transcription,
+                "build_seconds": r["build_seconds"],
+                "solve_seconds": r["solve_seconds"],
+                "iterations": r["iterations"],
+                "converged": bool(r["converged"]),
+                "cone_form": args.cone_form,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

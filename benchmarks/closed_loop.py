@@ -32,24 +32,33 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-PAPER_TABLE2 = {40: {"A": 0, "B": 1, "C": 14, "D": 42, "E": 43, "F": 16},
-                10: {"A": 7, "B": 32, "C": 37, "D": 19, "E": 5, "F": 3}}
+PAPER_TABLE2 = {
+    40: {"A": 0, "B": 1, "C": 14, "D": 42, "E": 43, "F": 16},
+    10: {"A": 7, "B": 32, "C": 37, "D": 19, "E": 5, "F": 3},
+}
 TRADE_MARGINS = (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 OTHER_PLANS = ("earth_mars_flat", "asteroid_rendezvous", "earth_venus")
-HEADER = ("| case | target | <1 R, <5 m/s | <10 R, <20 m/s | A B C D E F | median km | median m/s | "
-          "delay d (median, max) | wall s |\n|---|---|---|---|---|---|---|---|---|")
+HEADER = (
+    "| case | target | <1 R, <5 m/s | <10 R, <20 m/s | A B C D E F | median km | median m/s | "
+    "delay d (median, max) | wall s |\n|---|---|---|---|---|---|---|---|---|"
+)
 
 
 def row(label: str, res) -> str:
     s = res.summary()
     c = s["classes"]
     classes = " ".join("-" if c[k] is None else str(c[k]) for k in "ABCDEF")
-    delay = (f"{s['median_arrival_delay_days']:g}, {s['max_arrival_delay_days']:g}" if "median_arrival_delay_days" in s
-             else "-")
-    return (f"| {label} | {s['target_body']} ({s['target_radius_km']:,.0f} km) | "
-            f"{100 * s['fraction_within_1_target_radius_under_5_m_s']:.0f} % | "
-            f"{100 * s['fraction_within_10_target_radii_under_20_m_s']:.0f} % | {classes} | "
-            f"{s['median_distance_km']:.0f} | {s['median_relative_speed_m_s']:.2f} | {delay} | {s['wall_seconds']:.1f} |")
+    delay = (
+        f"{s['median_arrival_delay_days']:g}, {s['max_arrival_delay_days']:g}"
+        if "median_arrival_delay_days" in s
+        else "-"
+    )
+    return (
+        f"| {label} | {s['target_body']} ({s['target_radius_km']:,.0f} km) | "
+        f"{100 * s['fraction_within_1_target_radius_under_5_m_s']:.0f} % | "
+        f"{100 * s['fraction_within_10_target_radii_under_20_m_s']:.0f} % | {classes} | "
+        f"{s['median_distance_km']:.0f} | {s['median_relative_speed_m_s']:.2f} | {delay} | {s['wall_seconds']:.1f} |"
+    )
 
 
 def verified_plan(name: str, tmp: Path, overrides=()):
@@ -79,11 +88,17 @@ def section_done_when(plan, omni, runs: int, seeds: list[int], report: dict) -> 
             print(row(f"40 kV, margin 0.4, active (Eq. 8), seed {seed}", active))
             ratios.append(closed.wall_seconds / active.wall_seconds)
     seed = seeds[0]
-    cases = (("40 kV, margin 0.4, ideal truth", dict(margin=0.4, truth=TruthModel.ideal())),
-             ("40 kV, margin 0.4, 2 deg noise, 1 deg bias, thrust -3 %",
-              dict(margin=0.4, truth=TruthModel(pointing_bias_deg=1.0, pointing_noise_deg=2.0, thrust_error_fraction=-0.03))),
-             ("20 kV, margin 0.4, default truth", dict(margin=0.4, max_voltage_v=20e3)),
-             ("10 kV, paper sizing, default truth", dict(sizing=Sizing("paper"), max_voltage_v=10e3)))
+    cases = (
+        ("40 kV, margin 0.4, ideal truth", dict(margin=0.4, truth=TruthModel.ideal())),
+        (
+            "40 kV, margin 0.4, 2 deg noise, 1 deg bias, thrust -3 %",
+            dict(
+                margin=0.4, truth=TruthModel(pointing_bias_deg=1.0, pointing_noise_deg=2.0, thrust_error_fraction=-0.03)
+            ),
+        ),
+        ("20 kV, margin 0.4, default truth", dict(margin=0.4, max_voltage_v=20e3)),
+        ("10 kV, paper sizing, default truth", dict(sizing=Sizing("paper"), max_voltage_v=10e3)),
+    )
     for label, kwargs in cases:
         r = run_ensemble(plan, omni, runs, "closed-loop", seed, **kwargs)
         print(row(f"{label}, seed {seed}", r))
@@ -99,26 +114,39 @@ def section_table2(plan, omni, runs: int, seed: int, report: dict) -> None:
 
     print(f"\n## 2. Table 2, active navigation, the paper's sizing ({runs} launches, seed {seed})\n")
     print("| class | 40 kV ours | 40 kV paper | 10 kV ours | 10 kV paper |\n|---|---|---|---|---|")
-    res = {kv: run_ensemble(plan, omni, runs, "active", seed, kv * 1e3, sizing=Sizing("paper")).summary() for kv in (40, 10)}
+    res = {
+        kv: run_ensemble(plan, omni, runs, "active", seed, kv * 1e3, sizing=Sizing("paper")).summary()
+        for kv in (40, 10)
+    }
     for k in "ABCDEF":
-        print(f"| {k} | {res[40]['classes'][k]} | {PAPER_TABLE2[40][k]} | {res[10]['classes'][k]} | {PAPER_TABLE2[10][k]} |")
+        print(
+            f"| {k} | {res[40]['classes'][k]} | {PAPER_TABLE2[40][k]} | {res[10]['classes'][k]} | {PAPER_TABLE2[10][k]} |"
+        )
     for kv in (40, 10):
         diff = sum(abs(res[kv]["classes"][k] - PAPER_TABLE2[kv][k]) for k in "ABCDE")
         s = res[kv]["sizing"]
-        print(f"\n{kv} kV: summed |ours - paper| over A-E = {diff}; eta {s['payload_fraction']:.3f}, margin "
-              f"{s['design_margin']:.3f} over the design wind, {s['record_mean_margin']:.3f} over the record's mean; "
-              f"D + E = {res[kv]['classes']['D'] + res[kv]['classes']['E']} (paper "
-              f"{PAPER_TABLE2[kv]['D'] + PAPER_TABLE2[kv]['E']})")
-        report[f"table2_{kv}kV"] = {"ours": res[kv]["classes"], "paper": PAPER_TABLE2[kv], "summed_difference_A_E": diff,
-                                    "sizing": s}
+        print(
+            f"\n{kv} kV: summed |ours - paper| over A-E = {diff}; eta {s['payload_fraction']:.3f}, margin "
+            f"{s['design_margin']:.3f} over the design wind, {s['record_mean_margin']:.3f} over the record's mean; "
+            f"D + E = {res[kv]['classes']['D'] + res[kv]['classes']['E']} (paper "
+            f"{PAPER_TABLE2[kv]['D'] + PAPER_TABLE2[kv]['E']})"
+        )
+        report[f"table2_{kv}kV"] = {
+            "ours": res[kv]["classes"],
+            "paper": PAPER_TABLE2[kv],
+            "summed_difference_A_E": diff,
+            "sizing": s,
+        }
 
 
 def section_trade(plan, tf_days: float, omni, runs: int, seed: int, tmp: Path, report: dict) -> None:
     from esail_opt.nav.montecarlo import run_ensemble
 
     print(f"\n## 3. The margin trade (closed loop, default truth, {runs} launches, seed {seed})\n")
-    print("| margin | t_f with a_c (1 + margin), d | transfer-time cost, d | 40 kV: <1 R_M, <5 m/s | 40 kV: median delay d "
-          "| 20 kV: <1 R_M, <5 m/s | 20 kV: median delay d |\n|---|---|---|---|---|---|---|")
+    print(
+        "| margin | t_f with a_c (1 + margin), d | transfer-time cost, d | 40 kV: <1 R_M, <5 m/s | 40 kV: median delay d "
+        "| 20 kV: <1 R_M, <5 m/s | 20 kV: median delay d |\n|---|---|---|---|---|---|---|"
+    )
     rows = []
     a_mm = plan.sail["characteristic_acceleration_m_s2"] * 1e3
     for m in TRADE_MARGINS:
@@ -127,13 +155,25 @@ def section_trade(plan, tf_days: float, omni, runs: int, seed: int, tmp: Path, r
         for kv in (40, 20):
             try:
                 s = run_ensemble(plan, omni, runs, "closed-loop", seed, kv * 1e3, margin=m).summary()
-                cells[kv] = (f"{100 * s['fraction_within_1_target_radius_under_5_m_s']:.0f} %", f"{s['median_arrival_delay_days']:g}")
+                cells[kv] = (
+                    f"{100 * s['fraction_within_1_target_radius_under_5_m_s']:.0f} %",
+                    f"{s['median_arrival_delay_days']:g}",
+                )
             except Exception as exc:  # a sail the guidance refuses: say why in the table
                 cells[kv] = (f"refused: {str(exc)[:60]}", "-")
-        print(f"| {m:.1f} | {faster:.2f} | {tf_days - faster:.2f} | {cells[40][0]} | {cells[40][1]} | {cells[20][0]} | "
-              f"{cells[20][1]} |")
-        rows.append({"margin": m, "tf_days_at_larger_a_c": faster, "cost_days": tf_days - faster, "40kV": cells[40],
-                     "20kV": cells[20]})
+        print(
+            f"| {m:.1f} | {faster:.2f} | {tf_days - faster:.2f} | {cells[40][0]} | {cells[40][1]} | {cells[20][0]} | "
+            f"{cells[20][1]} |"
+        )
+        rows.append(
+            {
+                "margin": m,
+                "tf_days_at_larger_a_c": faster,
+                "cost_days": tf_days - faster,
+                "40kV": cells[40],
+                "20kV": cells[20],
+            }
+        )
     report["trade"] = rows
     print(f"\nfigure: {trade_figure(rows, ROOT / 'docs' / 'figures' / 'margin_trade.png')}")
 
@@ -153,7 +193,12 @@ def trade_figure(rows: list[dict], path: Path) -> Path:
     margins = [r["margin"] for r in rows]
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     for kv, style in (("40kV", "o-"), ("20kV", "s--")):
-        ax.plot(margins, [100 * _share(r[kv][0]) for r in rows], style, label=f"closed loop, {kv[:-2]} kV: within 1 R_M, < 5 m/s")
+        ax.plot(
+            margins,
+            [100 * _share(r[kv][0]) for r in rows],
+            style,
+            label=f"closed loop, {kv[:-2]} kV: within 1 R_M, < 5 m/s",
+        )
     ax.set_xlabel("sail margin over the design wind")
     ax.set_ylabel("launches arriving (%)")
     ax.set_ylim(0, 105)
@@ -203,7 +248,9 @@ def main(argv=None) -> int:
     tmp = Path(tempfile.mkdtemp())
     omni = embedded_omni(gaps="stack")
     plan, tf_days = verified_plan("earth_mars", tmp)
-    print(f"plan: earth_mars, t_f = {tf_days:.2f} d, a_c = {plan.sail['characteristic_acceleration_m_s2'] * 1e3:g} mm/s^2")
+    print(
+        f"plan: earth_mars, t_f = {tf_days:.2f} d, a_c = {plan.sail['characteristic_acceleration_m_s2'] * 1e3:g} mm/s^2"
+    )
     report: dict = {"cpu_count": os.cpu_count(), "runs": runs, "seeds": seeds}
     section_done_when(plan, omni, runs, seeds, report)
     if not args.quick:

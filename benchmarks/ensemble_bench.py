@@ -59,10 +59,31 @@ def inputs(plan, sail, density, speed, reference):
     hourly = np.isclose(np.mod(t[1:], HOUR_S), 0.0, atol=1e-6)
     h = np.diff(t) / CANONICAL.time_s
     n = density.shape[1]
-    z0 = np.vstack([np.repeat(np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
-                                              np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s, [0.0]])[:, None], n, axis=1),
-                    np.full((1, n), sail.nominal_voltage_v)])
-    per_step = (u0, um, u1, on.astype(float)[None, :], h[None, :], hourly.astype(float)[None, :], reference[1:][None, :])
+    z0 = np.vstack(
+        [
+            np.repeat(
+                np.concatenate(
+                    [
+                        np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
+                        np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s,
+                        [0.0],
+                    ]
+                )[:, None],
+                n,
+                axis=1,
+            ),
+            np.full((1, n), sail.nominal_voltage_v),
+        ]
+    )
+    per_step = (
+        u0,
+        um,
+        u1,
+        on.astype(float)[None, :],
+        h[None, :],
+        hourly.astype(float)[None, :],
+        reference[1:][None, :],
+    )
     return t, z0, per_step, row, density[:n_hours], speed[:n_hours]
 
 
@@ -73,22 +94,35 @@ def numpy_flight(plan, sail, z0, per_step, row, density, speed):
     (T&J 2009 Eqs. 2-7, the sail's constants taken from ``sail``) written out without the checks.
     """
     from esail_opt.astro.dynamics import CANONICAL
-    from esail_opt.physics.thrust_law import ELEMENTARY_CHARGE_C, EV_J, PROTON_MASS_KG, THRUST_COEFFICIENT, VACUUM_PERMITTIVITY_F_M
+    from esail_opt.physics.thrust_law import (
+        ELEMENTARY_CHARGE_C,
+        EV_J,
+        PROTON_MASS_KG,
+        THRUST_COEFFICIENT,
+        VACUUM_PERMITTIVITY_F_M,
+    )
 
     law = plan.sail
     L, A, V = CANONICAL.length_m, CANONICAL.acceleration_m_s2, CANONICAL.speed_m_s
     a_c, k_exp, r0 = law["characteristic_acceleration_m_s2"], law["radial_exponent"], law["reference_distance_m"]
     d = sail.design
     v0, n0, te_j, radius = sail.max_voltage_v, d.reference_density_m3, sail.electron_temperature_ev * EV_J, d.radius_m
-    mass = (1.0 - d.payload_fraction) / (d.power_mass_per_length_kg_m + d.tether_mass_per_length_kg_m) / sail.nominal_acceleration_m_s2
+    mass = (
+        (1.0 - d.payload_fraction)
+        / (d.power_mass_per_length_kg_m + d.tether_mass_per_length_kg_m)
+        / sail.nominal_acceleration_m_s2
+    )
     u0, um, u1, on, hh, hourly, ref = per_step
 
     def ratio(volts, n, v):  # SailInWind.thrust_ratio written out in numpy
         held = np.minimum(volts, v0 * np.minimum(1.0, (n0 / n) ** (2.0 / 3.0)))
         safe = np.maximum(held, 500.0)
-        debye = np.sqrt(VACUUM_PERMITTIVITY_F_M * te_j / (n * ELEMENTARY_CHARGE_C ** 2))
-        num = THRUST_COEFFICIENT * PROTON_MASS_KG * v ** 2 * np.sqrt(n * VACUUM_PERMITTIVITY_F_M * te_j)
-        f = num / (ELEMENTARY_CHARGE_C * np.sqrt(np.exp(PROTON_MASS_KG * v ** 2 / (ELEMENTARY_CHARGE_C * safe) * np.log(2.0 * debye / radius)) - 1.0))
+        debye = np.sqrt(VACUUM_PERMITTIVITY_F_M * te_j / (n * ELEMENTARY_CHARGE_C**2))
+        num = THRUST_COEFFICIENT * PROTON_MASS_KG * v**2 * np.sqrt(n * VACUUM_PERMITTIVITY_F_M * te_j)
+        f = num / (
+            ELEMENTARY_CHARGE_C
+            * np.sqrt(np.exp(PROTON_MASS_KG * v**2 / (ELEMENTARY_CHARGE_C * safe) * np.log(2.0 * debye / radius)) - 1.0)
+        )
         return np.where(held > 0.5, f * mass, 0.0)
 
     def rhs(pos, vel, u, g):  # gravity (mu = 1) and the cone model a_c g (r0/r)^k w in the RTN frame
@@ -111,7 +145,7 @@ def numpy_flight(plan, sail, z0, per_step, row, density, speed):
     for k in range(n_steps):
         g = on[0, k] * ratio(volts, density[row[k]], speed[row[k]])
         h = hh[0, k]
-        a, b, c = u0[:, k:k + 1], um[:, k:k + 1], u1[:, k:k + 1]
+        a, b, c = u0[:, k : k + 1], um[:, k : k + 1], u1[:, k : k + 1]
         v1, a1, s1 = rhs(pos, vel, a, g)
         v2, a2, s2 = rhs(pos + h / 2 * v1, vel + h / 2 * a1, b, g)
         v3, a3, s3 = rhs(pos + h / 2 * v2, vel + h / 2 * a2, b, g)
@@ -130,7 +164,9 @@ def numpy_flight(plan, sail, z0, per_step, row, density, speed):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeat", type=int, default=3)
-    p.add_argument("--big", default="1000,10000", help="spacecraft counts for the kernel alone (comma list; empty: none)")
+    p.add_argument(
+        "--big", default="1000,10000", help="spacecraft counts for the kernel alone (comma list; empty: none)"
+    )
     p.add_argument("--craft", type=int, default=100)
     args = p.parse_args(argv)
 
@@ -151,8 +187,10 @@ def main(argv=None) -> int:
 
     def wind(n):
         starts = rng.integers(0, len(rec) - n_hours, n)
-        return (np.stack([rec.density_m3[s:s + n_hours] for s in starts], axis=1),
-                np.stack([rec.speed_m_s[s:s + n_hours] for s in starts], axis=1))
+        return (
+            np.stack([rec.density_m3[s : s + n_hours] for s in starts], axis=1),
+            np.stack([rec.speed_m_s[s : s + n_hours] for s in starts], axis=1),
+        )
 
     density, speed = wind(args.craft)
     cache = Path(tempfile.mkdtemp(prefix="esail_bench_cache_"))
@@ -166,10 +204,18 @@ def main(argv=None) -> int:
         new = fly_ensemble(plan, sail, density, speed, "active", reference)
         t_first = time.perf_counter() - t0
         flight_kernel._loaded.clear()  # warm: from the disk cache, as a new process or worker would
-        t_warm, new = best(lambda: (flight_kernel._loaded.clear(), fly_ensemble(plan, sail, density, speed, "active", reference))[1], args.repeat)
+        t_warm, new = best(
+            lambda: (flight_kernel._loaded.clear(), fly_ensemble(plan, sail, density, speed, "active", reference))[1],
+            args.repeat,
+        )
         t_hot, _ = best(lambda: fly_ensemble(plan, sail, density, speed, "active", reference), args.repeat)
         step = flight._step_function(plan, sail, True)
-        t_compile, _ = best(lambda: flight_kernel._build(flight_kernel.kernel_source(step), flight_kernel.compiler(), cache / "bench_probe.so"), args.repeat)
+        t_compile, _ = best(
+            lambda: flight_kernel._build(
+                flight_kernel.kernel_source(step), flight_kernel.compiler(), cache / "bench_probe.so"
+            ),
+            args.repeat,
+        )
 
         t, z0, per_step, row, dens_h, spd_h = inputs(plan, sail, density, speed, reference)
 
@@ -190,9 +236,11 @@ def main(argv=None) -> int:
         rows.append((f"{n} active, old per-step path (CasADi jit step, Python loop)", t_old))
         rows.append((f"{n} active, numpy peer baseline (vectorized, Python loop)", t_np))
         for m in [int(x) for x in args.big.split(",") if x.strip()]:
-            parts = [wind(min(1000, m - i)) for i in range(0, m, 1000)]  # the wind arrays are built before the clock starts
+            parts = [
+                wind(min(1000, m - i)) for i in range(0, m, 1000)
+            ]  # the wind arrays are built before the clock starts
 
-            def big():
+            def big(parts=parts):
                 for d, s in parts:
                     fly_ensemble(plan, sail, d, s, "active", reference)
 
@@ -208,12 +256,16 @@ def main(argv=None) -> int:
         print(f"{name:78s} {sec:9.3f}")
     print(f"ratio numpy / new (warm): {t_np / t_warm:6.2f}    numpy / new (hot): {t_np / t_hot:6.2f}")
     print(f"ratio old / new (warm):   {t_old / t_warm:6.2f}")
-    print(f"new vs old per-step: states identical: {np.array_equal(new.states, old_x)}, "
-          f"voltages identical: {np.array_equal(new.voltage_v, old_v)}")
-    print(f"numpy vs new: max |position| difference {np.max(np.abs(np_x[:, :3] - new.states[:, :3])):.3e} m, "
-          f"max |velocity| difference {np.max(np.abs(np_x[:, 3:6] - new.states[:, 3:6])):.3e} m/s, "
-          f"max |speed gain| difference {np.max(np.abs(np_x[:, 6] - new.states[:, 6])):.3e} m/s, "
-          f"voltage histories differ in {int(np.sum(np.any(np_v != new.voltage_v, axis=0)))} of {np_v.shape[1]} spacecraft")
+    print(
+        f"new vs old per-step: states identical: {np.array_equal(new.states, old_x)}, "
+        f"voltages identical: {np.array_equal(new.voltage_v, old_v)}"
+    )
+    print(
+        f"numpy vs new: max |position| difference {np.max(np.abs(np_x[:, :3] - new.states[:, :3])):.3e} m, "
+        f"max |velocity| difference {np.max(np.abs(np_x[:, 3:6] - new.states[:, 3:6])):.3e} m/s, "
+        f"max |speed gain| difference {np.max(np.abs(np_x[:, 6] - new.states[:, 6])):.3e} m/s, "
+        f"voltage histories differ in {int(np.sum(np.any(np_v != new.voltage_v, axis=0)))} of {np_v.shape[1]} spacecraft"
+    )
     return 0
 
 

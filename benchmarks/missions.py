@@ -27,8 +27,12 @@ THRUST_N = 0.5  # the E-sail of the flyby studies, at 1 au
 YEAR_D = 365.25
 ESCAPE_SPEED_KM_S = {"uranus": 21.3, "neptune": 23.5}  # at the 1-bar level (NASA planetary fact sheets)
 PUBLISHED_FLYBY = {  # (planet, total mass kg): (travel time yr, entry speed km/s), Merikallio et al. 2013
-    ("uranus", 300): (3.1, 36.0), ("uranus", 550): (5.3, 25.0), ("uranus", 800): (9.6, 20.0),
-    ("neptune", 300): (4.6, 38.0), ("neptune", 550): (8.0, 28.0), ("neptune", 800): (14.9, 23.0),
+    ("uranus", 300): (3.1, 36.0),
+    ("uranus", 550): (5.3, 25.0),
+    ("uranus", 800): (9.6, 20.0),
+    ("neptune", 300): (4.6, 38.0),
+    ("neptune", 550): (8.0, 28.0),
+    ("neptune", 800): (14.9, 23.0),
 }
 
 
@@ -42,17 +46,34 @@ def rows(masses: tuple[int, ...]) -> list[tuple[str, str, list[str], str]]:
             sets = [f"sail.characteristic_acceleration_mm_s2={a_c!r}"]
             if planet == "uranus":  # Neptune thrusting to the end: see neptune_flyby_jettison's note
                 out.append((f"{planet} flyby {mass} kg", f"{planet}_flyby", sets, f"{years} yr, entry {entry:g} km/s"))
-            out.append((f"{planet} flyby {mass} kg, jettison 9.5 au", f"{planet}_flyby_jettison", sets,
-                        f"{years} yr, entry {entry:g} km/s"))
-    out.append(("earth_mars sized for 587.2432 d", "earth_mars_sizing", ["objective.tf_days=587.2432",
-                                                                           "sail.characteristic_acceleration_mm_s2=1.0"],
-                "a_c 0.5 mm/s^2 (Mengali et al. 2008: 587 d)"))
+            out.append(
+                (
+                    f"{planet} flyby {mass} kg, jettison 9.5 au",
+                    f"{planet}_flyby_jettison",
+                    sets,
+                    f"{years} yr, entry {entry:g} km/s",
+                )
+            )
+    out.append(
+        (
+            "earth_mars sized for 587.2432 d",
+            "earth_mars_sizing",
+            ["objective.tf_days=587.2432", "sail.characteristic_acceleration_mm_s2=1.0"],
+            "a_c 0.5 mm/s^2 (Mengali et al. 2008: 587 d)",
+        )
+    )
     out.append(("earth_mars sized for 500 d", "earth_mars_sizing", [], "none found"))
     out.append(("Apophis rendezvous", "apophis_rendezvous", [], "none checked"))
     out.append(("67P rendezvous", "comet_67p_rendezvous", [], "none checked"))
     out.append(("escape at 10 km/s", "escape_10kms", [], "none checked"))
-    out.append(("100 au with a solar dive", "outbound_100au", [],
-                "about 15 yr for a 'medium-performance' sail, jettisoned at escape (Quarta & Mengali 2010)"))
+    out.append(
+        (
+            "100 au with a solar dive",
+            "outbound_100au",
+            [],
+            "about 15 yr for a 'medium-performance' sail, jettisoned at escape (Quarta & Mengali 2010)",
+        )
+    )
     return out
 
 
@@ -71,7 +92,9 @@ def figures(summary: dict, label: str) -> str:
     if "arrival_speed_km_s" in summary:
         parts.append(f"arrival speed {summary['arrival_speed_km_s']:.2f} km/s")
     if "asymptotic_speed_km_s" in summary:
-        parts.append(f"v_inf(Sun) {summary['asymptotic_speed_km_s']:.3f} km/s at {summary['arrival_sun_distance_au']:.1f} au")
+        parts.append(
+            f"v_inf(Sun) {summary['asymptotic_speed_km_s']:.3f} km/s at {summary['arrival_sun_distance_au']:.1f} au"
+        )
     return ", ".join(parts)
 
 

@@ -43,12 +43,13 @@ def main() -> int:
 
     plan = load_plan(args.plan)
     record = wind_source("synthetic", seed=args.seed)
-    sail = Sizing("design-margin", DESIGN_MARGIN).sail(plan.sail["characteristic_acceleration_m_s2"], VOLTAGE_V,
-                                                       record.density_m3, record.speed_m_s, active=True)
+    sail = Sizing("design-margin", DESIGN_MARGIN).sail(
+        plan.sail["characteristic_acceleration_m_s2"], VOLTAGE_V, record.density_m3, record.speed_m_s, active=True
+    )
     n_hours = int(math.ceil(plan.t_end_s / 3600.0 - 1e-9)) + REPLAN_SPARE_HOURS
     starts = np.random.default_rng(args.seed).integers(0, len(record) - n_hours, args.runs)
-    density = np.stack([record.density_m3[h:h + n_hours] for h in starts], axis=1)
-    speed = np.stack([record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
+    density = np.stack([record.density_m3[h : h + n_hours] for h in starts], axis=1)
+    speed = np.stack([record.speed_m_s[h : h + n_hours] for h in starts], axis=1)
 
     # the reference of Eq. (8): one spacecraft in the design wind at the nominal voltage, no voltage steps
     nominal = (np.full((n_hours, 1), DESIGN_WIND.density_m3), np.full((n_hours, 1), DESIGN_WIND.speed_m_s))

@@ -43,8 +43,10 @@ def random_problem(rng: np.random.Generator) -> list[str]:
 
 
 def solve_one(overrides: list[str], transcription: str, search: str) -> dict:
-    problem = Problem.from_file(resolve_problem_path("earth_mars"), overrides + [f'solver.transcription="{transcription}"',
-                                                                               f'solver.search="{search}"'])
+    problem = Problem.from_file(
+        resolve_problem_path("earth_mars"),
+        overrides + [f'solver.transcription="{transcription}"', f'solver.search="{search}"'],
+    )
     t = time.perf_counter()
     try:
         o = solve_verified(problem)
@@ -82,9 +84,11 @@ def main() -> None:
                 fail_one += 1
                 disagreements.append((i, None, hs.get("tf_days", hs.get("error")), rd.get("tf_days", rd.get("error"))))
         seconds = time.perf_counter() - t_level
-        print(f"\nsearch {level}: both verified {both}/{args.count}, agree within {AGREE:.1%}: {agree}/{args.count}, "
-              f"one transcription fails: {fail_one}, largest gap {worst:.2%}, wall {seconds:.1f} s "
-              f"({seconds / (2 * args.count):.2f} s a solve)")
+        print(
+            f"\nsearch {level}: both verified {both}/{args.count}, agree within {AGREE:.1%}: {agree}/{args.count}, "
+            f"one transcription fails: {fail_one}, largest gap {worst:.2%}, wall {seconds:.1f} s "
+            f"({seconds / (2 * args.count):.2f} s a solve)"
+        )
         for i, gap, a, b in disagreements:
             what = f"{gap:.2%}" if gap is not None else "one fails"
             print(f"  problem {i:2d} ({what}): hermite_simpson {a}, radau {b}; {' '.join(problems[i])}")

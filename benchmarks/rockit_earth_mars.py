@@ -14,8 +14,17 @@ import time
 import casadi as ca
 
 
-def solve_with_rockit(a_c: float, exponent: float, cone_rad: float, r0: float, r1: float, segments: int,
-                      tf_guess: float, method: str = "collocation", tol: float = 1e-8) -> dict:
+def solve_with_rockit(
+    a_c: float,
+    exponent: float,
+    cone_rad: float,
+    r0: float,
+    r1: float,
+    segments: int,
+    tf_guess: float,
+    method: str = "collocation",
+    tol: float = 1e-8,
+) -> dict:
     from rockit import DirectCollocation, FreeTime, MultipleShooting, Ocp
 
     t0 = time.perf_counter()
@@ -40,8 +49,14 @@ def solve_with_rockit(a_c: float, exponent: float, cone_rad: float, r0: float, r
     ocp.set_initial(vt, 1.0 / ca.sqrt(r0 + (r1 - r0) * s))
     ocp.set_initial(w, ca.vertcat(math.cos(cone_rad), math.sin(cone_rad)))
     ocp.add_objective(ocp.T)
-    ocp.solver("ipopt", {"print_time": False, "expand": True,
-                         "ipopt": {"print_level": 0, "sb": "yes", "tol": tol, "mu_strategy": "adaptive"}})
+    ocp.solver(
+        "ipopt",
+        {
+            "print_time": False,
+            "expand": True,
+            "ipopt": {"print_level": 0, "sb": "yes", "tol": tol, "mu_strategy": "adaptive"},
+        },
+    )
     if method == "collocation":
         ocp.method(DirectCollocation(N=segments, degree=3, scheme="radau"))
     else:

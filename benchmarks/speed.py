@@ -76,26 +76,42 @@ def _versions() -> str:
 
 def processes(repeat: int) -> None:
     compiled = any((ROOT / "esail_opt" / "__pycache__").glob("*.pyc"))
-    print(f"{_versions()}; esail_opt byte-compiled: {'yes' if compiled else 'no (run make, or python -m compileall esail_opt)'}; "
-          f"PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', 'unset')}")
+    print(
+        f"{_versions()}; esail_opt byte-compiled: {'yes' if compiled else 'no (run make, or python -m compileall esail_opt)'}; "
+        f"PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', 'unset')}"
+    )
     floor, _ = _process_seconds([PY, "-c", "import casadi, numpy"], repeat)
     ours, out = _process_seconds([CLI, "solve", "problems/earth_mars.toml", "--replay-tol-km", "1", "--json"], repeat)
     s = json.loads(out)
     print(f"import floor (python -c 'import casadi, numpy'): {floor:.3f} s")
     RESULTS["import_floor_s"] = floor
     print(f"{'command':62s} {'wall_s':>7s} {'-floor':>7s} {'tf_days':>10s} {'miss_km':>8s}")
-    print(f"{'esail-opt solve earth_mars --replay-tol-km 1 --json':62s} {ours:7.3f} {ours - floor:7.3f} "
-          f"{s['tf_days']:10.4f} {s['replay_miss_position_km']:8.3f}")
+    print(
+        f"{'esail-opt solve earth_mars --replay-tol-km 1 --json':62s} {ours:7.3f} {ours - floor:7.3f} "
+        f"{s['tf_days']:10.4f} {s['replay_miss_position_km']:8.3f}"
+    )
     try:
         import rockit  # noqa: F401
+
         peer, out = _process_seconds([PY, str(HERE / "rockit_earth_mars.py"), "--segments", "80"], repeat)
         r = json.loads(out)
-        print(f"{'rockit script (Radau-3, 80 intervals)':62s} {peer:7.3f} {peer - floor:7.3f} {r['tf_days']:10.4f} "
-              f"{'n/a':>8s}")
-        print(f"ratio rockit / esail_opt (floor subtracted): {(peer - floor) / (ours - floor):.1f}; t_f differ by "
-              f"{abs(r['tf_days'] - s['tf_days']):.4f} days")
-        record("esail-opt solve earth_mars --replay-tol-km 1 --json", ours, "rockit Radau-3, 80 intervals", peer,
-               ratio_floor_removed=(peer - floor) / (ours - floor), tf_days=s["tf_days"], peer_tf_days=r["tf_days"])
+        print(
+            f"{'rockit script (Radau-3, 80 intervals)':62s} {peer:7.3f} {peer - floor:7.3f} {r['tf_days']:10.4f} "
+            f"{'n/a':>8s}"
+        )
+        print(
+            f"ratio rockit / esail_opt (floor subtracted): {(peer - floor) / (ours - floor):.1f}; t_f differ by "
+            f"{abs(r['tf_days'] - s['tf_days']):.4f} days"
+        )
+        record(
+            "esail-opt solve earth_mars --replay-tol-km 1 --json",
+            ours,
+            "rockit Radau-3, 80 intervals",
+            peer,
+            ratio_floor_removed=(peer - floor) / (ours - floor),
+            tf_days=s["tf_days"],
+            peer_tf_days=r["tf_days"],
+        )
     except ImportError:
         print("rockit is not installed (pip install -e '.[bench]'): peer skipped")
     asset_python = os.environ.get("ESAIL_ASSET_PYTHON", PY)
@@ -104,15 +120,28 @@ def processes(repeat: int) -> None:
         a_floor, _ = _process_seconds([asset_python, "-c", "import asset_asrl, numpy"], repeat)
         peer, out = _process_seconds([asset_python, str(HERE / "asset_earth_mars.py"), "--segments", "128"], repeat)
         r = json.loads(out.strip().splitlines()[-1])
-        print(f"{'ASSET script (LGL3, 128 segments), whole process':62s} {peer:7.3f} {'':>7s} {r['tf_days']:10.4f} "
-              f"{'n/a':>8s}")
-        print(f"  (ASSET's own import floor, python -c 'import asset_asrl, numpy': {a_floor:.3f} s; "
-              f"whole processes: ASSET / esail_opt = {peer / ours:.2f})")
-        record("esail-opt solve earth_mars --replay-tol-km 1 --json", ours, "ASSET LGL3, 128 segments", peer,
-               ratio_whole_processes=peer / ours, tf_days=s["tf_days"], peer_tf_days=r["tf_days"])
+        print(
+            f"{'ASSET script (LGL3, 128 segments), whole process':62s} {peer:7.3f} {'':>7s} {r['tf_days']:10.4f} "
+            f"{'n/a':>8s}"
+        )
+        print(
+            f"  (ASSET's own import floor, python -c 'import asset_asrl, numpy': {a_floor:.3f} s; "
+            f"whole processes: ASSET / esail_opt = {peer / ours:.2f})"
+        )
+        record(
+            "esail-opt solve earth_mars --replay-tol-km 1 --json",
+            ours,
+            "ASSET LGL3, 128 segments",
+            peer,
+            ratio_whole_processes=peer / ours,
+            tf_days=s["tf_days"],
+            peer_tf_days=r["tf_days"],
+        )
     else:
-        print("ASSET is not installed (pip install asset-asrl, or set ESAIL_ASSET_PYTHON to the python of a venv "
-              "that has it): peer skipped")
+        print(
+            "ASSET is not installed (pip install asset-asrl, or set ESAIL_ASSET_PYTHON to the python of a venv "
+            "that has it): peer skipped"
+        )
     helps, _ = _process_seconds([CLI, "--help"], repeat)
     print(f"{'esail-opt --help':62s} {helps:7.3f} {helps - floor:7.3f}")
 
@@ -139,7 +168,9 @@ def verified_vs_unverified(repeat: int) -> None:
             t = time.perf_counter()
             o = solve_verified(p)
             t_v = min(t_v or 1e9, time.perf_counter() - t)
-        print(f"{f.stem:18s} {t_u:12.3f} {t_v:10.3f} {t_v / t_u:6.2f} {len(o.rounds):6d} {o.replay.miss_position_km:8.2f}")
+        print(
+            f"{f.stem:18s} {t_u:12.3f} {t_v:10.3f} {t_v / t_u:6.2f} {len(o.rounds):6d} {o.replay.miss_position_km:8.2f}"
+        )
 
 
 def warm_resolve(repeat: int) -> None:
@@ -179,15 +210,21 @@ def iteration_costs() -> None:
         PROCESS_CACHE.clear()
         p = Problem.from_file(ROOT / "problems" / "earth_mars.toml", [f"solver.segments={n}", "solver.tol=1e-10"])
         s = solve(p)
-        w = solve(p, warm_start=s, warm_mode="plain")  # only the linked-phase NLP, from its own solution's neighbourhood
+        w = solve(
+            p, warm_start=s, warm_mode="plain"
+        )  # only the linked-phase NLP, from its own solution's neighbourhood
         built = PROCESS_CACHE.latest()
         solver = built.solvers[next(k for k in built.solvers if k[0] == "plain")]
         st = solver.stats()
-        funcs = sum(st.get(k, 0.0) for k in ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g",
-                                             "t_wall_nlp_hess_l"))
+        funcs = sum(
+            st.get(k, 0.0)
+            for k in ("t_wall_nlp_f", "t_wall_nlp_g", "t_wall_nlp_grad_f", "t_wall_nlp_jac_g", "t_wall_nlp_hess_l")
+        )
         it = max(1, st.get("iter_count", 1))
-        print(f"{n:8d} {built.x.numel():9d} {it:10d} {1e3 * w.solve_seconds / it:8.3f} {funcs / w.solve_seconds:9.0%} "
-              f"{1 - funcs / w.solve_seconds:6.0%}")
+        print(
+            f"{n:8d} {built.x.numel():9d} {it:10d} {1e3 * w.solve_seconds / it:8.3f} {funcs / w.solve_seconds:9.0%} "
+            f"{1 - funcs / w.solve_seconds:6.0%}"
+        )
 
 
 def jit_cost() -> None:
@@ -207,21 +244,34 @@ def jit_cost() -> None:
     ca.nlpsol("interpreted", "ipopt", problem, opts)
     interpreted = time.perf_counter() - t
     t = time.perf_counter()
-    ca.nlpsol("compiled", "ipopt", problem, {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}})
+    ca.nlpsol(
+        "compiled", "ipopt", problem, {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"]}}
+    )
     compiled = time.perf_counter() - t
-    print(f"\nthe NLP of the last 1 km round ({built.x.numel()} variables): built {interpreted:.3f} s interpreted, "
-          f"{compiled:.1f} s with its functions compiled (gcc -O1)")
+    print(
+        f"\nthe NLP of the last 1 km round ({built.x.numel()} variables): built {interpreted:.3f} s interpreted, "
+        f"{compiled:.1f} s with its functions compiled (gcc -O1)"
+    )
 
 
 def sweep_vs_solve(repeat: int) -> None:
     one, _ = _process_seconds([CLI, "solve", "earth_mars", "--json"], repeat)
-    grid, out = _process_seconds([CLI, "sweep", "earth_mars", "--grid",
-                                  "sail.characteristic_acceleration_mm_s2=0.3:2.0:18", "--json"], repeat)
+    grid, out = _process_seconds(
+        [CLI, "sweep", "earth_mars", "--grid", "sail.characteristic_acceleration_mm_s2=0.3:2.0:18", "--json"], repeat
+    )
     s = json.loads(out)["summary"]
-    print(f"\none verified earth_mars solve {one:.3f} s; 18-point acceleration sweep {grid:.3f} s ({s['verified']} "
-          f"verified): {grid / one:.1f} times one solve")
-    record("esail-opt sweep earth_mars --grid sail.characteristic_acceleration_mm_s2=0.3:2.0:18 --json", grid,
-           "esail-opt solve earth_mars --json (one point)", one, times_one_solve=grid / one, verified=s["verified"])
+    print(
+        f"\none verified earth_mars solve {one:.3f} s; 18-point acceleration sweep {grid:.3f} s ({s['verified']} "
+        f"verified): {grid / one:.1f} times one solve"
+    )
+    record(
+        "esail-opt sweep earth_mars --grid sail.characteristic_acceleration_mm_s2=0.3:2.0:18 --json",
+        grid,
+        "esail-opt solve earth_mars --json (one point)",
+        one,
+        times_one_solve=grid / one,
+        verified=s["verified"],
+    )
 
 
 LAUNCH_WINDOW = "departure.date=2030-01-01:2032-03-01:27"  # 27 dates over 26 months, as tests/test_sweep.py
@@ -231,8 +281,12 @@ def launch_window() -> None:
     """The 27-date launch-window scan of earth_mars_3d, one whole process (once: it is the long one)."""
     wall, out = _process_seconds([CLI, "sweep", "earth_mars_3d", "--grid", LAUNCH_WINDOW, "--json"], 1)
     s = json.loads(out)["summary"]
-    print(f"launch-window scan of earth_mars_3d, {LAUNCH_WINDOW}: {wall:.1f} s, {s['verified']} of {s['points']} verified")
-    record(f"esail-opt sweep earth_mars_3d --grid {LAUNCH_WINDOW} --json", wall, verified=s["verified"], points=s["points"])
+    print(
+        f"launch-window scan of earth_mars_3d, {LAUNCH_WINDOW}: {wall:.1f} s, {s['verified']} of {s['points']} verified"
+    )
+    record(
+        f"esail-opt sweep earth_mars_3d --grid {LAUNCH_WINDOW} --json", wall, verified=s["verified"], points=s["points"]
+    )
 
 
 def navigate_vs_numpy(repeat: int) -> None:
@@ -242,8 +296,9 @@ def navigate_vs_numpy(repeat: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([CLI, "solve", "earth_mars", "--out", tmp + "/s"], capture_output=True, check=True, cwd=ROOT)
         plan = tmp + "/s/plan.json"
-        ours, out = _process_seconds([CLI, "navigate", plan, "--wind", "synthetic", "--mode", "active", "--runs", "100",
-                                      "--json"], repeat)
+        ours, out = _process_seconds(
+            [CLI, "navigate", plan, "--wind", "synthetic", "--mode", "active", "--runs", "100", "--json"], repeat
+        )
         env_py = [PY, str(HERE / "numpy_navigate.py"), plan, "--runs", "100"]
         peer, peer_out = _process_seconds(env_py, repeat)
     ours_km = json.loads(out)["median_distance_km"]
@@ -252,11 +307,18 @@ def navigate_vs_numpy(repeat: int) -> None:
     print(f"{'esail-opt navigate PLAN --wind synthetic --mode active --runs 100':62s} {ours:7.3f} {ours_km:10.0f}")
     print(f"{'numpy RK4 of the same 100 flights (benchmarks/numpy_navigate.py)':62s} {peer:7.3f} {peer_km:10.0f}")
     floor = RESULTS.get("import_floor_s", 0.0)
-    print(f"ratio numpy / esail-opt navigate: {peer / ours:.2f} whole processes, {(peer - floor) / (ours - floor):.2f} "
-          f"with the import floor ({floor:.3f} s) removed")
-    record("esail-opt navigate PLAN --wind synthetic --mode active --runs 100 --json", ours,
-           "numpy RK4 of the same 100 flights", peer, ratio_whole_processes=peer / ours,
-           ratio_floor_removed=(peer - floor) / (ours - floor))
+    print(
+        f"ratio numpy / esail-opt navigate: {peer / ours:.2f} whole processes, {(peer - floor) / (ours - floor):.2f} "
+        f"with the import floor ({floor:.3f} s) removed"
+    )
+    record(
+        "esail-opt navigate PLAN --wind synthetic --mode active --runs 100 --json",
+        ours,
+        "numpy RK4 of the same 100 flights",
+        peer,
+        ratio_whole_processes=peer / ours,
+        ratio_floor_removed=(peer - floor) / (ours - floor),
+    )
 
 
 def main() -> None:
@@ -266,8 +328,13 @@ def main() -> None:
     parser.add_argument("--results", default=str(HERE / "results.json"), help="where to write the rows as JSON")
     args = parser.parse_args()
     print(f"esail_opt speed benchmarks, {os.cpu_count()} cores, best of {args.repeat}")
-    RESULTS.update(cores=os.cpu_count(), versions=_versions(), python=sys.version.split()[0], repeat=args.repeat,
-                   date=time.strftime("%Y-%m-%d %H:%M"))
+    RESULTS.update(
+        cores=os.cpu_count(),
+        versions=_versions(),
+        python=sys.version.split()[0],
+        repeat=args.repeat,
+        date=time.strftime("%Y-%m-%d %H:%M"),
+    )
     processes(args.repeat)
     verified_vs_unverified(args.repeat)
     warm_resolve(args.repeat)

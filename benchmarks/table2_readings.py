@@ -35,11 +35,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-PAPER = {40: {"A": 0, "B": 1, "C": 14, "D": 42, "E": 43, "F": 16},
-         10: {"A": 7, "B": 32, "C": 37, "D": 19, "E": 5, "F": 3}}
+PAPER = {
+    40: {"A": 0, "B": 1, "C": 14, "D": 42, "E": 43, "F": 16},
+    10: {"A": 7, "B": 32, "C": 37, "D": 19, "E": 5, "F": 3},
+}
 PAPER_FRACTIONS_40KV = "85 % within ~10 R_M at < 20 m/s; 100 % within ~70 R_M at < 80 m/s"
-MODES = ("passive", "active-speed-gain", "active-orbital-speed",
-         "passive-extended", "active-speed-gain-extended", "active-orbital-speed-extended")
+MODES = (
+    "passive",
+    "active-speed-gain",
+    "active-orbital-speed",
+    "passive-extended",
+    "active-speed-gain-extended",
+    "active-orbital-speed-extended",
+)
 
 
 def readings(plan, record, runs: int, seed: int, margin: float) -> dict:
@@ -57,21 +65,25 @@ def print_readings(res: dict, runs: int, seed: int, margin: float) -> None:
     short = {"passive": "pass", "active-speed-gain": "a:gain", "active-orbital-speed": "b:orbv"}
     label = lambda m: short[m.replace("-extended", "")] + ("+ext" if m.endswith("-extended") else "")
     for kv in (40, 10):
-        print(f"\nTable 2 at V0 = {kv} kV ({runs} launches, seed {seed}, embedded OMNI, margin {margin:g});"
-              " a: speed-gain reading, b: orbital-speed reading, +ext: flown 60 days past arrival")
+        print(
+            f"\nTable 2 at V0 = {kv} kV ({runs} launches, seed {seed}, embedded OMNI, margin {margin:g});"
+            " a: speed-gain reading, b: orbital-speed reading, +ext: flown 60 days past arrival"
+        )
         print("class " + "".join(f"{label(m):>11s}" for m in MODES) + "      paper")
         for k in "ABCDEF":
             print(f"  {k}   " + "".join(f"{res[(kv, m)]['classes'][k]:11d}" for m in MODES) + f"{PAPER[kv][k]:11d}")
-        rows = [("<1 R_M, <5 m/s %", "fraction_within_1_mars_radius_under_5_m_s", 100),
-                ("<10 R_M, <20 m/s %", "fraction_within_10_mars_radii_under_20_m_s", 100),
-                ("<70 R_M, <80 m/s %", "fraction_within_70_mars_radii_under_80_m_s", 100),
-                ("median CA, R_M", "median_distance_mars_radii", 1),
-                ("median v_rel, m/s", "median_relative_speed_m_s", 1),
-                ("median min dist, R_M", "median_min_distance_mars_radii", 1),
-                ("at V0, % thrust", "fraction_at_max_voltage", 100),
-                ("at 0, % thrust", "fraction_at_zero_voltage", 100),
-                ("mean V/V0", "mean_voltage_fraction", 1),
-                ("wall s", "wall_seconds", 1)]
+        rows = [
+            ("<1 R_M, <5 m/s %", "fraction_within_1_mars_radius_under_5_m_s", 100),
+            ("<10 R_M, <20 m/s %", "fraction_within_10_mars_radii_under_20_m_s", 100),
+            ("<70 R_M, <80 m/s %", "fraction_within_70_mars_radii_under_80_m_s", 100),
+            ("median CA, R_M", "median_distance_mars_radii", 1),
+            ("median v_rel, m/s", "median_relative_speed_m_s", 1),
+            ("median min dist, R_M", "median_min_distance_mars_radii", 1),
+            ("at V0, % thrust", "fraction_at_max_voltage", 100),
+            ("at 0, % thrust", "fraction_at_zero_voltage", 100),
+            ("mean V/V0", "mean_voltage_fraction", 1),
+            ("wall s", "wall_seconds", 1),
+        ]
         for name, key, f in rows:
             print(f"{name:20s}"[:20] + "".join(f"{f * res[(kv, m)][key]:11.3g}" for m in MODES))
         if kv == 40:
@@ -90,8 +102,16 @@ def margin_cost(margins=(0.0, 0.1, 0.2, 0.4)) -> list[dict]:
         a_mm = 0.5 * (1.0 + m)
         d = {**data, "sail": {**data["sail"], "characteristic_acceleration_mm_s2": a_mm}}
         v = solve_verified(Problem.from_dict(d, source=f"earth_mars a_c = {a_mm:g} mm/s^2"))
-        rows.append({"margin": m, "a_c_mm_s2": a_mm, "t_f_days": v.solution.tf_days, "verified": bool(v.verified),
-                     "coast_days": [b - a for a, b in v.solution.coast_arcs_days], "seconds": v.seconds})
+        rows.append(
+            {
+                "margin": m,
+                "a_c_mm_s2": a_mm,
+                "t_f_days": v.solution.tf_days,
+                "verified": bool(v.verified),
+                "coast_days": [b - a for a, b in v.solution.coast_arcs_days],
+                "seconds": v.seconds,
+            }
+        )
     t_ref = rows[0]["t_f_days"]
     for r in rows:
         r["saving_days"] = t_ref - r["t_f_days"]  # what keeping the margin for guidance costs
@@ -129,8 +149,10 @@ def main(argv=None) -> int:
         print("margin  a_c mm/s^2   t_f days  cost of the margin, days  coast days  verified  solve s")
         for r in rows:
             coast = ", ".join(f"{c:.1f}" for c in r["coast_days"]) or "-"
-            print(f"{r['margin']:6.2f}  {r['a_c_mm_s2']:10.3f} {r['t_f_days']:10.2f} {r['saving_days']:25.2f}  "
-                  f"{coast:>10s}  {str(r['verified']):>8s} {r['seconds']:8.1f}")
+            print(
+                f"{r['margin']:6.2f}  {r['a_c_mm_s2']:10.3f} {r['t_f_days']:10.2f} {r['saving_days']:25.2f}  "
+                f"{coast:>10s}  {str(r['verified']):>8s} {r['seconds']:8.1f}"
+            )
         report["margin_cost"] = rows
     if args.json:
         Path(args.json).write_text(json.dumps(report, indent=1))

@@ -68,8 +68,10 @@ def main() -> None:
         print(f"  {k:40s} {v:4d}")
     if misses:
         print(f"  largest replay miss among the verified: {max(misses):.1f} km")
-    print(f"  wall time per variant: median {np.median(t):.2f} s, 90 % {np.percentile(t, 90):.2f} s, "
-          f"max {t.max():.2f} s, total {t.sum():.1f} s")
+    print(
+        f"  wall time per variant: median {np.median(t):.2f} s, 90 % {np.percentile(t, 90):.2f} s, "
+        f"max {t.max():.2f} s, total {t.sum():.1f} s"
+    )
 
 
 if __name__ == "__main__":

@@ -21,8 +21,14 @@ author = "the esail_opt developers"
 copyright = "the esail_opt developers, MIT licence"
 release = version = esail_opt.__version__
 
-extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.autosummary", "sphinx.ext.mathjax",
-              "sphinx.ext.viewcode", "numpydoc"]
+extensions = [
+    "myst_nb",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+]
 exclude_patterns = ["_build", "notebooks/.ipynb_checkpoints", "**/.ipynb_checkpoints", "figures/README.md"]
 source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb"}
 

@@ -15,8 +15,20 @@ __version__ = "0.1.0"
 
 from esail_opt.errors import EsailError, PhysicalRangeError  # noqa: E402,F401
 
-_API = ("Problem", "ProblemBuilder", "ReplayResult", "VerifiedSolve", "export_csv", "export_oem", "load_plan",
-        "load_problem", "replay", "save_plan", "solve", "write_figures")
+_API = (
+    "Problem",
+    "ProblemBuilder",
+    "ReplayResult",
+    "VerifiedSolve",
+    "export_csv",
+    "export_oem",
+    "load_plan",
+    "load_problem",
+    "replay",
+    "save_plan",
+    "solve",
+    "write_figures",
+)
 
 
 def __getattr__(name: str):

@@ -36,8 +36,9 @@ def load_problem(name_or_path: str | Path, overrides: list[str] | None = None) -
     return Problem.from_file(resolve_problem_path(name_or_path), overrides)
 
 
-def solve(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
-          require: bool = True) -> VerifiedSolve:
+def solve(
+    problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None, require: bool = True
+) -> VerifiedSolve:
     """Solve ``problem`` and verify its navigation plan by replay.
 
     Parameters
@@ -73,5 +74,17 @@ def write_figures(outcome: VerifiedSolve, folder: str | Path) -> list[Path]:
     return figures
 
 
-__all__ = ["Problem", "ProblemBuilder", "ReplayResult", "VerifiedSolve", "export_csv", "export_oem", "load_plan",
-           "load_problem", "replay", "save_plan", "solve", "write_figures"]
+__all__ = [
+    "Problem",
+    "ProblemBuilder",
+    "ReplayResult",
+    "VerifiedSolve",
+    "export_csv",
+    "export_oem",
+    "load_plan",
+    "load_problem",
+    "replay",
+    "save_plan",
+    "solve",
+    "write_figures",
+]

@@ -177,6 +177,4 @@ def check_range(
         lb = "[" if (low is not None and low_inclusive) else "("
         hb = "]" if (high is not None and high_inclusive) else ")"
         u = f" {unit}" if unit else ""
-        raise PhysicalRangeError(
-            f"{name} = {first:g}{u} is outside its physical range {lb}{lo}, {hi}{hb}{u}"
-        )
+        raise PhysicalRangeError(f"{name} = {first:g}{u} is outside its physical range {lb}{lo}, {hi}{hb}{u}")

@@ -59,19 +59,25 @@ class OutputFolder:
                 data = json.loads(manifest.read_text(encoding="utf-8"))
                 owner, files = data["command"], list(data["files"])
             except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
-                raise EsailError(f"--out {d}: its {MANIFEST} is unreadable; give another folder, or remove the "
-                                 "folder to start afresh") from None
+                raise EsailError(
+                    f"--out {d}: its {MANIFEST} is unreadable; give another folder, or remove the "
+                    "folder to start afresh"
+                ) from None
             if owner != self.command:
-                raise EsailError(f"--out {d}: holds the results of `esail-opt {owner}`; give another folder for "
-                                 f"`esail-opt {self.command}`")
+                raise EsailError(
+                    f"--out {d}: holds the results of `esail-opt {owner}`; give another folder for "
+                    f"`esail-opt {self.command}`"
+                )
             ours = set(files) | {MANIFEST}
         else:
             ours = {e for e in entries if any(fnmatch.fnmatch(e, k) for k in self.known)}
         foreign = [e for e in entries if e not in ours]
         if foreign:
             shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
-            raise EsailError(f"--out {d}: holds files esail_opt did not write there ({shown}); give a new or empty "
-                             "folder, so that nothing of yours is overwritten")
+            raise EsailError(
+                f"--out {d}: holds files esail_opt did not write there ({shown}); give a new or empty "
+                "folder, so that nothing of yours is overwritten"
+            )
         return [e for e in entries if e != MANIFEST]
 
     def check(self) -> None:
@@ -107,10 +113,18 @@ class OutputFolder:
                     os.replace(self.path / name, trash / name)
             for name in new:
                 os.replace(stage / name, self.path / name)
-            write_text_atomic(self.path / MANIFEST, json.dumps({"command": self.command, "esail_opt_version": __version__,
-                                                                "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ",
-                                                                                             time.gmtime()),
-                                                                "files": new}, indent=1))
+            write_text_atomic(
+                self.path / MANIFEST,
+                json.dumps(
+                    {
+                        "command": self.command,
+                        "esail_opt_version": __version__,
+                        "written_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                        "files": new,
+                    },
+                    indent=1,
+                ),
+            )
         finally:
             shutil.rmtree(trash, ignore_errors=True)
             shutil.rmtree(stage, ignore_errors=True)

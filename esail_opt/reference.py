@@ -55,24 +55,43 @@ def problem_file_reference() -> str:
     out = ["# Problem file reference", "", PROBLEM_INTRO, "## Top level", ""] + _key_table(p.TOP_KEYS)
     for role in ("departure", "arrival"):
         kinds = endpoints.kinds_for(role)
-        out += ["", f"## [{role}]", "", f"`kind` is one of {', '.join(f'`{k}`' for k in kinds)}; each takes the keys "
-                "of its table.", ""]
+        out += [
+            "",
+            f"## [{role}]",
+            "",
+            f"`kind` is one of {', '.join(f'`{k}`' for k in kinds)}; each takes the keys of its table.",
+            "",
+        ]
         for kind in kinds:
             cls = endpoints.ENDPOINTS[kind]
             frames = " and ".join(f"`{f}`" for f in cls.frames)
-            out += _kind_block(f'{role}: kind = "{kind}"', cls.summary or (cls.__doc__ or "").split("\n")[0],
-                               cls.keys(role), f"Frames: {frames}.")
+            out += _kind_block(
+                f'{role}: kind = "{kind}"',
+                cls.summary or (cls.__doc__ or "").split("\n")[0],
+                cls.keys(role),
+                f"Frames: {frames}.",
+            )
     out += ["", "## [sail]", "", "Keys of every law:", ""] + _key_table(p.SAIL_KEYS)
     for name, info in laws.LAWS.items():
-        out += _kind_block(f'sail: law = "{name}"', f"{info.summary} ({info.reference})",
-                           p._law_keys(info), "Its own keys, besides those of every law:")
+        out += _kind_block(
+            f'sail: law = "{name}"',
+            f"{info.summary} ({info.reference})",
+            p._law_keys(info),
+            "Its own keys, besides those of every law:",
+        )
     for section in ("path", "coasting"):
         out += ["", f"## [{section}]", ""] + _key_table(p.section_keys(section).values())
-    out += ["", "## [objective]", "", f"`kind` is one of {', '.join(f'`{k}`' for k in objectives.OBJECTIVES)} "
-            "(default `minimum_time`).", ""]
+    out += [
+        "",
+        "## [objective]",
+        "",
+        f"`kind` is one of {', '.join(f'`{k}`' for k in objectives.OBJECTIVES)} (default `minimum_time`).",
+        "",
+    ]
     for kind, objective in objectives.OBJECTIVES.items():
-        out += _kind_block(f'objective: kind = "{kind}"', (objective.__doc__ or "").strip().split("\n")[0],
-                           objective.keys())
+        out += _kind_block(
+            f'objective: kind = "{kind}"', (objective.__doc__ or "").strip().split("\n")[0], objective.keys()
+        )
     out += ["", "## [solver]", ""] + _key_table(p.SOLVER_KEYS)
     return "\n".join(out) + "\n"
 
@@ -88,8 +107,11 @@ def _option_row(action: argparse.Action) -> str:
 
 
 def _parser_block(parser: argparse.ArgumentParser) -> list[str]:
-    rows = [_option_row(a) for a in parser._actions
-            if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction)) and a.help != argparse.SUPPRESS]
+    rows = [
+        _option_row(a)
+        for a in parser._actions
+        if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction)) and a.help != argparse.SUPPRESS
+    ]
     lines = ["", "| argument | meaning |", "|---|---|", *rows] if rows else ["", "No options besides `--help`."]
     if parser.epilog:
         lines += ["", "```text", parser.epilog.strip(), "```"]
@@ -101,11 +123,27 @@ def cli_reference() -> str:
     from esail_opt.cli import build_parser
 
     parser = build_parser()
-    out = ["# Command-line reference", "", "Generated from the argument parser of `esail-opt` (`esail_opt.cli`). "
-           "Every command also answers `--help`.", "", "```text", parser.format_usage().strip(), "```"]
+    out = [
+        "# Command-line reference",
+        "",
+        "Generated from the argument parser of `esail-opt` (`esail_opt.cli`). Every command also answers `--help`.",
+        "",
+        "```text",
+        parser.format_usage().strip(),
+        "```",
+    ]
     out += _parser_block(parser)
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     for name, command in sub.choices.items():
-        out += ["", f"## `esail-opt {name}`", "", _cell(command.description or ""), "", "```text",
-                command.format_usage().strip(), "```", *_parser_block(command)]
+        out += [
+            "",
+            f"## `esail-opt {name}`",
+            "",
+            _cell(command.description or ""),
+            "",
+            "```text",
+            command.format_usage().strip(),
+            "```",
+            *_parser_block(command),
+        ]
     return "\n".join(out) + "\n"

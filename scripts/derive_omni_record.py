@@ -85,8 +85,10 @@ def derive(input_dir: Path, output: Path, sums_file: Path | None) -> dict:
         raise DataError(f"{input_dir}: first record at {c.start:%Y-%m-%dT%H}; expected January 1, hour 0")
     if not np.array_equal(c.hours, np.arange(n, dtype=float)):
         gap = int(np.flatnonzero(np.diff(c.hours) != 1.0)[0])
-        raise DataError(f"{input_dir}: hours not contiguous after hour {c.hours[gap]:.0f} "
-                        f"(next {c.hours[gap + 1]:.0f}); the record stores only its start")
+        raise DataError(
+            f"{input_dir}: hours not contiguous after hour {c.hours[gap]:.0f} "
+            f"(next {c.hours[gap + 1]:.0f}); the record stores only its start"
+        )
     years = sorted({int(f.name[6:10]) for f in c.files})
     expected = read_sums(sums_file) if sums_file is not None else {}
     source_sums = {}
@@ -105,8 +107,8 @@ def derive(input_dir: Path, output: Path, sums_file: Path | None) -> dict:
         "file": output.name,
         "sha256": sha256_file(output),
         "source": "NASA/GSFC OMNI2 hourly merged solar wind at 1 AU (low_res_omni, omni2_YYYY.dat), "
-                  "from NASA's Space Physics Data Facility (SPDF, https://spdf.gsfc.nasa.gov/pub/data/omni/"
-                  "low_res_omni/) / OMNIWeb (https://omniweb.gsfc.nasa.gov/)",
+        "from NASA's Space Physics Data Facility (SPDF, https://spdf.gsfc.nasa.gov/pub/data/omni/"
+        "low_res_omni/) / OMNIWeb (https://omniweb.gsfc.nasa.gov/)",
         "years": [years[0], years[-1]],
         "start": c.start.isoformat(),
         "hours": n,
@@ -118,7 +120,7 @@ def derive(input_dir: Path, output: Path, sums_file: Path | None) -> dict:
             "temperature_k": "uint32, proton temperature in K (OMNI2 word 23, bytes 114-123, F9.0, fill 9999999.)",
         },
         "missing": "a value at or above its fill, or not positive, is stored as the dtype's maximum "
-                   "(65535 for uint16, 4294967295 for uint32); the values are otherwise exactly as printed",
+        "(65535 for uint16, 4294967295 for uint32); the values are otherwise exactly as printed",
         "fraction_present": present,
         "derivation": "scripts/derive_omni_record.py (deterministic zip: timestamps 1980-01-01, deflate level 9)",
         "source_files_sha256": source_sums,
@@ -132,8 +134,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("input", type=Path, help="folder of OMNI2 hourly files omni2_YYYY.dat")
     parser.add_argument("output", type=Path, help="the .npz to write (the provenance .json goes beside it)")
-    parser.add_argument("--sums", type=Path, help="SHA256SUMS of the source files (default: SHA256SUMS in the "
-                        "input folder or its parent, if there is one)")
+    parser.add_argument(
+        "--sums",
+        type=Path,
+        help="SHA256SUMS of the source files (default: SHA256SUMS in the input folder or its parent, if there is one)",
+    )
     args = parser.parse_args(argv)
     sums = args.sums
     if sums is None:

@@ -13,9 +13,16 @@ import ast
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "esail_opt"
-BASE = {"esail_opt", "esail_opt.units", "esail_opt.errors", "esail_opt.backend", "esail_opt.io_atomic", "esail_opt.frozen",
-        "esail_opt.output_folder",
-        "esail_opt.data"}
+BASE = {
+    "esail_opt",
+    "esail_opt.units",
+    "esail_opt.errors",
+    "esail_opt.backend",
+    "esail_opt.io_atomic",
+    "esail_opt.frozen",
+    "esail_opt.output_folder",
+    "esail_opt.data",
+}
 ALLOWED = {  # layer -> the layers it may import
     "base": {"base"},
     "physics": {"base", "physics"},
@@ -68,14 +75,22 @@ def test_every_module_is_in_a_known_layer():
 
 
 def test_no_module_imports_a_layer_above_its_own():
-    wrong = sorted(f"{m} -> {d}" for m, deps in graph().items() for d in deps
-                   if d != "esail_opt" and layer(d) not in ALLOWED[layer(m)] and (m, d) != FACADE)
+    wrong = sorted(
+        f"{m} -> {d}"
+        for m, deps in graph().items()
+        for d in deps
+        if d != "esail_opt" and layer(d) not in ALLOWED[layer(m)] and (m, d) != FACADE
+    )
     assert not wrong, "imports that reach up:\n" + "\n".join(wrong)
 
 
 def test_nothing_imports_the_command_line():
-    wrong = sorted(f"{m} -> {d}" for m, deps in graph().items() for d in deps
-                   if layer(d) == "cli" and layer(m) not in ("cli", "reference"))
+    wrong = sorted(
+        f"{m} -> {d}"
+        for m, deps in graph().items()
+        for d in deps
+        if layer(d) == "cli" and layer(m) not in ("cli", "reference")
+    )
     assert not wrong
 
 
@@ -89,7 +104,7 @@ def test_no_import_circles():
             if d not in g or d == "esail_opt":
                 continue
             if state.get(d) == "open":
-                circles.append(" -> ".join(stack[stack.index(d):] + [d]))
+                circles.append(" -> ".join(stack[stack.index(d) :] + [d]))
             elif d not in state:
                 visit(d, stack + [d])
         state[m] = "done"
@@ -103,6 +118,9 @@ def test_no_import_circles():
 def test_the_acceleration_mapping_exists_once():
     # the control vector becomes an acceleration only in physics/sail_thrust.py: no other module
     # calls a thrust law's acceleration_rtn with a control layout of its own
-    callers = sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py")
-                     if ".law.acceleration_rtn(" in p.read_text(encoding="utf-8"))
+    callers = sorted(
+        str(p.relative_to(PACKAGE))
+        for p in PACKAGE.rglob("*.py")
+        if ".law.acceleration_rtn(" in p.read_text(encoding="utf-8")
+    )
     assert callers == ["physics/sail_thrust.py"], callers

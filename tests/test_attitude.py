@@ -48,6 +48,7 @@ def fig4_run():
 
 # --- shape coefficient and linear model ----------------------------------------------------------------
 
+
 def test_shape_coefficient_at_40_rph_is_computed_0_0053_and_h_matches_eq41():
     # docs/readings.md: Eq. (6) with the log shape gives M ~ 0.0053 at 40 rph, not the printed 0.0026.
     assert SAIL.m_coefficient == pytest.approx(0.0053, abs=2e-4)
@@ -87,6 +88,7 @@ def test_eigenvalues_of_eq43_are_the_two_circular_modes_of_eqs_34_39(m_coef, lam
 
 
 # --- nonlinear model -------------------------------------------------------------------------------------
+
 
 def test_fig4_nonlinear_pitch_never_exceeds_its_initial_5_deg(fig4_run):
     # Bassetto Fig. 4: "The maximum value of alpha_n coincides with alpha_n0" (Omega_x0 = Omega_y0 = 0).
@@ -172,6 +174,7 @@ def test_sail_parameters_out_of_range_name_the_parameter():
 
 # --- torque-free modulation and rigid-tether models (T&J 2017 Sec. 4) -------------------------------------
 
+
 def test_modulation_amplitude_matches_eq39_and_table1_for_small_coning():
     alpha_deg = np.array([10.0, 30.0, 45.0, 60.0])
     maps = modulation_comparison_maps(alpha_deg, [0.01])
@@ -206,16 +209,19 @@ def _straight_tether_quadrature(alpha, tan_cone, amplitude, n_phi=128, n_l=16):
     v_x, v_z = cs.wind_in_sail_frame(alpha)
     c_g, s_g = 1.0 / math.hypot(1.0, tan_cone), tan_cone / math.hypot(1.0, tan_cone)
     x, w = np.polynomial.legendre.leggauss(n_l)
-    l, wl = 0.5 * (x + 1.0), 0.5 * w
-    rho, z = l * c_g, l * s_g
+    arc, wl = 0.5 * (x + 1.0), 0.5 * w  # the fraction of the tether's length
+    rho, z = arc * c_g, arc * s_g
     phi = np.linspace(0.0, 2.0 * math.pi, n_phi, endpoint=False)[:, None]
     g = 1.0 - amplitude * (1.0 + np.cos(phi))  # Eq. (37), branch +
     cp, sp = np.cos(phi), np.sin(phi)
     vpar = v_x * c_g * cp + v_z * s_g
     force = [g * (v_x - vpar * c_g * cp), -g * vpar * c_g * sp, g * (v_z - vpar * s_g)]
     lever = rho * s_g - z * c_g
-    torque = [g * (rho * v_z * sp - vpar * lever * sp),
-              g * (z * v_x - rho * v_z * cp + vpar * lever * cp), -g * rho * v_x * sp]
+    torque = [
+        g * (rho * v_z * sp - vpar * lever * sp),
+        g * (z * v_x - rho * v_z * cp + vpar * lever * cp),
+        -g * rho * v_x * sp,
+    ]
     mean = lambda h: float(np.mean(np.sum(h * wl, axis=1)))
     return np.array([mean(f) for f in force]), np.array([mean(tq) for tq in torque])
 
@@ -247,6 +253,7 @@ def test_conical_hat_without_coning_is_the_flat_sail():
 
 
 # --- plan check --------------------------------------------------------------------------------------------
+
 
 def test_sail_angle_inverts_the_planar_thrust_angle_eq44_on_its_monotonic_branch():
     alpha = np.radians(np.linspace(0.0, 54.73, 200))
@@ -281,18 +288,39 @@ def _circular_plan(law, controls_fn, days=60.0, mesh=30, radius_m=AU_M):
     speed = n_rate * radius_m
     tn = np.linspace(0.0, t_end, 4 * mesh + 1)
     ang = n_rate * tn
-    states = np.vstack([radius_m * np.cos(ang), radius_m * np.sin(ang), 0 * ang,
-                        -speed * np.sin(ang), speed * np.cos(ang), 0 * ang])
+    states = np.vstack(
+        [radius_m * np.cos(ang), radius_m * np.sin(ang), 0 * ang, -speed * np.sin(ang), speed * np.cos(ang), 0 * ang]
+    )
     controls = controls_fn(tau * t_end)
-    sail = {"law": "cone", "characteristic_acceleration_m_s2": 5e-4} if law == "cone" else \
-        {"law": "flat", "characteristic_acceleration_m_s2": 5e-4}
+    sail = (
+        {"law": "cone", "characteristic_acceleration_m_s2": 5e-4}
+        if law == "cone"
+        else {"law": "flat", "characteristic_acceleration_m_s2": 5e-4}
+    )
     layout = ("w_R", "w_T") if law == "cone" else ("n_R", "n_T")
     return NavigationPlan(
-        problem="synthetic", epoch_jd=2451545.0, planar=True, sail=sail, control_layout=layout,
-        segments=(PlanSegment("thrust", 0.0, t_end, "hermite_simpson", 0, tuple([1.0 / mesh] * mesh),
-                              tuple(tau), tuple(map(tuple, controls))),),
-        departure_state=tuple(states[:, 0]), target={"kind": "circular", "radius_m": radius_m},
-        nominal_times_s=tuple(tn), nominal_states=tuple(map(tuple, states)))
+        problem="synthetic",
+        epoch_jd=2451545.0,
+        planar=True,
+        sail=sail,
+        control_layout=layout,
+        segments=(
+            PlanSegment(
+                "thrust",
+                0.0,
+                t_end,
+                "hermite_simpson",
+                0,
+                tuple([1.0 / mesh] * mesh),
+                tuple(tau),
+                tuple(map(tuple, controls)),
+            ),
+        ),
+        departure_state=tuple(states[:, 0]),
+        target={"kind": "circular", "radius_m": radius_m},
+        nominal_times_s=tuple(tn),
+        nominal_states=tuple(map(tuple, states)),
+    )
 
 
 REAL_SAIL = SpinningSail(transverse_inertia_kg_m2=SAIL.tether_axial_inertia_kg_m2 / 1.5)  # I_z = tethers
@@ -350,6 +378,7 @@ def test_earth_mars_plan_at_a_20_deg_cone_asks_more_than_a_flat_sail_can_give(co
 
 
 # --- CLI -------------------------------------------------------------------------------------------------
+
 
 def _run(argv):
     parser = argparse.ArgumentParser()

@@ -26,34 +26,47 @@ def test_a_written_problem_file_is_what_the_command_reads(tmp_path):
 
 
 def _venus():
-    return (es.ProblemBuilder("venus", description="a test transfer")
-            .departure("circular", radius_au=1.0)
-            .arrival("circular", radius_au=0.723)
-            .sail("cone", characteristic_acceleration_mm_s2=1.5))
+    return (
+        es.ProblemBuilder("venus", description="a test transfer")
+        .departure("circular", radius_au=1.0)
+        .arrival("circular", radius_au=0.723)
+        .sail("cone", characteristic_acceleration_mm_s2=1.5)
+    )
 
 
 def test_the_builder_gives_the_problem_the_same_file_gives(tmp_path):
     built = _venus().solver(segments=30).build()
-    (tmp_path / "venus.toml").write_text('name = "venus"\ndescription = "a test transfer"\n'
-                                         '[departure]\nkind = "circular"\nradius_au = 1.0\n'
-                                         '[arrival]\nkind = "circular"\nradius_au = 0.723\n'
-                                         '[sail]\nlaw = "cone"\ncharacteristic_acceleration_mm_s2 = 1.5\n'
-                                         '[solver]\nsegments = 30\n')
+    (tmp_path / "venus.toml").write_text(
+        'name = "venus"\ndescription = "a test transfer"\n'
+        '[departure]\nkind = "circular"\nradius_au = 1.0\n'
+        '[arrival]\nkind = "circular"\nradius_au = 0.723\n'
+        '[sail]\nlaw = "cone"\ncharacteristic_acceleration_mm_s2 = 1.5\n'
+        "[solver]\nsegments = 30\n"
+    )
     assert built.to_dict() == Problem.from_file(tmp_path / "venus.toml").to_dict()
 
 
-@pytest.mark.parametrize("step, message", [
-    (lambda b: b.departure("circle", radius_au=1.0), "departure.kind = 'circle' is not allowed; choose one of: circular"),
-    (lambda b: b.departure("circular", radius_au=-1.0), "departure.radius_au = -1.0 is out of range; allowed: [0.05"),
-    (lambda b: b.departure("circular", radius_au=1.0, body="mars"), "departure.body = 'mars' does not apply"),
-    (lambda b: b.departure("body", body="mars"), "departure.kind = 'body' needs frame = '3d'"),
-    (lambda b: b.sail("conical", characteristic_acceleration_mm_s2=1.0), "sail.law = 'conical' is not allowed"),
-    (lambda b: b.sail("cone", characteristic_acceleration_mm_s2="fast"), "must be a finite number"),
-    (lambda b: b.sail("cone"), "sail.characteristic_acceleration_mm_s2 is required"),
-    (lambda b: b.solver(segments=0), "solver.segments = 0 is out of range; allowed: [4, 2000]"),
-    (lambda b: b.solver(segmentz=40), "unknown key 'solver.segmentz'"),
-    (lambda b: b.objective("shortest"), "objective.kind = 'shortest'"),
-])
+@pytest.mark.parametrize(
+    "step, message",
+    [
+        (
+            lambda b: b.departure("circle", radius_au=1.0),
+            "departure.kind = 'circle' is not allowed; choose one of: circular",
+        ),
+        (
+            lambda b: b.departure("circular", radius_au=-1.0),
+            "departure.radius_au = -1.0 is out of range; allowed: [0.05",
+        ),
+        (lambda b: b.departure("circular", radius_au=1.0, body="mars"), "departure.body = 'mars' does not apply"),
+        (lambda b: b.departure("body", body="mars"), "departure.kind = 'body' needs frame = '3d'"),
+        (lambda b: b.sail("conical", characteristic_acceleration_mm_s2=1.0), "sail.law = 'conical' is not allowed"),
+        (lambda b: b.sail("cone", characteristic_acceleration_mm_s2="fast"), "must be a finite number"),
+        (lambda b: b.sail("cone"), "sail.characteristic_acceleration_mm_s2 is required"),
+        (lambda b: b.solver(segments=0), "solver.segments = 0 is out of range; allowed: [4, 2000]"),
+        (lambda b: b.solver(segmentz=40), "unknown key 'solver.segmentz'"),
+        (lambda b: b.objective("shortest"), "objective.kind = 'shortest'"),
+    ],
+)
 def test_each_section_is_refused_by_name_the_moment_it_is_given(step, message):
     with pytest.raises(ProblemError, match=r"ProblemBuilder\('x'\)") as err:
         step(es.ProblemBuilder("x"))
@@ -62,7 +75,9 @@ def test_each_section_is_refused_by_name_the_moment_it_is_given(step, message):
 
 def test_build_checks_the_sections_against_one_another():
     with pytest.raises(ProblemError, match=r"\[arrival\] is required"):
-        es.ProblemBuilder("x").departure("circular", radius_au=1.0).sail("cone", characteristic_acceleration_mm_s2=1).build()
+        es.ProblemBuilder("x").departure("circular", radius_au=1.0).sail(
+            "cone", characteristic_acceleration_mm_s2=1
+        ).build()
     with pytest.raises(ProblemError, match="sail.cutoff_date = '2031-01-01' needs a dated departure"):
         _venus().sail("cone", characteristic_acceleration_mm_s2=1.5, cutoff_date="2031-01-01").build()
 

@@ -91,17 +91,26 @@ def test_wind_stats_of_a_constant_wind_are_null_with_a_reason_and_no_warnings():
 
 def test_solve_prints_coast_days_and_an_output_folder_does_not_shadow_the_problem(tmp_path):
     for _ in range(2):  # the second run finds a folder named earth_mars in the working directory
-        res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", "earth_mars"],
-                             capture_output=True, text=True, timeout=300, cwd=tmp_path)
+        res = subprocess.run(
+            [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", "earth_mars"],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            cwd=tmp_path,
+        )
         assert res.returncode == 0, res.stderr
-    line, = [ln for ln in res.stdout.splitlines() if ln.startswith("coast arcs")]
+    (line,) = [ln for ln in res.stdout.splitlines() if ln.startswith("coast arcs")]
     assert "day 258." in line and "(88." in line and "days)" in line  # Mengali et al. (2008): an 88-day coast
     assert (tmp_path / "earth_mars" / "plan.json").stat().st_mode & 0o777 != 0o600
 
 
 def test_export_refuses_to_overwrite_its_own_plan(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr
     plan = tmp_path / "plan.json"
     before = plan.read_bytes()

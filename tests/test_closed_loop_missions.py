@@ -33,8 +33,10 @@ def record():
 
 @pytest.fixture(scope="module")
 def plans():
-    return {name: plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))
-            for name in ("earth_mars", "earth_mars_flat", "asteroid_rendezvous", "earth_venus")}
+    return {
+        name: plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))
+        for name in ("earth_mars", "earth_mars_flat", "asteroid_rendezvous", "earth_venus")
+    }
 
 
 # --- sizing -------------------------------------------------------------------------------------------
@@ -62,8 +64,11 @@ def test_the_papers_active_sail_is_a_margin_of_0_4_over_the_design_wind(record):
 
 
 def test_a_sail_the_voltage_cannot_size_is_refused_with_the_limit(record):
-    with pytest.raises(PhysicalRangeError, match=r"sizing design-margin 5: a sail at V0 = 10 kV cannot give 6 x a_c = "
-                                                 r"3 mm/s\^2 even without payload \(at most [0-9.]+ mm/s\^2\)"):
+    with pytest.raises(
+        PhysicalRangeError,
+        match=r"sizing design-margin 5: a sail at V0 = 10 kV cannot give 6 x a_c = "
+        r"3 mm/s\^2 even without payload \(at most [0-9.]+ mm/s\^2\)",
+    ):
         Sizing("design-margin", 5.0).sail(0.5e-3, 10e3)
     with pytest.raises(PhysicalRangeError, match=r"sizing kind = 'huge'; allowed: design-margin, mean-margin"):
         Sizing("huge", 1.0)
@@ -80,8 +85,11 @@ def test_every_law_and_target_flies_every_mode_with_finite_statistics_in_its_own
     s = run_ensemble(plans[name], record, 2, mode, seed=3).summary()
     numbers = [v for k, v in s.items() if isinstance(v, float)]
     assert numbers and all(np.isfinite(numbers)), s
-    expected = {"earth_venus": ("Venus", 6051.8), "earth_mars_flat": ("Mars", 3389.5),
-                "asteroid_rendezvous": (None, DEFAULT_TARGET_RADIUS_M / 1e3)}[name]
+    expected = {
+        "earth_venus": ("Venus", 6051.8),
+        "earth_mars_flat": ("Mars", 3389.5),
+        "asteroid_rendezvous": (None, DEFAULT_TARGET_RADIUS_M / 1e3),
+    }[name]
     if expected[0]:
         assert s["target_body"] == expected[0]
     assert s["target_radius_km"] == pytest.approx(expected[1], rel=1e-3)
@@ -105,11 +113,20 @@ def _fly(plan, record, truth, settings=GuidanceSettings(), n=4, seed=5):
     sail = DEFAULT_SIZING.sail(plan.sail["characteristic_acceleration_m_s2"], 40e3)
     hours = int(np.ceil(plan.t_end_s / 3600)) + 31 * 24
     starts = np.random.default_rng(seed).integers(0, len(record) - hours, n)
-    dens = np.stack([record.density_m3[h:h + hours] for h in starts], axis=1)
-    spd = np.stack([record.speed_m_s[h:h + hours] for h in starts], axis=1)
+    dens = np.stack([record.density_m3[h : h + hours] for h in starts], axis=1)
+    spd = np.stack([record.speed_m_s[h : h + hours] for h in starts], axis=1)
     available = sail.thrust_ratio(sail.max_voltage_v, record.density_m3, record.speed_m_s)
-    r = fly_closed_loop(plan, sail, dens, spd, [[seed, i] for i in range(n)], settings, NavigationModel.exact(),
-                        record_available=available, truth=truth)
+    r = fly_closed_loop(
+        plan,
+        sail,
+        dens,
+        spd,
+        [[seed, i] for i in range(n)],
+        settings,
+        NavigationModel.exact(),
+        record_available=available,
+        truth=truth,
+    )
     ca = closest_approach(r.flight, target_track(plan, r.flight.times_s), MARS)
     return ca, r
 
@@ -146,12 +163,27 @@ def _cli(*args):
 
 def test_navigate_closed_loop_reports_its_truth_sizing_and_target(plans, tmp_path):
     path = save_plan(plans["earth_venus"], tmp_path / "plan.json")
-    res = _cli("navigate", str(path), "--wind", "omni", "--runs", "2", "--mode", "closed-loop", "--pointing-bias-deg", "1",
-               "--thrust-error-fraction", "-0.03", "--json")
+    res = _cli(
+        "navigate",
+        str(path),
+        "--wind",
+        "omni",
+        "--runs",
+        "2",
+        "--mode",
+        "closed-loop",
+        "--pointing-bias-deg",
+        "1",
+        "--thrust-error-fraction",
+        "-0.03",
+        "--json",
+    )
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout)
     assert s["target_body"] == "Venus" and s["mode"] == "closed-loop"
-    assert s["settings"]["truth"]["pointing_bias_deg"] == 1.0 and s["settings"]["truth"]["thrust_error_fraction"] == -0.03
+    assert (
+        s["settings"]["truth"]["pointing_bias_deg"] == 1.0 and s["settings"]["truth"]["thrust_error_fraction"] == -0.03
+    )
     assert s["sizing"]["rule"] == "design-margin 0.4" and abs(s["sizing"]["design_margin"] - 0.4) < 1e-9
     text = _cli("navigate", str(path), "--wind", "omni", "--runs", "2", "--mode", "replan", "--sizing", "paper")
     assert text.returncode == 0, text.stderr
@@ -167,7 +199,10 @@ def test_navigate_refuses_options_of_another_mode_by_name(plans, tmp_path):
     res = _cli("navigate", str(path), "--margin", "0.4", "--sizing", "paper")
     assert res.returncode == 2 and "not allowed with argument --margin" in res.stderr
     res = _cli("navigate", str(path), "--mode", "cruise")
-    assert res.returncode == 2 and "navigation mode = 'cruise'; allowed: passive, active, closed-loop, replan" in res.stderr
+    assert (
+        res.returncode == 2
+        and "navigation mode = 'cruise'; allowed: passive, active, closed-loop, replan" in res.stderr
+    )
 
 
 @pytest.mark.parametrize("name, label", [("earth_venus", "Venus radii"), ("asteroid_rendezvous", "radii of 10,000 km")])

@@ -26,16 +26,19 @@ BLOCKS = [(page, i, code) for page in PAGES_WITH_CODE for i, code in enumerate(p
 
 def test_the_pages_hold_the_five_minute_script():
     five = [code for page, _, code in BLOCKS if page == "README.md" and "earth_venus_fast" in code]
-    assert len(five) == 1 and all(step in five[0] for step in ("es.solve(", "es.save_plan(", "es.load_plan(",
-                                                                  "es.replay(", "es.export_csv(", "es.write_figures("))
+    assert len(five) == 1 and all(
+        step in five[0]
+        for step in ("es.solve(", "es.save_plan(", "es.load_plan(", "es.replay(", "es.export_csv(", "es.write_figures(")
+    )
 
 
 @pytest.mark.parametrize("page, index, code", BLOCKS, ids=[f"{p}-{i}" for p, i, _ in BLOCKS])
 def test_every_python_block_runs_as_written(page, index, code, tmp_path):
     env = {**os.environ, "MPLBACKEND": "Agg"}
     env.pop("ESAIL_OMNI_DIR", None)
-    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env,
-                         timeout=600)
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600
+    )
     assert res.returncode == 0, f"{page} block {index}:\n{res.stderr[-3000:]}"
     assert "Warning" not in res.stderr, f"{page} block {index}:\n{res.stderr[-3000:]}"
     if "earth_venus_fast" in code:  # the five-minute script: a verified transfer, its files and figures
@@ -43,8 +46,15 @@ def test_every_python_block_runs_as_written(page, index, code, tmp_path):
         miss_km = float(re.search(r"replayed arrival miss: ([0-9.]+) km", res.stdout).group(1))
         assert miss_km < 100.0
         folder = tmp_path / "earth_venus_fast"
-        assert {"problem.toml", "plan.json", "plan.csv", "trajectory.png", "controls.png", "sun_distance.png",
-                "replay.png"} <= {p.name for p in folder.iterdir()}
+        assert {
+            "problem.toml",
+            "plan.json",
+            "plan.csv",
+            "trajectory.png",
+            "controls.png",
+            "sun_distance.png",
+            "replay.png",
+        } <= {p.name for p in folder.iterdir()}
 
 
 def test_the_problem_file_reference_names_every_key_kind_and_law():

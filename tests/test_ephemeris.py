@@ -46,16 +46,19 @@ def test_de421_at_j2000_matches_the_rounded_positions_of_test_solve():
 
 
 @needs_jpl
-@pytest.mark.parametrize("name, bound_km", [
-    # Standish's Table 1 (1800-2050) gives for the EM barycentre 20" in longitude, 8" in latitude and
-    # 6000 km in distance, for Mars 40", 2" and 25000 km: errors of order 10^4 km (Earth) to 10^5 km (Mars).
-    # Measured every 30 days over 1950-2050: Earth 16 335 km (1978-05-04; longitude 22" at most, rms 8.5"),
-    # Mars 101 691 km (2005-06-11; longitude 101" at most, rms 30", distance 38 000 km at most). The bounds
-    # are a little above the measured values. (Mars' worst longitude error is about 2.5 times the table's
-    # typical 40"; its rms is within it.)
-    ("earth", 18_000.0),
-    ("mars", 110_000.0),
-])
+@pytest.mark.parametrize(
+    "name, bound_km",
+    [
+        # Standish's Table 1 (1800-2050) gives for the EM barycentre 20" in longitude, 8" in latitude and
+        # 6000 km in distance, for Mars 40", 2" and 25000 km: errors of order 10^4 km (Earth) to 10^5 km (Mars).
+        # Measured every 30 days over 1950-2050: Earth 16 335 km (1978-05-04; longitude 22" at most, rms 8.5"),
+        # Mars 101 691 km (2005-06-11; longitude 101" at most, rms 30", distance 38 000 km at most). The bounds
+        # are a little above the measured values. (Mars' worst longitude error is about 2.5 times the table's
+        # typical 40"; its rms is within it.)
+        ("earth", 18_000.0),
+        ("mars", 110_000.0),
+    ],
+)
 def test_standish_against_de421_1950_to_2050(name, bound_km):
     from esail_opt.astro import ephemeris, jpl
 
@@ -112,7 +115,10 @@ def test_de421_without_the_packages_says_what_to_install(monkeypatch):
     from esail_opt.astro import jpl
 
     monkeypatch.setattr(jpl, "available", lambda: False)
-    with pytest.raises(ProblemError, match=r"ephemeris = 'de421' needs the optional packages.*install esail_opt\[jpl\] \(jplephem, de421\)"):
+    with pytest.raises(
+        ProblemError,
+        match=r"ephemeris = 'de421' needs the optional packages.*install esail_opt\[jpl\] \(jplephem, de421\)",
+    ):
         Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="de421"'])
 
 
@@ -129,7 +135,9 @@ def test_old_plans_without_the_ephemeris_field_mean_standish():
     x_old = target_state({"kind": "planet", "name": "mars"}, 2462745.5, 86400.0)
     r, v = planet_state("mars", 2462746.5)
     np.testing.assert_allclose(x_old, np.concatenate([r, v]))
-    np.testing.assert_allclose(target_state({"kind": "planet", "name": "mars", "ephemeris": "standish"}, 2462745.5, 86400.0), x_old)
+    np.testing.assert_allclose(
+        target_state({"kind": "planet", "name": "mars", "ephemeris": "standish"}, 2462745.5, 86400.0), x_old
+    )
 
 
 @needs_jpl

@@ -38,8 +38,10 @@ def wind(plan):
     rec = embedded_omni(gaps="stack")
     n_hours = int(np.ceil(plan.t_end_s / 3600.0 - 1e-9))
     starts = np.random.default_rng(7).integers(0, len(rec) - n_hours, 6)
-    return (np.stack([rec.density_m3[s:s + n_hours] for s in starts], axis=1),
-            np.stack([rec.speed_m_s[s:s + n_hours] for s in starts], axis=1))
+    return (
+        np.stack([rec.density_m3[s : s + n_hours] for s in starts], axis=1),
+        np.stack([rec.speed_m_s[s : s + n_hours] for s in starts], axis=1),
+    )
 
 
 @pytest.fixture(autouse=True)
@@ -59,11 +61,34 @@ def per_step_flight(plan, sail, density, speed, mode, reference):
     hourly = np.isclose(np.mod(t[1:], 3600.0), 0.0, atol=1e-6)
     ref = np.zeros(t.size) if reference is None else reference
     n = density.shape[1]
-    z0 = np.vstack([np.repeat(np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
-                                              np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s, [0.0]])[:, None], n, axis=1),
-                    np.full((1, n), sail.nominal_voltage_v)])
-    per_step = (u0, um, u1, on.astype(float)[None], (np.diff(t) / CANONICAL.time_s)[None], hourly.astype(float)[None], ref[1:][None])
-    traj = flight._integrate_per_step(flight._step_function(plan, sail, mode == "active"), z0, per_step, density[row], speed[row])
+    z0 = np.vstack(
+        [
+            np.repeat(
+                np.concatenate(
+                    [
+                        np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
+                        np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s,
+                        [0.0],
+                    ]
+                )[:, None],
+                n,
+                axis=1,
+            ),
+            np.full((1, n), sail.nominal_voltage_v),
+        ]
+    )
+    per_step = (
+        u0,
+        um,
+        u1,
+        on.astype(float)[None],
+        (np.diff(t) / CANONICAL.time_s)[None],
+        hourly.astype(float)[None],
+        ref[1:][None],
+    )
+    traj = flight._integrate_per_step(
+        flight._step_function(plan, sail, mode == "active"), z0, per_step, density[row], speed[row]
+    )
     x = traj[:, :7].copy()
     x[:, :3] *= CANONICAL.length_m
     x[:, 3:] *= CANONICAL.speed_m_s
@@ -71,7 +96,9 @@ def per_step_flight(plan, sail, density, speed, mode, reference):
 
 
 def assert_same_flight(states, volts, ref_states, ref_volts):
-    scale = np.abs(ref_states).max(axis=0, keepdims=True)  # per component and spacecraft: rounding, relative to the size
+    scale = np.abs(ref_states).max(
+        axis=0, keepdims=True
+    )  # per component and spacecraft: rounding, relative to the size
     assert np.all(np.abs(states - ref_states) <= 1e-9 * scale + 1e-300)
     np.testing.assert_array_equal(volts, ref_volts)
 
@@ -124,17 +151,25 @@ def test_kernel_is_cached_on_disk_and_shared_by_concurrent_processes(plan, sail,
     """)
     env = {**os.environ, flight_kernel.CACHE_ENV: str(cache), "PYTHONPATH": str(ROOT)}
     env.pop(flight_kernel.NO_COMPILE_ENV, None)
-    procs = [subprocess.Popen([sys.executable, "-c", script], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for _ in range(2)]  # both start with an empty cache
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", script], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        )
+        for _ in range(2)
+    ]  # both start with an empty cache
     outs = [p.communicate(timeout=300) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
     assert outs[0][0] == outs[1][0]
     libs = sorted((cache / "flight_kernels").iterdir())
-    assert len(libs) == 2 and all(p.name.startswith("flight_") and p.suffix == ".so" for p in libs)  # passive, active; no temp files left
+    assert len(libs) == 2 and all(
+        p.name.startswith("flight_") and p.suffix == ".so" for p in libs
+    )  # passive, active; no temp files left
     stamps = {p: p.stat().st_mtime_ns for p in libs}
     again = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0 and again.stdout == outs[0][0]
-    assert {p: p.stat().st_mtime_ns for p in sorted((cache / "flight_kernels").iterdir())} == stamps  # loaded, not rebuilt
+    assert {
+        p: p.stat().st_mtime_ns for p in sorted((cache / "flight_kernels").iterdir())
+    } == stamps  # loaded, not rebuilt
 
 
 def test_cache_location_follows_the_environment(monkeypatch, tmp_path):

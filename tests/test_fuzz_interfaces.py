@@ -25,20 +25,50 @@ from esail_opt.ocp.problem import EndpointSpec, Problem, SailSpec, SolverSpec
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 OUTCOMES: Counter = Counter()
 BASE = Problem.from_file(PROBLEMS / "earth_mars.toml")
-SETTINGS = dict(derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                                         HealthCheck.function_scoped_fixture])
+SETTINGS = dict(
+    derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture]
+)
 
-numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=32), st.integers(-10**20, 10**20),
-                    st.sampled_from([0, -1, 1e-300, 1e300, 0.5, 1.0, 2.0, 30.0, 1e6]))
-words = st.one_of(st.text(max_size=8), st.sampled_from(["nan", "inf", "-inf", "true", "false", "[1, 2]", '"x"', "2030-01-01",
-                                                         "2030-13-45", "1e9999", "0x10", ""]))
-keys = st.sampled_from(["sail.characteristic_acceleration_mm_s2", "sail.max_cone_angle_deg", "sail.law", "sail.foo",
-                        "arrival.radius_au", "arrival.body", "departure.date", "solver.segments", "solver.max_tf_days",
-                        "coasting.allowed", "foo.bar", "solver", "name", "", "sail.", ".x", "objective.kind"])
+numbers = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=32),
+    st.integers(-(10**20), 10**20),
+    st.sampled_from([0, -1, 1e-300, 1e300, 0.5, 1.0, 2.0, 30.0, 1e6]),
+)
+words = st.one_of(
+    st.text(max_size=8),
+    st.sampled_from(
+        ["nan", "inf", "-inf", "true", "false", "[1, 2]", '"x"', "2030-01-01", "2030-13-45", "1e9999", "0x10", ""]
+    ),
+)
+keys = st.sampled_from(
+    [
+        "sail.characteristic_acceleration_mm_s2",
+        "sail.max_cone_angle_deg",
+        "sail.law",
+        "sail.foo",
+        "arrival.radius_au",
+        "arrival.body",
+        "departure.date",
+        "solver.segments",
+        "solver.max_tf_days",
+        "coasting.allowed",
+        "foo.bar",
+        "solver",
+        "name",
+        "",
+        "sail.",
+        ".x",
+        "objective.kind",
+    ]
+)
 
 
-PLAUSIBLE = {"sail.characteristic_acceleration_mm_s2": (0.05, 5.0), "sail.max_cone_angle_deg": (1.0, 80.0),
-             "arrival.radius_au": (0.3, 6.0), "solver.max_tf_days": (100.0, 9000.0)}
+PLAUSIBLE = {
+    "sail.characteristic_acceleration_mm_s2": (0.05, 5.0),
+    "sail.max_cone_angle_deg": (1.0, 80.0),
+    "arrival.radius_au": (0.3, 6.0),
+    "solver.max_tf_days": (100.0, 9000.0),
+}
 
 
 @st.composite
@@ -59,8 +89,18 @@ def grid_specs(draw):
     elif form == "list":
         rest = ",".join(str(draw(st.one_of(numbers, words))) for _ in range(draw(st.integers(0, 5))))
     elif form == "toml":
-        rest = json.dumps(draw(st.lists(st.one_of(numbers.filter(lambda v: not (isinstance(v, float) and not math.isfinite(v))),
-                                                    st.text(max_size=5), st.booleans()), max_size=4)))
+        rest = json.dumps(
+            draw(
+                st.lists(
+                    st.one_of(
+                        numbers.filter(lambda v: not (isinstance(v, float) and not math.isfinite(v))),
+                        st.text(max_size=5),
+                        st.booleans(),
+                    ),
+                    max_size=4,
+                )
+            )
+        )
     else:
         rest = draw(words)
     return f"{key}={rest}" if draw(st.booleans()) or form != "raw" else rest
@@ -85,8 +125,19 @@ def test_fuzzed_sweep_grids_are_axes_or_problem_errors(spec):
 
 
 option_values = st.one_of(numbers.map(str), words)
-NAV_OPTIONS = ["--runs", "--seed", "--voltage-kv", "--margin", "--replan-threshold-km", "--mode", "--wind", "--scheduler",
-               "--checkpoint", "--out", "--bogus"]
+NAV_OPTIONS = [
+    "--runs",
+    "--seed",
+    "--voltage-kv",
+    "--margin",
+    "--replan-threshold-km",
+    "--mode",
+    "--wind",
+    "--scheduler",
+    "--checkpoint",
+    "--out",
+    "--bogus",
+]
 
 
 @settings(max_examples=150, **SETTINGS)
@@ -144,8 +195,11 @@ def test_fuzzed_warm_start_files_load_or_raise_esail_error(tmp_path_factory, sav
     which = data.draw(st.sampled_from(["json", "npz", "npz_bytes", "missing", "json_bytes"]))
     if which == "json":
         how = data.draw(st.sampled_from(["drop", "summary", "phases", "problem"]))
-        (target / "solution.json").write_text(_corrupt_json((target / "solution.json").read_text(), how,
-                                                            lambda options: data.draw(st.sampled_from(options))))
+        (target / "solution.json").write_text(
+            _corrupt_json(
+                (target / "solution.json").read_text(), how, lambda options: data.draw(st.sampled_from(options))
+            )
+        )
     elif which == "npz":
         raw = (target / "solution.npz").read_bytes()
         (target / "solution.npz").write_bytes(raw[: data.draw(st.integers(0, len(raw)))])
@@ -185,8 +239,13 @@ def test_fuzzed_problems_built_in_python_validate_or_raise_problem_error(data):
     else:
         dep, arr, sail, solver, frame = _hostile_problem(data)
     try:
-        problem = Problem(frame=frame, departure=EndpointSpec(**dep), arrival=EndpointSpec(**arr), sail=SailSpec(**sail),
-                          solver=SolverSpec(**solver))
+        problem = Problem(
+            frame=frame,
+            departure=EndpointSpec(**dep),
+            arrival=EndpointSpec(**arr),
+            sail=SailSpec(**sail),
+            solver=SolverSpec(**solver),
+        )
     except ProblemError as exc:
         assert str(exc).startswith("<python>: "), exc
         OUTCOMES["python problem: ProblemError"] += 1
@@ -199,20 +258,59 @@ def _hostile_problem(data):
     dep = {"kind": data.draw(st.sampled_from(["circular", "body", "state", "distance", "circle", None, 3]))}
     arr = {"kind": data.draw(st.sampled_from(["circular", "distance", "elements", "body", "flyby", None]))}
     for spec in (dep, arr):
-        for key in data.draw(st.lists(st.sampled_from(["radius_au", "body", "date", "window_days", "position_au",
-                                                       "velocity_km_s", "semi_major_axis_au", "epoch"]), max_size=3)):
+        for key in data.draw(
+            st.lists(
+                st.sampled_from(
+                    [
+                        "radius_au",
+                        "body",
+                        "date",
+                        "window_days",
+                        "position_au",
+                        "velocity_km_s",
+                        "semi_major_axis_au",
+                        "epoch",
+                    ]
+                ),
+                max_size=3,
+            )
+        ):
             spec[key] = data.draw(spec_values)
-    sail = {k: data.draw(spec_values) for k in data.draw(st.lists(st.sampled_from(
-        ["law", "characteristic_acceleration_mm_s2", "max_cone_angle_deg", "radial_exponent", "max_voltage_kv",
-         "payload_fraction", "force_ratio_k", "p_coefficient"]), max_size=4))}
-    solver = {k: data.draw(st.one_of(st.integers(-5, 5000), numbers)) for k in data.draw(st.lists(st.sampled_from(
-        ["segments", "tol", "max_tf_days", "radau_degree", "multistart"]), max_size=2))}
+    sail = {
+        k: data.draw(spec_values)
+        for k in data.draw(
+            st.lists(
+                st.sampled_from(
+                    [
+                        "law",
+                        "characteristic_acceleration_mm_s2",
+                        "max_cone_angle_deg",
+                        "radial_exponent",
+                        "max_voltage_kv",
+                        "payload_fraction",
+                        "force_ratio_k",
+                        "p_coefficient",
+                    ]
+                ),
+                max_size=4,
+            )
+        )
+    }
+    solver = {
+        k: data.draw(st.one_of(st.integers(-5, 5000), numbers))
+        for k in data.draw(
+            st.lists(st.sampled_from(["segments", "tol", "max_tf_days", "radau_degree", "multistart"]), max_size=2)
+        )
+    }
     frame = data.draw(st.sampled_from(["planar", "3d", "4d", 1]))
     return dep, arr, sail, solver, frame
 
 
 def test_zz_print_the_fuzz_counts():
     total = sum(OUTCOMES.values())
-    print(f"\nnew-interface inputs tried: {total}; " + ", ".join(f"{k}: {v}" for k, v in sorted(OUTCOMES.items())) +
-          "; other exceptions: 0")
+    print(
+        f"\nnew-interface inputs tried: {total}; "
+        + ", ".join(f"{k}: {v}" for k, v in sorted(OUTCOMES.items()))
+        + "; other exceptions: 0"
+    )
     assert total >= 500

@@ -18,18 +18,54 @@ from esail_opt.errors import DataError
 from esail_opt.wind.omni import WindRecord, read_omni
 
 # NASA's record, (count, kind, width, decimals) from omni2_format.txt: 327 characters
-_FORMAT = [(2, "I", 4, 0), (1, "I", 3, 0), (1, "I", 5, 0), (2, "I", 3, 0), (2, "I", 4, 0), (14, "F", 6, 1),
-           (1, "F", 9, 0), (1, "F", 6, 1), (1, "F", 6, 0), (2, "F", 6, 1), (1, "F", 6, 3), (1, "F", 6, 2),
-           (1, "F", 9, 0), (1, "F", 6, 1), (1, "F", 6, 0), (2, "F", 6, 1), (1, "F", 6, 3), (2, "F", 7, 2),
-           (1, "F", 6, 1), (1, "I", 3, 0), (1, "I", 4, 0), (1, "I", 6, 0), (1, "I", 5, 0), (1, "F", 10, 2),
-           (5, "F", 9, 2), (1, "I", 3, 0), (1, "I", 4, 0), (2, "F", 6, 1), (2, "I", 6, 0), (1, "F", 5, 1)]
+_FORMAT = [
+    (2, "I", 4, 0),
+    (1, "I", 3, 0),
+    (1, "I", 5, 0),
+    (2, "I", 3, 0),
+    (2, "I", 4, 0),
+    (14, "F", 6, 1),
+    (1, "F", 9, 0),
+    (1, "F", 6, 1),
+    (1, "F", 6, 0),
+    (2, "F", 6, 1),
+    (1, "F", 6, 3),
+    (1, "F", 6, 2),
+    (1, "F", 9, 0),
+    (1, "F", 6, 1),
+    (1, "F", 6, 0),
+    (2, "F", 6, 1),
+    (1, "F", 6, 3),
+    (2, "F", 7, 2),
+    (1, "F", 6, 1),
+    (1, "I", 3, 0),
+    (1, "I", 4, 0),
+    (1, "I", 6, 0),
+    (1, "I", 5, 0),
+    (1, "F", 10, 2),
+    (5, "F", 9, 2),
+    (1, "I", 3, 0),
+    (1, "I", 4, 0),
+    (2, "F", 6, 1),
+    (2, "I", 6, 0),
+    (1, "F", 5, 1),
+]
 WIDTHS = [(k, w, d) for n, k, w, d in _FORMAT for _ in range(n)]
 STARTS = np.concatenate([[0], np.cumsum([w for _, w, _ in WIDTHS])]).tolist()
 READ = {0: "year", 1: "doy", 2: "hour", 22: "temperature", 23: "density", 24: "speed"}
-NEAR_FILL = {22: ["9999999.", "9950000.", "9899999."], 23: ["999.9", "999.8", "990.0", "989.9"],
-             24: ["9999.", "9998.", "9900.", "9899."]}
-OUT_OF_RANGE = {0: ["1900", "2200", "  -1"], 1: [" 367", "   0", " 366", " -12"], 2: [" 24", " -1", " 99"],
-                22: ["     -10.", "       0."], 23: [" 600.0", "   0.0", "  -1.0"], 24: ["    2.", " 3500.", " -400."]}
+NEAR_FILL = {
+    22: ["9999999.", "9950000.", "9899999."],
+    23: ["999.9", "999.8", "990.0", "989.9"],
+    24: ["9999.", "9998.", "9900.", "9899."],
+}
+OUT_OF_RANGE = {
+    0: ["1900", "2200", "  -1"],
+    1: [" 367", "   0", " 366", " -12"],
+    2: [" 24", " -1", " 99"],
+    22: ["     -10.", "       0."],
+    23: [" 600.0", "   0.0", "  -1.0"],
+    24: ["    2.", " 3500.", " -400."],
+}
 
 
 def record(i: int) -> str:
@@ -61,16 +97,31 @@ def corruption(draw):
     if whole == "binary":
         return "binary", draw(st.binary(min_size=1, max_size=2000))
     for _ in range(draw(st.integers(1, 3))):
-        kind = draw(st.sampled_from(["truncate", "extend", "delete column", "duplicate column", "random bytes",
-                                     "random digits", "near fill", "out of range", "swap lines", "delete line",
-                                     "duplicate line", "non-utf8"]))
+        kind = draw(
+            st.sampled_from(
+                [
+                    "truncate",
+                    "extend",
+                    "delete column",
+                    "duplicate column",
+                    "random bytes",
+                    "random digits",
+                    "near fill",
+                    "out of range",
+                    "swap lines",
+                    "delete line",
+                    "duplicate line",
+                    "non-utf8",
+                ]
+            )
+        )
         kinds.append(kind)
         k = draw(st.integers(0, len(lines) - 1))
         line = lines[k]
         if not line and kind not in ("swap lines", "delete line", "duplicate line"):
             kind = "extend"
         if kind == "truncate":
-            lines[k] = line[:draw(st.integers(0, len(line) - 1))]
+            lines[k] = line[: draw(st.integers(0, len(line) - 1))]
         elif kind == "extend":
             lines[k] = line + draw(st.text(st.sampled_from(" 0123456789.-"), min_size=1, max_size=12))
         elif kind in ("delete column", "duplicate column"):
@@ -79,10 +130,13 @@ def corruption(draw):
             lines[k] = line[:a] + line[b:] if kind == "delete column" else line[:b] + line[a:b] + line[b:]
         elif kind in ("random bytes", "random digits"):
             pos = draw(st.integers(0, max(0, len(line) - 1)))
-            alphabet = st.characters(min_codepoint=0, max_codepoint=0x2FF) if kind == "random bytes" \
+            alphabet = (
+                st.characters(min_codepoint=0, max_codepoint=0x2FF)
+                if kind == "random bytes"
                 else st.sampled_from("0123456789 .-+")
+            )
             new = draw(st.text(alphabet, min_size=1, max_size=6))
-            lines[k] = line[:pos] + new + line[pos + len(new):]
+            lines[k] = line[:pos] + new + line[pos + len(new) :]
         elif kind in ("near fill", "out of range"):
             j = draw(st.sampled_from(sorted(NEAR_FILL if kind == "near fill" else OUT_OF_RANGE)))
             text = draw(st.sampled_from((NEAR_FILL if kind == "near fill" else OUT_OF_RANGE)[j]))
@@ -118,8 +172,13 @@ def check_record(r: WindRecord) -> None:
     assert np.all(s.speed_m_s >= 50e3) and np.all(s.speed_m_s <= 3000e3) and np.all(s.density_m3 <= 500e6)
 
 
-@settings(derandomize=True, max_examples=EXAMPLES, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@settings(
+    derandomize=True,
+    max_examples=EXAMPLES,
+    deadline=None,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
 @given(case=corruption())
 def test_corrupted_files_give_a_valid_record_or_a_data_error(tmp_path, case):
     kinds, data = case
@@ -150,8 +209,10 @@ def test_report_fuzz_outcomes():
     if not OUTCOMES:
         pytest.skip("the fuzz test did not run")
     total = OUTCOMES["valid"] + OUTCOMES["DataError"]
-    print(f"\nOMNI2 fuzz: {total} inputs tried: {OUTCOMES['valid']} valid WindRecord, {OUTCOMES['DataError']} "
-          "DataError, 0 other exceptions")
+    print(
+        f"\nOMNI2 fuzz: {total} inputs tried: {OUTCOMES['valid']} valid WindRecord, {OUTCOMES['DataError']} "
+        "DataError, 0 other exceptions"
+    )
     print(f"  {'corruption (in how many inputs)':34s} {'valid':>6s} {'DataError':>10s}")
     for kind in sorted({k[0] for k in OUTCOMES if isinstance(k, tuple)}):
         print(f"  {kind:34s} {OUTCOMES[kind, 'valid']:6d} {OUTCOMES[kind, 'DataError']:10d}")

@@ -55,8 +55,18 @@ def _paths(node, prefix=()) -> list[tuple]:
 
 
 VALUES = {
-    "null": None, "string": "12.5", "negative": -1.0, "huge": 1e300, "nan_string": "NaN", "nested": [[[1.0]]],
-    "true": True, "zero": 0, "empty_dict": {}, "empty_list": [], "tiny": 1e-300, "big_int": 10**30,
+    "null": None,
+    "string": "12.5",
+    "negative": -1.0,
+    "huge": 1e300,
+    "nan_string": "NaN",
+    "nested": [[[1.0]]],
+    "true": True,
+    "zero": 0,
+    "empty_dict": {},
+    "empty_list": [],
+    "tiny": 1e-300,
+    "big_int": 10**30,
 }
 OPS = ("delete", "shorten", "lengthen", "nudge", "negate", "times_1e3", *VALUES)
 
@@ -111,11 +121,15 @@ def plan_inputs(draw):
     if kind == "bytes":
         for _ in range(draw(st.integers(1, 4))):
             pos = draw(st.integers(0, len(text) - 1))
-            text[pos:pos + draw(st.integers(0, 3))] = draw(st.binary(min_size=0, max_size=3).filter(lambda b: b.isascii()))
+            text[pos : pos + draw(st.integers(0, 3))] = draw(
+                st.binary(min_size=0, max_size=3).filter(lambda b: b.isascii())
+            )
         return kind, bytes(text)
     if kind == "non_utf8":
         pos = draw(st.integers(0, len(text)))
-        return kind, bytes(text[:pos]) + draw(st.sampled_from([b"\xff", b"\xc3\x28", b"\x80\x80", b"\xed\xa0\x80"])) + bytes(text[pos:])
+        return kind, bytes(text[:pos]) + draw(
+            st.sampled_from([b"\xff", b"\xc3\x28", b"\x80\x80", b"\xed\xa0\x80"])
+        ) + bytes(text[pos:])
     if kind == "empty":
         return kind, b""
     return kind, None
@@ -138,8 +152,13 @@ def test_fuzzed_plan_files_load_replay_export_or_raise_plan_error():
         original_hash = hashlib.sha256(original.read_bytes()).hexdigest()
         counter = iter(range(10**9))
 
-        @settings(derandomize=True, max_examples=EXAMPLES, deadline=None, database=None,
-                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+        @settings(
+            derandomize=True,
+            max_examples=EXAMPLES,
+            deadline=None,
+            database=None,
+            suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+        )
         @given(plan_inputs())
         def run(case):
             kind, data = case
@@ -181,9 +200,11 @@ def test_fuzzed_plan_files_load_replay_export_or_raise_plan_error():
         assert hashlib.sha256(original.read_bytes()).hexdigest() == original_hash
     total = sum(outcomes.values())
     loaded = sum(v for k, v in outcomes.items() if "loaded" in k)
-    print(f"\nfuzzed plan inputs: {total} tried; {loaded} loaded "
-          f"({sum(v for k, v in outcomes.items() if 'replayed' in k)} replayed and exported), "
-          f"{total - loaded} PlanError at load")
+    print(
+        f"\nfuzzed plan inputs: {total} tried; {loaded} loaded "
+        f"({sum(v for k, v in outcomes.items() if 'replayed' in k)} replayed and exported), "
+        f"{total - loaded} PlanError at load"
+    )
     for key in sorted(outcomes):
         print(f"  {key}: {outcomes[key]}")
     assert total >= 100

@@ -21,9 +21,14 @@ SHIPPED = {p.stem: p.read_bytes() for p in shipped_problems()}
 OUTCOMES: Counter = Counter()
 
 hostile_values = st.one_of(
-    st.none().map(lambda _: "null"), st.text(max_size=12), st.booleans(), st.integers(-10**12, 10**12),
-    st.floats(allow_nan=False, allow_infinity=False, width=32), st.sampled_from([1e308, -1e308, 0.0, -1.0, 1e-300]),
-    st.lists(st.integers(-5, 5), max_size=4), st.dictionaries(st.sampled_from(["a", "kind", "tol"]), st.integers(), max_size=2),
+    st.none().map(lambda _: "null"),
+    st.text(max_size=12),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=False, allow_infinity=False, width=32),
+    st.sampled_from([1e308, -1e308, 0.0, -1.0, 1e-300]),
+    st.lists(st.integers(-5, 5), max_size=4),
+    st.dictionaries(st.sampled_from(["a", "kind", "tol"]), st.integers(), max_size=2),
 )
 
 
@@ -102,15 +107,28 @@ def test_folders_missing_files_and_overrides_are_refused(tmp_path):
         Problem.from_file(tmp_path)
     with pytest.raises(ProblemError, match="not found"):
         Problem.from_file(tmp_path / "none.toml")
-    (tmp_path / "latin1.toml").write_bytes("name = \"Erd\xe9\"\n".encode("latin-1"))
+    (tmp_path / "latin1.toml").write_bytes('name = "Erd\xe9"\n'.encode("latin-1"))
     with pytest.raises(ProblemError, match="UTF-8"):
         Problem.from_file(tmp_path / "latin1.toml")
     base = shipped_problems()[0]
-    state_at_the_sun = ['departure.kind="state"', "departure.position_au=[0, 0, 0]", "departure.velocity_km_s=[0, 30, 0]",
-                        'departure.date="2030-01-01"']
-    for bad in (["solver.segments"], ["solver.segments="], ["nosuch.key=1"], ["solver.segments=1e9"], ['name="a\\nb"'],
-                state_at_the_sun, ["solver.ipopt={file_print_level=5}"], ["solver.ipopt={tol=1e6}"],
-                ['solver.ipopt={output_file="x"}'], ["solver.print_level=99"]):
+    state_at_the_sun = [
+        'departure.kind="state"',
+        "departure.position_au=[0, 0, 0]",
+        "departure.velocity_km_s=[0, 30, 0]",
+        'departure.date="2030-01-01"',
+    ]
+    for bad in (
+        ["solver.segments"],
+        ["solver.segments="],
+        ["nosuch.key=1"],
+        ["solver.segments=1e9"],
+        ['name="a\\nb"'],
+        state_at_the_sun,
+        ["solver.ipopt={file_print_level=5}"],
+        ["solver.ipopt={tol=1e6}"],
+        ['solver.ipopt={output_file="x"}'],
+        ["solver.print_level=99"],
+    ):
         with pytest.raises(EsailError):
             Problem.from_file(base, bad)
     OUTCOMES["ProblemError"] += 10
@@ -118,6 +136,9 @@ def test_folders_missing_files_and_overrides_are_refused(tmp_path):
 
 def test_zz_print_the_fuzz_counts():
     total = sum(OUTCOMES.values())
-    print(f"\nproblem files tried: {total}; " + ", ".join(f"{k}: {v}" for k, v in sorted(OUTCOMES.items())) +
-          "; other exceptions: 0")
+    print(
+        f"\nproblem files tried: {total}; "
+        + ", ".join(f"{k}: {v}" for k, v in sorted(OUTCOMES.items()))
+        + "; other exceptions: 0"
+    )
     assert total >= 130

@@ -8,7 +8,6 @@ import pytest
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import PhysicalRangeError, PlanError
 from esail_opt.nav.arrival import MARS, MARS_RADIUS_M, closest_approach, target_track
-from esail_opt.nav.truth import TruthModel
 from esail_opt.nav.closed_loop import GuidanceSettings, fly_closed_loop, voltage_for_ratio
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.guidance import build_guidance, plan_pitch_rad
@@ -16,6 +15,7 @@ from esail_opt.nav.montecarlo import run_ensemble
 from esail_opt.nav.navigation_model import NavigationModel
 from esail_opt.nav.plan import plan_from_solution
 from esail_opt.nav.sail_in_wind import SailInWind
+from esail_opt.nav.truth import TruthModel
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solve import solve
 from esail_opt.physics.baseline import DESIGN_WIND
@@ -78,7 +78,9 @@ def test_accelerometer_bias_bends_the_estimate_as_a_parabola_fit_by_a_line():
 
 
 def test_navigation_model_refuses_values_out_of_range():
-    with pytest.raises(PhysicalRangeError, match=r"position_sigma_km = -1.0 is out of range; allowed: \[0.0, 100000.0\]"):
+    with pytest.raises(
+        PhysicalRangeError, match=r"position_sigma_km = -1.0 is out of range; allowed: \[0.0, 100000.0\]"
+    ):
         NavigationModel(position_sigma_km=-1.0)
     with pytest.raises(PhysicalRangeError, match=r"window_fixes = 1; allowed: a whole number in \[2, 100\]"):
         NavigationModel(window_fixes=1)
@@ -121,8 +123,11 @@ def test_guidance_refuses_by_name_a_law_whose_control_it_cannot_re_solve(plan, m
     from esail_opt.physics import laws
 
     monkeypatch.setitem(laws.LAWS, "cone", dataclasses.replace(laws.LAWS["cone"], guidance=False))
-    with pytest.raises(PlanError, match=r"closed-loop guidance cannot re-solve the controls of law 'cone'; it flies "
-                                        r"plans of: flat, shaped, coned"):
+    with pytest.raises(
+        PlanError,
+        match=r"closed-loop guidance cannot re-solve the controls of law 'cone'; it flies "
+        r"plans of: flat, shaped, coned",
+    ):
         build_guidance(plan, 1.4)
 
 
@@ -130,8 +135,11 @@ def test_a_sail_normal_plan_gets_commands_within_its_largest_thrust_angle(plan):
     import dataclasses
 
     a_c = plan.sail["characteristic_acceleration_m_s2"]
-    flat = dataclasses.replace(plan, sail={"law": "flat", "characteristic_acceleration_m_s2": a_c, "radial_exponent": 1.0},
-                               control_layout=("n_R", "n_T"))
+    flat = dataclasses.replace(
+        plan,
+        sail={"law": "flat", "characteristic_acceleration_m_s2": a_c, "radial_exponent": 1.0},
+        control_layout=("n_R", "n_T"),
+    )
     g = build_guidance(flat, 1.4)
     # Bassetto et al. 2019 Eq. (7): F ~ r + (r . n) n, so at a pitch alpha the thrust leaves the Sun line by
     # psi with tan psi = sin(alpha) cos(alpha) / (1 + cos^2 alpha); the guidance turns the sail as far as the plan does
@@ -151,8 +159,17 @@ def test_closed_loop_in_the_design_wind_meets_the_target(plan, sail, guidance):
     n_hours = int(np.ceil(guidance.grid_s[-1] / 3600))
     dens = np.full((n_hours, 2), DESIGN_WIND.density_m3)
     spd = np.full((n_hours, 2), DESIGN_WIND.speed_m_s)
-    r = fly_closed_loop(plan, sail, dens, spd, [[0, 0], [0, 1]], GuidanceSettings(), NavigationModel.exact(),
-                        guidance=guidance, truth=TruthModel.ideal())
+    r = fly_closed_loop(
+        plan,
+        sail,
+        dens,
+        spd,
+        [[0, 0], [0, 1]],
+        GuidanceSettings(),
+        NavigationModel.exact(),
+        guidance=guidance,
+        truth=TruthModel.ideal(),
+    )
     km, m_s = _miss(plan, r)
     # the plan's own commands, averaged per day, would miss by 49,700 km and 4.7 m/s
     ref_km = np.linalg.norm(guidance.reference_miss[:3]) * CANONICAL.length_m / 1e3
@@ -165,13 +182,23 @@ def test_closed_loop_beats_the_voltage_rule_in_observed_wind(plan, sail, guidanc
     record = embedded_omni(gaps="stack")
     n_hours = int(np.ceil(guidance.grid_s[-1] / 3600))
     starts = np.random.default_rng(1).integers(0, len(record) - n_hours, 6)
-    dens = np.stack([record.density_m3[h:h + n_hours] for h in starts], axis=1)
-    spd = np.stack([record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
+    dens = np.stack([record.density_m3[h : h + n_hours] for h in starts], axis=1)
+    spd = np.stack([record.speed_m_s[h : h + n_hours] for h in starts], axis=1)
     # the truth is the guidance's model here (the errors of esail_opt.nav.truth: test_truth_errors_...)
-    r = fly_closed_loop(plan, sail, dens, spd, [[1, i] for i in range(6)], guidance=guidance,
-                        record_available=record_available, truth=TruthModel.ideal())
+    r = fly_closed_loop(
+        plan,
+        sail,
+        dens,
+        spd,
+        [[1, i] for i in range(6)],
+        guidance=guidance,
+        record_available=record_available,
+        truth=TruthModel.ideal(),
+    )
     closed = closest_approach(r.flight, target_track(plan, r.flight.times_s), MARS)
-    active = fly_ensemble(plan, sail, dens, spd, "active-speed-gain-extended", reference_flight(plan, sail).states[:, 6, 0])
+    active = fly_ensemble(
+        plan, sail, dens, spd, "active-speed-gain-extended", reference_flight(plan, sail).states[:, 6, 0]
+    )
     rule = closest_approach(active, target_track(plan, active.times_s), MARS)
     assert np.median(closed["distance_km"]) < 0.1 * np.median(rule["distance_km"])
     within = (closed["distance_km"] < MARS_RADIUS_M / 1e3) & (closed["relative_speed_m_s"] < 5.0)
@@ -185,9 +212,12 @@ def test_a_sail_too_small_for_the_plan_is_refused_with_what_to_change(plan):
     available = small.thrust_ratio(small.max_voltage_v, record.density_m3, record.speed_m_s)
     n_hours = int(np.ceil(plan.t_end_s / 3600)) + 31 * 24
     wind = np.full((n_hours, 1), DESIGN_WIND.density_m3), np.full((n_hours, 1), DESIGN_WIND.speed_m_s)
-    with pytest.raises(PlanError, match=r"guidance: the plan commands up to 1.000 of its a_c, above the far cap 0\.\d+ "
-                                        r"\(the thrust ratio at V0 that 80% of the record's hours give\); the sail needs "
-                                        r"more margin \(--margin, --mean-margin\) or a larger cap \(--cap-fraction\)"):
+    with pytest.raises(
+        PlanError,
+        match=r"guidance: the plan commands up to 1.000 of its a_c, above the far cap 0\.\d+ "
+        r"\(the thrust ratio at V0 that 80% of the record's hours give\); the sail needs "
+        r"more margin \(--margin, --mean-margin\) or a larger cap \(--cap-fraction\)",
+    ):
         fly_closed_loop(plan, small, *wind, [[0, 0]], record_available=available)
 
 
@@ -225,4 +255,6 @@ def test_closed_loop_ensemble_resumes_from_its_checkpoint(plan, tmp_path):
     assert len(saved) >= 3  # the manifest and the two chunks
     again = run_ensemble(plan, record, 2, "replan", seed=4, margin=MARGIN, chunks=2, workers=1, checkpoint=tmp_path)
     assert again.members == first.members
-    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir() if p.name != ".lock"} == saved  # nothing flown again
+    assert {
+        p.name: p.stat().st_mtime_ns for p in tmp_path.iterdir() if p.name != ".lock"
+    } == saved  # nothing flown again

@@ -162,6 +162,7 @@ def test_controller_parameters_out_of_range_name_the_parameter():
 
 # --- CLI -------------------------------------------------------------------------------------------------
 
+
 def _run(argv):
     parser = argparse.ArgumentParser()
     register(parser.add_subparsers())

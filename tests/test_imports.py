@@ -24,29 +24,40 @@ print("HEAVY=" + json.dumps(heavy), file=sys.stderr)
 
 
 def _heavy_imports(args: list[str], cwd) -> list[str]:
-    run = subprocess.run([sys.executable, "-c", PROBE.format(args=args, heavy=HEAVY)], capture_output=True, text=True,
-                         cwd=cwd, timeout=600)
+    run = subprocess.run(
+        [sys.executable, "-c", PROBE.format(args=args, heavy=HEAVY)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+    )
     assert run.returncode == 0, run.stderr[-2000:]
     line = next(ln for ln in run.stderr.splitlines() if ln.startswith("HEAVY="))
-    return json.loads(line[len("HEAVY="):])
+    return json.loads(line[len("HEAVY=") :])
 
 
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory):
     out = tmp_path_factory.mktemp("em") / "em"
-    subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", str(out)], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
     return out / "plan.json"
 
 
-@pytest.mark.parametrize("command", [
-    ["solve", "earth_mars", "--json"],
-    ["replay", "PLAN", "--json"],
-    ["navigate", "PLAN", "--wind", "synthetic", "--mode", "active", "--runs", "5", "--seed", "1", "--json"],
-    ["navigate", "PLAN", "--wind", "omni", "--mode", "passive", "--runs", "5", "--seed", "1", "--json"],
-    ["bodies"],
-    ["problems"],
-])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["solve", "earth_mars", "--json"],
+        ["replay", "PLAN", "--json"],
+        ["navigate", "PLAN", "--wind", "synthetic", "--mode", "active", "--runs", "5", "--seed", "1", "--json"],
+        ["navigate", "PLAN", "--wind", "omni", "--mode", "passive", "--runs", "5", "--seed", "1", "--json"],
+        ["bodies"],
+        ["problems"],
+    ],
+)
 def test_a_command_imports_no_heavy_module_it_does_not_use(command, plan_file, tmp_path):
     args = [str(plan_file) if a == "PLAN" else a for a in command]
     assert _heavy_imports(args, tmp_path) == []

@@ -26,8 +26,13 @@ AC = "sail.characteristic_acceleration_mm_s2"
 
 
 def _cli(*args, timeout=600, cwd=None):
-    return subprocess.run([sys.executable, "-m", "esail_opt.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+    )
 
 
 def _one_line_error(res, code: int, *words: str) -> str:
@@ -51,12 +56,22 @@ def solved(tmp_path_factory):
 
 # --- problems: required sections, keys that do not apply, Python construction -------------------------
 
-@pytest.mark.parametrize("text, section", [
-    ('name = "x"\n', "departure"),
-    ('[arrival]\nkind = "circular"\nradius_au = 1.5\n[sail]\ncharacteristic_acceleration_mm_s2 = 1.0\n', "departure"),
-    ('[departure]\nkind = "circular"\nradius_au = 1.0\n[sail]\ncharacteristic_acceleration_mm_s2 = 1.0\n', "arrival"),
-    ('[departure]\nkind = "circular"\nradius_au = 1.0\n[arrival]\nkind = "circular"\nradius_au = 1.5\n', "sail"),
-])
+
+@pytest.mark.parametrize(
+    "text, section",
+    [
+        ('name = "x"\n', "departure"),
+        (
+            '[arrival]\nkind = "circular"\nradius_au = 1.5\n[sail]\ncharacteristic_acceleration_mm_s2 = 1.0\n',
+            "departure",
+        ),
+        (
+            '[departure]\nkind = "circular"\nradius_au = 1.0\n[sail]\ncharacteristic_acceleration_mm_s2 = 1.0\n',
+            "arrival",
+        ),
+        ('[departure]\nkind = "circular"\nradius_au = 1.0\n[arrival]\nkind = "circular"\nradius_au = 1.5\n', "sail"),
+    ],
+)
 def test_a_problem_without_a_required_section_names_it(tmp_path, text, section):
     f = tmp_path / "p.toml"
     f.write_text(text)
@@ -66,16 +81,23 @@ def test_a_problem_without_a_required_section_names_it(tmp_path, text, section):
 
 def test_a_sail_without_its_acceleration_or_design_is_refused(tmp_path):
     f = tmp_path / "p.toml"
-    f.write_text('[departure]\nkind = "circular"\nradius_au = 1.0\n[arrival]\nkind = "circular"\nradius_au = 1.5\n'
-                 '[sail]\nlaw = "cone"\n')
-    with pytest.raises(ProblemError, match=r"sail\.characteristic_acceleration_mm_s2 is required .* or a physical design"):
+    f.write_text(
+        '[departure]\nkind = "circular"\nradius_au = 1.0\n[arrival]\nkind = "circular"\nradius_au = 1.5\n'
+        '[sail]\nlaw = "cone"\n'
+    )
+    with pytest.raises(
+        ProblemError, match=r"sail\.characteristic_acceleration_mm_s2 is required .* or a physical design"
+    ):
         Problem.from_file(f)
 
 
 def test_keys_that_do_not_apply_are_refused_and_a_new_kind_clears_the_old_keys():
     base = PROBLEMS / "earth_mars.toml"
-    with pytest.raises(ProblemError, match=r"arrival\.body = 'venus' does not apply to arrival\.kind = 'circular'; "
-                                           r"its keys: radius_au"):
+    with pytest.raises(
+        ProblemError,
+        match=r"arrival\.body = 'venus' does not apply to arrival\.kind = 'circular'; "
+        r"its keys: radius_au",
+    ):
         Problem.from_file(base, ["arrival.body=venus"])
     with pytest.raises(ProblemError, match=r"sail\.force_ratio_k = 0\.2 does not apply to sail\.law = 'cone'"):
         Problem.from_file(base, ["sail.force_ratio_k=0.2"])
@@ -90,7 +112,9 @@ def test_keys_that_do_not_apply_are_refused_and_a_new_kind_clears_the_old_keys()
 def test_problems_built_in_python_are_validated_and_their_defaults_shared_by_no_one():
     dep, arr = EndpointSpec(kind="circular", radius_au=1.0), EndpointSpec(kind="circular", radius_au=1.524)
     sail = SailSpec(characteristic_acceleration_mm_s2=0.5, max_cone_angle_deg=20.0)
-    with pytest.raises(ProblemError, match=r"departure\.radius_au = -1\.0 is out of range; allowed: \[0\.05, 1000\.0\]"):
+    with pytest.raises(
+        ProblemError, match=r"departure\.radius_au = -1\.0 is out of range; allowed: \[0\.05, 1000\.0\]"
+    ):
         Problem(departure=EndpointSpec(kind="circular", radius_au=-1.0), arrival=arr, sail=sail)
     with pytest.raises(ProblemError, match=r"departure\.kind = 'circle' is not allowed; choose one of: circular"):
         Problem(departure=EndpointSpec(kind="circle", radius_au=1.0), arrival=arr, sail=sail)
@@ -128,17 +152,24 @@ def test_a_deeply_nested_problem_file_is_a_problem_error(tmp_path):
 
 # --- command-line numbers, read with their range before any work ---------------------------------
 
-@pytest.mark.parametrize("args, words", [
-    (("solve", "earth_mars", "--replay-tol-km", "nan"), ("--replay-tol-km", "nan is not a finite number")),
-    (("solve", "earth_mars", "--replay-tol-km", "0"), ("--replay-tol-km", "0 is out of range", "[0.001, 1e+07]")),
-    (("solve", "earth_mars", "--replay-tol-m-s", "0"), ("--replay-tol-m-s", "out of range")),
-    (("navigate", "plan.json", "--runs", "1000000000000"), ("--runs", "1000000000000 is out of range", "[1, 1000000]")),
-    (("navigate", "plan.json", "--runs", "9223372036854775808"), ("--runs", "out of range")),
-    (("navigate", "plan.json", "--seed", "-1"), ("--seed", "-1 is out of range")),
-    (("navigate", "plan.json", "--margin", "inf"), ("--margin", "not a finite number")),
-    (("wind", "sample", "--hours", "0"), ("--hours", "out of range")),
-    (("sweep", "earth_mars", "--grid", f"{AC}=1", "--workers", "0"), ("--workers", "out of range")),
-])
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (("solve", "earth_mars", "--replay-tol-km", "nan"), ("--replay-tol-km", "nan is not a finite number")),
+        (("solve", "earth_mars", "--replay-tol-km", "0"), ("--replay-tol-km", "0 is out of range", "[0.001, 1e+07]")),
+        (("solve", "earth_mars", "--replay-tol-m-s", "0"), ("--replay-tol-m-s", "out of range")),
+        (
+            ("navigate", "plan.json", "--runs", "1000000000000"),
+            ("--runs", "1000000000000 is out of range", "[1, 1000000]"),
+        ),
+        (("navigate", "plan.json", "--runs", "9223372036854775808"), ("--runs", "out of range")),
+        (("navigate", "plan.json", "--seed", "-1"), ("--seed", "-1 is out of range")),
+        (("navigate", "plan.json", "--margin", "inf"), ("--margin", "not a finite number")),
+        (("wind", "sample", "--hours", "0"), ("--hours", "out of range")),
+        (("sweep", "earth_mars", "--grid", f"{AC}=1", "--workers", "0"), ("--workers", "out of range")),
+    ],
+)
 def test_bad_numbers_are_one_line_errors_before_any_work(args, words):
     t = time.perf_counter()
     res = _cli(*args)
@@ -146,17 +177,20 @@ def test_bad_numbers_are_one_line_errors_before_any_work(args, words):
     assert time.perf_counter() - t < 30  # refused at once: nothing was solved or flown
 
 
-@pytest.mark.parametrize("grid, words", [
-    ("sail.foo=1:2:3", ("unknown key 'sail.foo'",)),
-    ("foo.bar=1:2:3", ("override key 'foo.bar' unknown",)),
-    ("sail.law=1:2:3", ("sail.law = 1.0 must be a string",)),
-    (f"{AC}=-1:1:3", ("= -1.0 is out of range; allowed: (0.001, 100.0]",)),
-    (f"{AC}=true,false", ("must be a finite number",)),
-    (f"{AC}=0.5,nan", ("nan is not a finite number",)),
-    (f"{AC}=[0.5, \"x\"]", ("mix text and numbers",)),
-    ("solver.segments=10:41:3", ("solver.segments = 25.5 must be an integer",)),
-    ("arrival.body=venus,mars", ("arrival.body = 'venus' does not apply to arrival.kind = 'circular'",)),
-])
+@pytest.mark.parametrize(
+    "grid, words",
+    [
+        ("sail.foo=1:2:3", ("unknown key 'sail.foo'",)),
+        ("foo.bar=1:2:3", ("override key 'foo.bar' unknown",)),
+        ("sail.law=1:2:3", ("sail.law = 1.0 must be a string",)),
+        (f"{AC}=-1:1:3", ("= -1.0 is out of range; allowed: (0.001, 100.0]",)),
+        (f"{AC}=true,false", ("must be a finite number",)),
+        (f"{AC}=0.5,nan", ("nan is not a finite number",)),
+        (f'{AC}=[0.5, "x"]', ("mix text and numbers",)),
+        ("solver.segments=10:41:3", ("solver.segments = 25.5 must be an integer",)),
+        ("arrival.body=venus,mars", ("arrival.body = 'venus' does not apply to arrival.kind = 'circular'",)),
+    ],
+)
 def test_sweep_grids_that_do_not_fit_are_refused_whole_with_exit_2(grid, words, tmp_path):
     out = tmp_path / "out"
     res = _cli("sweep", "earth_mars", "--grid", grid, "--out", out)
@@ -175,11 +209,17 @@ def test_a_grid_of_whole_numbers_read_as_floats_reaches_an_integer_key():
 
 # --- warm starts that fit or are refused --------------------------------------------------------------
 
+
 def test_warm_starts_of_another_frame_or_damaged_files_are_refused(solved, tmp_path):
     three_d = tmp_path / "em3d"
     assert _cli("solve", "earth_mars_3d", "--out", three_d).returncode == 0
-    _one_line_error(_cli("solve", "earth_mars", "--warm-start", three_d), 2, "a warm start of frame '3d'",
-                    "cannot start", "'planar' problem")
+    _one_line_error(
+        _cli("solve", "earth_mars", "--warm-start", three_d),
+        2,
+        "a warm start of frame '3d'",
+        "cannot start",
+        "'planar' problem",
+    )
     damaged = tmp_path / "damaged"
     shutil.copytree(solved, damaged)
     data = (damaged / "solution.npz").read_bytes()
@@ -193,22 +233,28 @@ def test_warm_starts_of_another_frame_or_damaged_files_are_refused(solved, tmp_p
 
 # --- outputs that never destroy ---------------------------------------------------------------------
 
+
 def test_output_paths_are_checked_before_any_work(solved, tmp_path):
     a_file = tmp_path / "a_file"
     a_file.write_text("mine")
-    for args in (("sweep", "earth_mars", "--grid", f"{AC}=0.9,1.1", "--out", a_file),
-                 ("navigate", solved / "plan.json", "--runs", "2", "--out", a_file),
-                 ("solve", "earth_mars", "--out", a_file)):
+    for args in (
+        ("sweep", "earth_mars", "--grid", f"{AC}=0.9,1.1", "--out", a_file),
+        ("navigate", solved / "plan.json", "--runs", "2", "--out", a_file),
+        ("solve", "earth_mars", "--out", a_file),
+    ):
         t = time.perf_counter()
         _one_line_error(_cli(*args), 2, f"--out {a_file}: is a file")
         assert time.perf_counter() - t < 30
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "notes.txt").write_text("keep")
-    _one_line_error(_cli("solve", "earth_mars", "--out", foreign), 2, "holds files esail_opt did not write there (notes.txt)")
+    _one_line_error(
+        _cli("solve", "earth_mars", "--out", foreign), 2, "holds files esail_opt did not write there (notes.txt)"
+    )
     assert (foreign / "notes.txt").read_text() == "keep" and sorted(p.name for p in foreign.iterdir()) == ["notes.txt"]
-    _one_line_error(_cli("sweep", "earth_mars", "--grid", f"{AC}=1.0", "--out", solved), 2,
-                    "holds the results of `esail-opt solve`")
+    _one_line_error(
+        _cli("sweep", "earth_mars", "--grid", f"{AC}=1.0", "--out", solved), 2, "holds the results of `esail-opt solve`"
+    )
 
 
 def test_a_failed_sweep_writes_nothing_and_a_second_sweep_replaces_the_first_whole(tmp_path):
@@ -237,6 +283,7 @@ def test_plans_come_from_a_finished_checkpoint_too(tmp_path):
 
 
 # --- checkpoints: damaged chunks, short refusals, one run at a time --------------------------------------
+
 
 def test_a_damaged_sweep_chunk_is_solved_again_and_a_changed_input_is_named_first(tmp_path):
     from esail_opt.sweep import parse_grid, sweep
@@ -285,6 +332,7 @@ def test_a_killed_and_resumed_2d_sweep_gives_the_uninterrupted_table(tmp_path):
 
 # --- processes that clean up -----------------------------------------------------------------------------
 
+
 def _processes_of(pid: int) -> list[int]:
     out = subprocess.run(["ps", "-eo", "pid,ppid,args"], capture_output=True, text=True).stdout.splitlines()[1:]
     return [int(line.split()[0]) for line in out if "esail_opt.cli" in line and int(line.split()[0]) != pid]
@@ -293,9 +341,24 @@ def _processes_of(pid: int) -> list[int]:
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_a_killed_sweep_leaves_no_worker_behind(tmp_path, how):
     before = set(_processes_of(-1))
-    proc = subprocess.Popen([sys.executable, "-m", "esail_opt.cli", "sweep", "earth_mars", "--grid", f"{AC}=0.3:2.0:60",
-                             "--workers", "2", "--out", str(tmp_path / "o")], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "esail_opt.cli",
+            "sweep",
+            "earth_mars",
+            "--grid",
+            f"{AC}=0.3:2.0:60",
+            "--workers",
+            "2",
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 60
     while len(set(_processes_of(-1)) - before) < 3 and time.time() < deadline:  # the command and its two workers
         time.sleep(0.2)

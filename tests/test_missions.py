@@ -15,10 +15,16 @@ from esail_opt.nav.verify import solve_verified
 from esail_opt.ocp.problem import Problem
 
 MARS_FLYBY = {
-    "name": "earth_mars_flyby", "frame": "3d",
+    "name": "earth_mars_flyby",
+    "frame": "3d",
     "departure": {"kind": "body", "body": "earth", "date": "2030-06-01"},
     "arrival": {"kind": "flyby", "body": "mars"},
-    "sail": {"law": "flat", "characteristic_acceleration_mm_s2": 1.0, "radial_exponent": 1.0, "max_cone_angle_deg": 60.0},
+    "sail": {
+        "law": "flat",
+        "characteristic_acceleration_mm_s2": 1.0,
+        "radial_exponent": 1.0,
+        "max_cone_angle_deg": 60.0,
+    },
     "solver": {"transcription": "radau", "segments": 30, "search": "single"},
 }
 
@@ -60,8 +66,9 @@ def test_ensembles_refuse_a_flyby_plan_by_name(free_flyby, tmp_path):
     import sys
 
     plan = save_plan(free_flyby.plan, tmp_path / "plan.json")
-    run = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(plan), "--runs", "2"],
-                         capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "navigate", str(plan), "--runs", "2"], capture_output=True, text=True
+    )
     assert run.returncode != 0 and "plan target kind 'flyby'" in run.stderr and "not built yet" in run.stderr
 
 
@@ -103,9 +110,14 @@ def test_a_launcher_c3_is_used_up_to_its_limit_and_shortens_the_flight(free_flyb
 def test_sizing_earth_mars_for_its_own_time_gives_back_its_sail():
     """The issue's check: a_c = 0.5 mm/s^2 flies earth_mars in 587.2432 d, so sizing for that time, from a
     first try of twice the sail, gives back 0.5 mm/s^2 (to 0.5 %)."""
-    problem = Problem.from_file("problems/earth_mars.toml", ['objective.kind="minimum_acceleration"',
-                                                             "objective.tf_days=587.2432",
-                                                             "sail.characteristic_acceleration_mm_s2=1.0"])
+    problem = Problem.from_file(
+        "problems/earth_mars.toml",
+        [
+            'objective.kind="minimum_acceleration"',
+            "objective.tf_days=587.2432",
+            "sail.characteristic_acceleration_mm_s2=1.0",
+        ],
+    )
     sized = solve_verified(problem)
     s = sized.summary()
     assert sized.verified
@@ -116,21 +128,28 @@ def test_sizing_earth_mars_for_its_own_time_gives_back_its_sail():
 
 def test_a_shorter_time_needs_a_larger_sail():
     base = ['objective.kind="minimum_acceleration"']
-    sized = [solve_verified(Problem.from_file("problems/earth_mars.toml", base + [f"objective.tf_days={t}"])).summary()
-             for t in (500.0, 700.0)]
+    sized = [
+        solve_verified(Problem.from_file("problems/earth_mars.toml", base + [f"objective.tf_days={t}"])).summary()
+        for t in (500.0, 700.0)
+    ]
     a500, a700 = (s["characteristic_acceleration_mm_s2"] for s in sized)
     assert a500 > 0.5 > a700
 
 
-@pytest.mark.parametrize("changes, words", [
-    ({"objective__kind": "maximum_v_inf", "objective__tf_days": 400.0, "arrival__kind": "body"},
-     "needs an arrival with a v_inf"),
-    ({"objective__kind": "maximum_v_inf"}, "needs a fixed time"),
-    ({"objective__kind": "minimum_acceleration"}, "objective.tf_days is required"),
-    ({"objective__kind": "minimum_acceleration", "objective__tf_days": 9000.0}, "exceeds solver.max_tf_days"),
-    ({"departure__c3_km2_s2": -1.0}, "departure.c3_km2_s2"),
-    ({"arrival__max_v_inf_km_s": 0.0}, "arrival.max_v_inf_km_s"),
-])
+@pytest.mark.parametrize(
+    "changes, words",
+    [
+        (
+            {"objective__kind": "maximum_v_inf", "objective__tf_days": 400.0, "arrival__kind": "body"},
+            "needs an arrival with a v_inf",
+        ),
+        ({"objective__kind": "maximum_v_inf"}, "needs a fixed time"),
+        ({"objective__kind": "minimum_acceleration"}, "objective.tf_days is required"),
+        ({"objective__kind": "minimum_acceleration", "objective__tf_days": 9000.0}, "exceeds solver.max_tf_days"),
+        ({"departure__c3_km2_s2": -1.0}, "departure.c3_km2_s2"),
+        ({"arrival__max_v_inf_km_s": 0.0}, "arrival.max_v_inf_km_s"),
+    ],
+)
 def test_mission_keys_out_of_place_are_refused_by_name(changes, words):
     with pytest.raises(ProblemError, match=words.replace(".", r"\.")):
         _problem(**changes)
@@ -138,11 +157,18 @@ def test_mission_keys_out_of_place_are_refused_by_name(changes, words):
 
 def test_sizing_refuses_a_physical_design():
     with pytest.raises(ProblemError, match="minimum_acceleration"):
-        Problem.from_dict({**MARS_FLYBY, "sail": {"law": "flat", "max_voltage_kv": 20.0, "payload_fraction": 0.2},
-                           "objective": {"kind": "minimum_acceleration", "tf_days": 400.0}}, "x")
+        Problem.from_dict(
+            {
+                **MARS_FLYBY,
+                "sail": {"law": "flat", "max_voltage_kv": 20.0, "payload_fraction": 0.2},
+                "objective": {"kind": "minimum_acceleration", "tf_days": 400.0},
+            },
+            "x",
+        )
 
 
 # --- small bodies by name ----------------------------------------------------------------------------
+
 
 def test_the_catalogue_names_its_sources_and_derives_comet_elements():
     from esail_opt.astro.small_bodies import catalogue, find_small_body
@@ -164,7 +190,11 @@ def test_the_catalogue_names_its_sources_and_derives_comet_elements():
 def test_an_asteroid_by_name_is_a_verified_3d_rendezvous_and_its_plan_carries_the_elements(tmp_path):
     from esail_opt.astro.small_bodies import find_small_body
 
-    fixed_date = ['solver.search="single"', "departure.window_days=0.0", "solver.multistart=1"]  # the suite's quick case
+    fixed_date = [
+        'solver.search="single"',
+        "departure.window_days=0.0",
+        "solver.multistart=1",
+    ]  # the suite's quick case
     outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", fixed_date))
     assert outcome.verified
     target = outcome.plan.target
@@ -184,7 +214,9 @@ def test_a_small_body_flyby_carries_its_elements_in_the_plan():
 
 
 def test_a_rendezvous_beyond_the_coordinates_is_refused_by_name_and_a_flyby_is_not():
-    with pytest.raises(ProblemError, match=r"rendezvous with halley \(e = 0\.968, i = 162\.2 deg\).*arrival\.kind = 'flyby'"):
+    with pytest.raises(
+        ProblemError, match=r"rendezvous with halley \(e = 0\.968, i = 162\.2 deg\).*arrival\.kind = 'flyby'"
+    ):
         _problem(arrival__kind="body", arrival__body="halley")
     assert _problem(arrival__body="halley").arrival.get("body") == "halley"  # a flyby's end state is free
     assert _problem(arrival__kind="body", arrival__body="halley", solver__coordinates="cartesian")
@@ -200,14 +232,19 @@ def test_the_bodies_command_lists_planets_and_small_bodies():
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-m", "esail_opt.cli", "bodies", "--json"], capture_output=True, text=True,
-                         check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "bodies", "--json"], capture_output=True, text=True, check=True
+    ).stdout
     rows = {r["name"]: r for r in json.loads(out)}
     assert {"uranus", "neptune", "apophis", "halley"} <= set(rows)
-    assert rows["apophis"]["semi_major_axis_au"] == pytest.approx(0.9224, abs=1e-4) and "JPL" in rows["apophis"]["solution"]
+    assert (
+        rows["apophis"]["semi_major_axis_au"] == pytest.approx(0.9224, abs=1e-4)
+        and "JPL" in rows["apophis"]["solution"]
+    )
 
 
 # --- escape and the Sun-distance speed floor ---------------------------------------------------------
+
 
 def test_escape_reaches_its_asymptotic_speed_in_the_replay():
     outcome = solve_verified(Problem.from_file("problems/escape_10kms.toml", ['solver.search="single"']))
@@ -221,12 +258,23 @@ def test_escape_reaches_its_asymptotic_speed_in_the_replay():
 
 
 def test_a_speed_floor_at_a_sun_distance_holds_and_costs_time():
-    base = Problem.from_dict({"name": "to_5au", "frame": "planar", "departure": {"kind": "circular", "radius_au": 1.0},
-                              "arrival": {"kind": "distance", "radius_au": 5.0},
-                              "sail": {"law": "flat", "characteristic_acceleration_mm_s2": 1.0, "radial_exponent": 1.0,
-                                       "max_cone_angle_deg": 60.0},
-                              "coasting": {"allowed": False},
-                              "solver": {"segments": 40, "search": "single", "max_tf_days": 20000.0}}, "to_5au")
+    base = Problem.from_dict(
+        {
+            "name": "to_5au",
+            "frame": "planar",
+            "departure": {"kind": "circular", "radius_au": 1.0},
+            "arrival": {"kind": "distance", "radius_au": 5.0},
+            "sail": {
+                "law": "flat",
+                "characteristic_acceleration_mm_s2": 1.0,
+                "radial_exponent": 1.0,
+                "max_cone_angle_deg": 60.0,
+            },
+            "coasting": {"allowed": False},
+            "solver": {"segments": 40, "search": "single", "max_tf_days": 20000.0},
+        },
+        "to_5au",
+    )
     free = solve_verified(base).summary()
     floor = round(free["arrival_speed_km_s"] + 3.0, 1)
     fast = solve_verified(base.with_overrides([f"arrival.min_speed_km_s={floor}"])).summary()
@@ -235,6 +283,7 @@ def test_a_speed_floor_at_a_sun_distance_holds_and_costs_time():
 
 
 # --- the sail's cut-off ----------------------------------------------------------------------------
+
 
 def test_a_cutoff_distance_is_an_exact_switch_to_a_ballistic_arc(free_flyby, tmp_path):
     outcome = solve_verified(_problem(sail__cutoff_sun_distance_au=1.2))
@@ -269,9 +318,12 @@ def test_a_cutoff_date_needs_a_dated_problem_and_one_cutoff():
 # --- the mission library -----------------------------------------------------------------------------
 
 LIBRARY = {  # shipped problem: the key its summary must report
-    "uranus_flyby": "arrival_v_inf_km_s", "uranus_flyby_jettison": "sail_cutoff_date",
-    "neptune_flyby_jettison": "sail_cutoff_date", "apophis_rendezvous": "replay_miss_position_km",
-    "comet_67p_rendezvous": "replay_miss_position_km", "earth_mars_sizing": "characteristic_acceleration_mm_s2",
+    "uranus_flyby": "arrival_v_inf_km_s",
+    "uranus_flyby_jettison": "sail_cutoff_date",
+    "neptune_flyby_jettison": "sail_cutoff_date",
+    "apophis_rendezvous": "replay_miss_position_km",
+    "comet_67p_rendezvous": "replay_miss_position_km",
+    "earth_mars_sizing": "characteristic_acceleration_mm_s2",
     "escape_10kms": "asymptotic_speed_km_s",
 }
 
@@ -283,8 +335,9 @@ def test_every_mission_of_the_library_solves_and_verifies_through_the_command_li
     import subprocess
     import sys
 
-    run = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", name, "--json"], capture_output=True,
-                         text=True, timeout=1800)
+    run = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", name, "--json"], capture_output=True, text=True, timeout=1800
+    )
     assert run.returncode == 0, run.stderr[-2000:]
     s = json.loads(run.stdout)
     assert s["verified"] is True and LIBRARY[name] in s
@@ -297,14 +350,22 @@ def test_every_mission_of_the_library_solves_and_verifies_through_the_command_li
 def _catalogue_cases():
     from esail_opt.astro.small_bodies import catalogue
 
-    not_tried = {"halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
-                 "phaethon": "q = 0.14 au, e = 0.89: no verified rendezvous within 5 minutes with this sail",
-                 "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): no verified rendezvous within 5 minutes with this sail",
-                 "chiron": "a centaur at 13.7 au: IPOPT finds it infeasible within solver.max_tf_days with this sail"}
-    for name in ("wild2", "encke", "wirtanen"):  # each verified in 2-3 minutes (the note's sweep): kept out of CI's time
+    not_tried = {
+        "halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
+        "phaethon": "q = 0.14 au, e = 0.89: no verified rendezvous within 5 minutes with this sail",
+        "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): no verified rendezvous within 5 minutes with this sail",
+        "chiron": "a centaur at 13.7 au: IPOPT finds it infeasible within solver.max_tf_days with this sail",
+    }
+    for name in (
+        "wild2",
+        "encke",
+        "wirtanen",
+    ):  # each verified in 2-3 minutes (the note's sweep): kept out of CI's time
         not_tried[name] = "verified by esail-opt solve apophis_rendezvous --set arrival.body=... (2-3 min): not in CI"
-    return [pytest.param(name, marks=pytest.mark.skip(reason=not_tried[name])) if name in not_tried else name
-            for name in catalogue()]
+    return [
+        pytest.param(name, marks=pytest.mark.skip(reason=not_tried[name])) if name in not_tried else name
+        for name in catalogue()
+    ]
 
 
 @pytest.mark.slow

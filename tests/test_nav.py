@@ -45,7 +45,7 @@ def test_replay_tolerance_refinement_reaches_1_km():
 def test_plan_switching_times_are_the_solution_phase_boundaries(earth_mars_plan):
     kinds = [s.kind for s in earth_mars_plan.segments]
     assert kinds == ["thrust", "coast", "thrust"]
-    (a, b), = earth_mars_plan.coast_arcs_days
+    ((a, b),) = earth_mars_plan.coast_arcs_days
     assert b - a == pytest.approx(88.0, abs=2.0)
 
 
@@ -58,10 +58,16 @@ def test_two_independent_integrators_agree_on_a_thrusting_replay(earth_mars_plan
 def _coast_plan(state, days):
     t_end = days * 86400.0
     return NavigationPlan(
-        problem="coast", epoch_jd=2451545.0, planar=False, sail={"law": "cone", "characteristic_acceleration_m_s2": 1e-4},
-        control_layout=("w_R", "w_T", "w_N"), segments=(PlanSegment("coast", 0.0, t_end),),
-        departure_state=tuple(state), target={"kind": "distance", "radius_m": 1.0},
-        nominal_times_s=(0.0,), nominal_states=tuple((v,) for v in state),
+        problem="coast",
+        epoch_jd=2451545.0,
+        planar=False,
+        sail={"law": "cone", "characteristic_acceleration_m_s2": 1e-4},
+        control_layout=("w_R", "w_T", "w_N"),
+        segments=(PlanSegment("coast", 0.0, t_end),),
+        departure_state=tuple(state),
+        target={"kind": "distance", "radius_m": 1.0},
+        nominal_times_s=(0.0,),
+        nominal_states=tuple((v,) for v in state),
     )
 
 
@@ -123,7 +129,10 @@ def _bad(plan_dict, tmp_path, name="bad.json"):
         (lambda d: d.pop("departure_state"), r"required field 'departure_state' is missing"),
         (lambda d: d.update(schema_version=0), r"field 'schema_version' = 0; this esail_opt reads schema 1"),
         (lambda d: d["sail"].update(law="photon_sail"), r"field 'sail\.law' = 'photon_sail' is invalid"),
-        (lambda d: d["segments"][1].update(t_end_s=d["segments"][1]["t_start_s"] - 1.0), r"field 'segments\[1\]\.t_end_s'.*times must increase"),
+        (
+            lambda d: d["segments"][1].update(t_end_s=d["segments"][1]["t_start_s"] - 1.0),
+            r"field 'segments\[1\]\.t_end_s'.*times must increase",
+        ),
         (lambda d: d["segments"][0]["controls"][0].__setitem__(3, None), r"segments\[0\]\.controls"),
         (lambda d: d.update(bogus=1), r"unknown field\(s\) \['bogus'\]"),
     ],
@@ -150,7 +159,10 @@ def test_plan_needs_a_converged_solution(earth_mars_plan):
     with pytest.raises(PlanError, match="needs a converged solution"):
         plan_from_solution(Failed())
     with pytest.raises(PlanError, match="field 'segments\\[0\\]\\.kind'"):
-        replace(earth_mars_plan, segments=(replace(earth_mars_plan.segments[0], kind="drift"),) + earth_mars_plan.segments[1:])
+        replace(
+            earth_mars_plan,
+            segments=(replace(earth_mars_plan.segments[0], kind="drift"),) + earth_mars_plan.segments[1:],
+        )
 
 
 def test_interrupted_export_keeps_the_previous_plan(earth_mars_plan, tmp_path, monkeypatch):
@@ -167,11 +179,18 @@ def test_interrupted_export_keeps_the_previous_plan(earth_mars_plan, tmp_path, m
     assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]  # no temporary file left behind
 
 
-@pytest.mark.parametrize("name, max_miss_km", [
-    ("earth_mars_1mm", 100.0), ("earth_venus", 100.0), ("earth_mars_flat", 100.0),
-    ("earth_mars_3d", 100.0), ("asteroid_rendezvous", 100.0),
-    ("earth_mercury_3d", 100.0), ("earth_jupiter", 100.0),
-])
+@pytest.mark.parametrize(
+    "name, max_miss_km",
+    [
+        ("earth_mars_1mm", 100.0),
+        ("earth_venus", 100.0),
+        ("earth_mars_flat", 100.0),
+        ("earth_mars_3d", 100.0),
+        ("asteroid_rendezvous", 100.0),
+        ("earth_mercury_3d", 100.0),
+        ("earth_jupiter", 100.0),
+    ],
+)
 def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
     plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))
     loaded = load_plan(save_plan(plan, tmp_path / "plan.json"))
@@ -191,7 +210,9 @@ def test_outbound_plan_reaches_100_au_within_days_of_the_planned_date():
 
 def test_cli_solve_replay_export_and_main_job(tmp_path):
     def run(*args):
-        return subprocess.run([sys.executable, "-m", "esail_opt.cli", *args], capture_output=True, text=True, timeout=600)
+        return subprocess.run(
+            [sys.executable, "-m", "esail_opt.cli", *args], capture_output=True, text=True, timeout=600
+        )
 
     res = run("run", "earth_mars", "--out", str(tmp_path))
     assert res.returncode == 0, res.stderr
@@ -203,12 +224,13 @@ def test_cli_solve_replay_export_and_main_job(tmp_path):
     for fmt in ("csv", "oem"):
         res = run("export", str(tmp_path / "plan.json"), "--format", fmt)
         assert res.returncode == 0 and Path(res.stdout.strip()).exists()
-    (tmp_path / "broken.json").write_text("{\"schema_version\": 1}")
+    (tmp_path / "broken.json").write_text('{"schema_version": 1}')
     res = run("replay", str(tmp_path / "broken.json"))
     assert res.returncode == 2 and "required field" in res.stderr and "Traceback" not in res.stderr
 
 
 # --- one loader, one validation (the "trust" issue) -----------------------------------------------------
+
 
 def _plan_dict(plan):
     return json.loads(json.dumps(plan_to_dict(plan)))
@@ -246,21 +268,38 @@ def _set_cone_point(d):
     [
         (lambda d: d["segments"][0].update(mesh=None), r"field 'segments\[0\]\.mesh' = None is invalid; a list"),
         (lambda d: d["segments"][0].update(controls=[[None]]), r"segments\[0\]\.controls"),
-        (lambda d: d["segments"][0].update(mesh=[0.5, 0.6] + d["segments"][0]["mesh"][2:]), r"segments\[0\]\.mesh.*summing to 1"),
-        (lambda d: d["segments"][0]["mesh"].__setitem__(0, -d["segments"][0]["mesh"][0]), r"segments\[0\]\.mesh.*positive"),
+        (
+            lambda d: d["segments"][0].update(mesh=[0.5, 0.6] + d["segments"][0]["mesh"][2:]),
+            r"segments\[0\]\.mesh.*summing to 1",
+        ),
+        (
+            lambda d: d["segments"][0]["mesh"].__setitem__(0, -d["segments"][0]["mesh"][0]),
+            r"segments\[0\]\.mesh.*positive",
+        ),
         (lambda d: d["segments"][0]["controls"].pop(), r"segments\[0\]\.controls.*shape \(2, "),
         (lambda d: d["segments"][0]["controls"][0].pop(), r"segments\[0\]\.controls\[0\].*shape \(2, "),
-        (lambda d: d["segments"][0]["control_tau"].__setitem__(1, 0.5), r"segments\[0\]\.control_tau.*control points of radau"),
+        (
+            lambda d: d["segments"][0]["control_tau"].__setitem__(1, 0.5),
+            r"segments\[0\]\.control_tau.*control points of radau",
+        ),
         (lambda d: d["segments"][0].update(radau_degree=40), r"segments\[0\]\.radau_degree.*1 to 9"),
-        (lambda d: d["segments"][1].update(controls=[[1.0]]), r"segments\[1\]\.controls.*coast segment carries no controls"),
+        (
+            lambda d: d["segments"][1].update(controls=[[1.0]]),
+            r"segments\[1\]\.controls.*coast segment carries no controls",
+        ),
         (lambda d: _scale_control(d, 1.5), r"segments\[0\]\.controls\[:, \d+\].*\|w\| <= 1"),
         (_set_cone_point, r"segments\[0\]\.controls\[:, 2\].*inside the cone of half-angle max_cone_angle_rad"),
         (lambda d: d.update(target={"kind": "circular"}), r"field 'target\.radius_m' = None .*requires: radius_m"),
         (lambda d: d.update(target={"kind": "circular", "radius_m": -1.0}), r"target\.radius_m.*positive"),
-        (lambda d: d.update(target={"kind": "circular", "radius_m": 2e11, "name": "x"}), r"target\.name.*unknown field"),
+        (
+            lambda d: d.update(target={"kind": "circular", "radius_m": 2e11, "name": "x"}),
+            r"target\.name.*unknown field",
+        ),
         (lambda d: d.update(target={"kind": "planet", "name": "pluto"}), r"target\.name.*allowed: mercury"),
-        (lambda d: d.update(target={"kind": "planet", "name": "mars", "ephemeris": "de430"}),
-         r"target\.ephemeris.*allowed: standish, de421"),
+        (
+            lambda d: d.update(target={"kind": "planet", "name": "mars", "ephemeris": "de430"}),
+            r"target\.ephemeris.*allowed: standish, de421",
+        ),
         (lambda d: d.update(target={"kind": "state", "state": [1.0, 2.0]}), r"target\.state.*six finite"),
         (lambda d: d.update(target={"kind": "elements", "semi_major_axis_m": 1e11}), r"target\.eccentricity.*requires"),
         (lambda d: d.update(target=[1, 2]), r"field 'target' = \[1, 2\] is invalid; an object"),
@@ -269,13 +308,22 @@ def _set_cone_point(d):
         (lambda d: d["departure_state"].__setitem__(0, "NaN"), r"departure_state\[0\]' = 'NaN'"),
         (lambda d: d["departure_state"].__setitem__(4, 1e7), r"departure_state.*MAX_SPEED_M_S"),
         (lambda d: d["segments"][-1].update(t_end_s=1e13), r"segments\[2\]\.t_end_s' = 10000000000000\.0.*MAX_SPAN_S"),
-        (lambda d: d["segments"][1].update(t_start_s=d["segments"][1]["t_start_s"] + 1.0), r"segments\[1\]\.t_start_s.*contiguous"),
+        (
+            lambda d: d["segments"][1].update(t_start_s=d["segments"][1]["t_start_s"] + 1.0),
+            r"segments\[1\]\.t_start_s.*contiguous",
+        ),
         (lambda d: d["segments"].reverse(), r"segments\[0\]\.t_start_s.*starts at t = 0"),
         (lambda d: d["segments"][0].update(t_end_s=-5.0), r"segments\[0\]\.t_end_s.*positive duration"),
         (lambda d: d["sail"].update(bogus=1.0), r"sail\.bogus.*unknown parameter of law 'cone'"),
         (lambda d: d["sail"].update(max_cone_angle_rad="0.3"), r"sail\.max_cone_angle_rad' = '0\.3'.*finite number"),
-        (lambda d: d["sail"].pop("characteristic_acceleration_m_s2"), r"sail\.characteristic_acceleration_m_s2.*requires it"),
-        (lambda d: d["sail"].update(characteristic_acceleration_m_s2=-1.0), r"field 'sail'.*characteristic_acceleration_m_s2"),
+        (
+            lambda d: d["sail"].pop("characteristic_acceleration_m_s2"),
+            r"sail\.characteristic_acceleration_m_s2.*requires it",
+        ),
+        (
+            lambda d: d["sail"].update(characteristic_acceleration_m_s2=-1.0),
+            r"field 'sail'.*characteristic_acceleration_m_s2",
+        ),
         (lambda d: d.update(sail=["cone"]), r"field 'sail' = \['cone'\] is invalid; an object"),
         (lambda d: d.update(control_layout=["w_R", "w_T", "throttle"]), r"control_layout.*\['w_R', 'w_T'\]"),
         (lambda d: d.update(epoch_jd="2451545.0"), r"epoch_jd' = '2451545\.0'.*finite Julian date"),
@@ -307,7 +355,10 @@ def test_loader_refuses_what_replay_export_or_flights_would_choke_on(earth_mars_
         (lambda d: _scale_control(d, 1.1, row=2), r"segments\[0\]\.controls\[2, 0\]' = 1\.1.*throttle in \[0, 1\]"),
         (lambda d: _scale_control(d, -0.1, row=2), r"segments\[0\]\.controls\[2, 0\]' = -0\.1.*throttle in \[0, 1\]"),
         (lambda d: d["sail"].update(p_coefficient=0.5), r"field 'sail'.*law 'flat'"),
-        (lambda d: d.update(control_layout=["w_R", "w_T"]), r"control_layout.*\['n_R', 'n_T'\] or \['n_R', 'n_T', 'throttle'\]"),
+        (
+            lambda d: d.update(control_layout=["w_R", "w_T"]),
+            r"control_layout.*\['n_R', 'n_T'\] or \['n_R', 'n_T', 'throttle'\]",
+        ),
     ],
 )
 def test_sail_plan_controls_must_be_admissible(earth_mars_plan, tmp_path, mutate, message):
@@ -338,13 +389,16 @@ def test_sail_defaults_are_written_out():
     assert plan.sail["radial_exponent"] == pytest.approx(7.0 / 6.0) and "max_cone_angle_rad" in plan.sail
 
 
-@pytest.mark.parametrize("content, message", [
-    (b"", r"not a JSON plan"),
-    (b"\xff\xfe{}", r"not UTF-8"),
-    (b"[" * 100000, r"not a JSON plan"),
-    (b"[1, 2]", r"a plan is a JSON object, got list"),
-    (b'{"schema_version": 1, "x": 1e400}', r"required field"),
-])
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", r"not a JSON plan"),
+        (b"\xff\xfe{}", r"not UTF-8"),
+        (b"[" * 100000, r"not a JSON plan"),
+        (b"[1, 2]", r"a plan is a JSON object, got list"),
+        (b'{"schema_version": 1, "x": 1e400}', r"required field"),
+    ],
+)
 def test_unreadable_plan_files_raise_plan_error(tmp_path, content, message):
     p = tmp_path / "plan.json"
     p.write_bytes(content)
@@ -384,13 +438,16 @@ def test_replay_stops_with_plan_error_when_cvodes_gives_up(earth_mars_plan, monk
         replay(earth_mars_plan)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    ({"integrator": "euler"}, r"integrator = 'euler'"),
-    ({"until_s": float("nan")}, r"until_s"),
-    ({"until_s": -1.0}, r"until_s"),
-    ({"initial_state": [0.0] * 6}, r"initial_state.*0\.01 au"),
-    ({"initial_state": [1.0, 2.0]}, r"initial_state"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"integrator": "euler"}, r"integrator = 'euler'"),
+        ({"until_s": float("nan")}, r"until_s"),
+        ({"until_s": -1.0}, r"until_s"),
+        ({"initial_state": [0.0] * 6}, r"initial_state.*0\.01 au"),
+        ({"initial_state": [1.0, 2.0]}, r"initial_state"),
+    ],
+)
 def test_replay_validates_its_arguments(earth_mars_plan, kwargs, message):
     with pytest.raises(PlanError, match=message):
         replay(earth_mars_plan, **kwargs)

@@ -8,17 +8,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.errors import EsailError, PlanError
+from esail_opt.nav.arrival import MARS_RADIUS_M, classify
 from esail_opt.nav.flight import fly_ensemble, reference_flight
 from esail_opt.nav.io import save_plan
-from esail_opt.nav.arrival import MARS_RADIUS_M, classify
 from esail_opt.nav.montecarlo import run_ensemble
 from esail_opt.nav.plan import plan_from_solution
 from esail_opt.nav.propagate import replay
 from esail_opt.nav.sail_in_wind import SailInWind
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solve import solve
+from esail_opt.physics.baseline import DESIGN_WIND
 from esail_opt.wind.omni import embedded_omni
 from esail_opt.wind.synthetic import SyntheticWind
 
@@ -52,7 +52,9 @@ def test_sail_sized_with_margin_matches_tj2009_fig9(sail):
 def test_self_reefing_power_limit_caps_the_voltage(sail):
     # Eq. (7): above n0 the power unit lowers the voltage; a tenfold density raises thrust far less than sqrt(10).
     w = DESIGN_WIND
-    ratio = sail.acceleration_m_s2(40e3, 10 * w.density_m3, w.speed_m_s) / sail.acceleration_m_s2(40e3, w.density_m3, w.speed_m_s)
+    ratio = sail.acceleration_m_s2(40e3, 10 * w.density_m3, w.speed_m_s) / sail.acceleration_m_s2(
+        40e3, w.density_m3, w.speed_m_s
+    )
     assert 0.8 < ratio < 1.3
 
 
@@ -72,8 +74,11 @@ def test_active_rule_steps_the_voltage_by_a_twelfth_within_limits(plan, sail, wi
     v0 = sail.max_voltage_v
     moved = steps[np.abs(steps) > 1e-6]
     assert moved.size > 100
-    assert np.all(np.isclose(np.abs(moved), v0 / 12) | (f.voltage_v[1:, 0][np.abs(steps) > 1e-6] % v0 < 1e-6) |
-                  np.isclose(f.voltage_v[1:, 0][np.abs(steps) > 1e-6], v0))
+    assert np.all(
+        np.isclose(np.abs(moved), v0 / 12)
+        | (f.voltage_v[1:, 0][np.abs(steps) > 1e-6] % v0 < 1e-6)
+        | np.isclose(f.voltage_v[1:, 0][np.abs(steps) > 1e-6], v0)
+    )
     assert f.voltage_v.min() >= 0.0 and f.voltage_v.max() <= v0
     coast = plan.segments[1]
     inside = (f.times_s > coast.t_start_s + 3600) & (f.times_s < coast.t_end_s)
@@ -90,7 +95,9 @@ def test_hundred_launches_passive_misses_active_arrives(plan, wind_record):
     for k, paper in zip("ABCDEF", (0, 1, 14, 42, 43, 16)):
         print(f"   {k}  {passive.classes[k]:7d} {active.classes[k]:7d}  ({paper})")
     print("active:", json.dumps(active.summary()))
-    assert active.summary()["flight_mode"] == "active-speed-gain-extended"  # the default reading (montecarlo.ACTIVE_DEFAULT)
+    assert (
+        active.summary()["flight_mode"] == "active-speed-gain-extended"
+    )  # the default reading (montecarlo.ACTIVE_DEFAULT)
     assert passive.classes["A"] >= 90  # passive navigation misses Mars widely (T&J 2009 Sec. 5)
     s = active.summary()
     assert s["fraction_within_70_mars_radii"] >= 0.9  # "most within a few tens of Mars radii"
@@ -130,8 +137,25 @@ def test_gappy_record_is_refused(plan):
 
 def test_cli_navigate_json(plan, tmp_path):
     path = save_plan(plan, tmp_path / "plan.json")
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "navigate", str(path), "--wind", "synthetic", "--runs", "4",
-                          "--json", "--out", str(tmp_path / "nav")], capture_output=True, text=True, timeout=600)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esail_opt.cli",
+            "navigate",
+            str(path),
+            "--wind",
+            "synthetic",
+            "--runs",
+            "4",
+            "--json",
+            "--out",
+            str(tmp_path / "nav"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     s = json.loads(res.stdout)
     assert sum(s["classes"][k] for k in "ABCDE") == 4
@@ -153,12 +177,19 @@ def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record,
     assert manifest["inputs"]["runs"] == 4 and len(manifest["sha256"]) == 64
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     advice = "use another checkpoint folder, or delete"
-    for kwargs, differs in [({"runs": 2}, "runs: 4 != 2"), ({"max_voltage_v": 30e3}, "max_voltage_v: 40000.0 != 30000.0"),
-                            ({"margin": 0.3}, "margin: 0.4 != 0.3"), ({"seed": 4}, "seed: 3 != 4"),
-                            ({"mode": "passive"}, "mode: 'active' != 'passive'"), ({"chunks": 1}, "chunks: 2 != 1"),
-                            ({"replan_threshold_km": 5e4}, "replan_threshold_km: 10000.0 != 50000.0")]:
+    for kwargs, differs in [
+        ({"runs": 2}, "runs: 4 != 2"),
+        ({"max_voltage_v": 30e3}, "max_voltage_v: 40000.0 != 30000.0"),
+        ({"margin": 0.3}, "margin: 0.4 != 0.3"),
+        ({"seed": 4}, "seed: 3 != 4"),
+        ({"mode": "passive"}, "mode: 'active' != 'passive'"),
+        ({"chunks": 1}, "chunks: 2 != 1"),
+        ({"replan_threshold_km": 5e4}, "replan_threshold_km: 10000.0 != 50000.0"),
+    ]:
         args = {"runs": 4, "mode": "active", "seed": 3, "chunks": 2, **kwargs}
-        with pytest.raises(DataError, match=rf"checkpoint {tmp_path}: written for another ensemble: {differs}.*{advice}"):
+        with pytest.raises(
+            DataError, match=rf"checkpoint {tmp_path}: written for another ensemble: {differs}.*{advice}"
+        ):
             run_ensemble(plan, wind_record, workers=1, checkpoint=tmp_path, **args)
     other_wind = SyntheticWind().sample(len(wind_record), seed=5)
     with pytest.raises(DataError, match=r"wind_source: 'OMNI2 .*' != .*wind_sha256: '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
@@ -168,8 +199,9 @@ def test_checkpoint_of_another_ensemble_is_refused_not_reused(plan, wind_record,
     a_c = plan.sail["characteristic_acceleration_m_s2"]  # a plan with another sail
     other_plan = dataclasses.replace(plan, sail={**plan.sail, "characteristic_acceleration_m_s2": 1.01 * a_c})
     with pytest.raises(DataError, match=r"plan_sha256: '[0-9a-f]{64}' != '[0-9a-f]{64}'"):
-        run_ensemble(plan=other_plan, record=wind_record, runs=4, mode="active", seed=3, chunks=2, workers=1,
-                     checkpoint=tmp_path)
+        run_ensemble(
+            plan=other_plan, record=wind_record, runs=4, mode="active", seed=3, chunks=2, workers=1, checkpoint=tmp_path
+        )
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before  # nothing in the folder was touched
     b = run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
     assert b.members == a.members  # the same inputs resume
@@ -179,8 +211,11 @@ def test_old_checkpoint_folder_without_manifest_is_refused(plan, wind_record, tm
     from esail_opt.errors import DataError
 
     (tmp_path / "chunk_0000_of_0002_seed3_active.json").write_text("{}")
-    with pytest.raises(DataError, match=r"holds chunk files \(chunk_0000_of_0002_seed3_active\.json, \.\.\.\) but no "
-                                        r"manifest\.json.*use another checkpoint folder, or delete"):
+    with pytest.raises(
+        DataError,
+        match=r"holds chunk files \(chunk_0000_of_0002_seed3_active\.json, \.\.\.\) but no "
+        r"manifest\.json.*use another checkpoint folder, or delete",
+    ):
         run_ensemble(plan, wind_record, 4, "active", seed=3, chunks=2, workers=1, checkpoint=tmp_path)
     assert (tmp_path / "chunk_0000_of_0002_seed3_active.json").read_text() == "{}"
 
@@ -237,13 +272,28 @@ def test_unreachable_dask_scheduler_is_a_clear_error(plan, wind_record):
 
 # --- the readings of Eq. (8), flights past the arrival date, the summary's arrival and voltage keys ----
 
-NEW_KEYS = ("fraction_within_1_mars_radius_under_5_m_s", "fraction_within_10_mars_radii_under_20_m_s",
-            "fraction_within_70_mars_radii_under_80_m_s", "fraction_at_max_voltage", "fraction_at_zero_voltage",
-            "mean_voltage_fraction")
+NEW_KEYS = (
+    "fraction_within_1_mars_radius_under_5_m_s",
+    "fraction_within_10_mars_radii_under_20_m_s",
+    "fraction_within_70_mars_radii_under_80_m_s",
+    "fraction_at_max_voltage",
+    "fraction_at_zero_voltage",
+    "mean_voltage_fraction",
+)
 
 
-@pytest.mark.parametrize("mode", ["passive", "active", "active-speed-gain", "active-orbital-speed", "passive-extended",
-                                  "active-speed-gain-extended", "active-orbital-speed-extended"])
+@pytest.mark.parametrize(
+    "mode",
+    [
+        "passive",
+        "active",
+        "active-speed-gain",
+        "active-orbital-speed",
+        "passive-extended",
+        "active-speed-gain-extended",
+        "active-orbital-speed-extended",
+    ],
+)
 def test_each_reading_flies_and_gives_a_class_table(plan, wind_record, mode):
     r = run_ensemble(plan, wind_record, 3, mode, seed=1, chunks=1, workers=1)
     s = r.summary()
@@ -251,8 +301,11 @@ def test_each_reading_flies_and_gives_a_class_table(plan, wind_record, mode):
     for k in NEW_KEYS:
         assert 0.0 <= s[k] <= 1.0, k
     assert s["replans"] == 0 and s["replan_failures"] == 0 and s["wall_seconds"] > 0
-    assert s["fraction_within_1_mars_radius_under_5_m_s"] <= s["fraction_within_10_mars_radii_under_20_m_s"] \
+    assert (
+        s["fraction_within_1_mars_radius_under_5_m_s"]
+        <= s["fraction_within_10_mars_radii_under_20_m_s"]
         <= s["fraction_within_70_mars_radii_under_80_m_s"]
+    )
     if mode.startswith("passive"):  # the nominal voltage: never at a limit
         assert s["fraction_at_max_voltage"] == 0.0 and s["fraction_at_zero_voltage"] == 0.0
     assert s["flight_mode"] == ("active-speed-gain-extended" if mode == "active" else mode)
@@ -270,8 +323,8 @@ def test_extended_flight_goes_past_arrival_and_is_never_worse(plan, sail, wind_r
 
     n_hours = int(np.ceil(plan.t_end_s / 3600)) + 2000
     starts = [5000, 40000, 90000, 150000]
-    dens = np.stack([wind_record.density_m3[h:h + n_hours] for h in starts], axis=1)
-    spd = np.stack([wind_record.speed_m_s[h:h + n_hours] for h in starts], axis=1)
+    dens = np.stack([wind_record.density_m3[h : h + n_hours] for h in starts], axis=1)
+    spd = np.stack([wind_record.speed_m_s[h : h + n_hours] for h in starts], axis=1)
     ref = reference_speed(reference_flight(plan, sail), reading)
     stop = fly_ensemble(plan, sail, dens, spd, f"active-{reading}", ref)
     ext = fly_ensemble(plan, sail, dens, spd, f"active-{reading}-extended", ref)
@@ -279,8 +332,8 @@ def test_extended_flight_goes_past_arrival_and_is_never_worse(plan, sail, wind_r
     assert ext.times_s[-1] == pytest.approx(plan.t_end_s + EXTEND_DAYS * 86400)
     n = stop.times_s.size
     np.testing.assert_array_equal(ext.states[:n], stop.states[:n])  # the same flight up to the arrival date
-    after = ext.times_s[n - 1:]
-    assert np.all(ext.voltage_v[n - 1:] == ext.voltage_v[n - 1])  # coasting: no voltage steps
+    after = ext.times_s[n - 1 :]
+    assert np.all(ext.voltage_v[n - 1 :] == ext.voltage_v[n - 1])  # coasting: no voltage steps
     speed_after = np.linalg.norm(ext.states[n:, 6] - ext.states[n - 1, 6], axis=0)  # no propulsive speed gain
     assert np.all(speed_after == 0.0) and after.size == EXTEND_DAYS * 24 + 1
     body = MARS
@@ -309,11 +362,20 @@ def test_orbital_speed_reading_has_the_wrong_sign_on_an_outward_spiral(plan, sai
 def test_replan_counts_are_summarized():
     from esail_opt.nav.montecarlo import EnsembleResult
 
-    members = {"start_hours": [1, 2], "distance_km": [1e3, 1e6], "relative_speed_m_s": [2.0, 500.0],
-               "escape_ratio": [0.001, 2.0], "min_distance_km": [1e3, 1e6], "replans": [2, 1], "replan_failures": [0, 1]}
+    members = {
+        "start_hours": [1, 2],
+        "distance_km": [1e3, 1e6],
+        "relative_speed_m_s": [2.0, 500.0],
+        "escape_ratio": [0.001, 2.0],
+        "min_distance_km": [1e3, 1e6],
+        "replans": [2, 1],
+        "replan_failures": [0, 1],
+    }
     s = EnsembleResult("replan", 2, 0, "w", 40.0, 0.4, members).summary()
     assert s["replans"] == 3 and s["replan_failures"] == 1
-    assert s["fraction_within_1_mars_radius_under_5_m_s"] == 0.5 and s["fraction_within_70_mars_radii_under_80_m_s"] == 0.5
+    assert (
+        s["fraction_within_1_mars_radius_under_5_m_s"] == 0.5 and s["fraction_within_70_mars_radii_under_80_m_s"] == 0.5
+    )
     assert s["fraction_at_max_voltage"] is None  # the re-planned flight does not record its voltage use
 
 
@@ -325,7 +387,9 @@ def test_every_mode_name_resolves_to_a_flight_and_earlier_names_keep_their_meani
     for name in set(MODES) - {"active"}:  # the flight names of earlier versions: the same flight as before
         r = resolve_mode(name)
         spec = mode_spec(name)
-        assert r.reading == spec.reading and r.extend_days == spec.extend_days and mode_spec(r.flight_mode) == spec, name
+        assert r.reading == spec.reading and r.extend_days == spec.extend_days and mode_spec(r.flight_mode) == spec, (
+            name
+        )
     assert resolve_mode("active").flight_mode == "active-speed-gain-extended"  # ensembles' "active", as before
     assert resolve_mode("replan").mode is resolve_mode("closed-loop").mode
     with pytest.raises(EsailError, match="navigation mode = 'cruise'; allowed: passive, active, closed-loop, replan"):

@@ -57,7 +57,10 @@ def execute_notebook(path: Path, cwd: Path, ksm: KernelSpecManager):
     km.start_kernel(cwd=str(cwd), env=dict(os.environ))
     try:
         client = nbclient.NotebookClient(
-            nb, km=km, timeout=TIMEOUT_S, allow_errors=False,
+            nb,
+            km=km,
+            timeout=TIMEOUT_S,
+            allow_errors=False,
             resources={"metadata": {"path": str(cwd)}},
         )
         client.execute()
@@ -72,8 +75,10 @@ def execute_notebook(path: Path, cwd: Path, ksm: KernelSpecManager):
 def cell_errors(nb) -> list[str]:
     return [
         f"cell {i}: {o.get('ename')}: {o.get('evalue')}"
-        for i, cell in enumerate(nb.cells) if cell.cell_type == "code"
-        for o in cell.get("outputs", []) if o.output_type == "error"
+        for i, cell in enumerate(nb.cells)
+        if cell.cell_type == "code"
+        for o in cell.get("outputs", [])
+        if o.output_type == "error"
     ]
 
 
@@ -81,8 +86,11 @@ SLOW_NOTEBOOKS = {"transfers", "trade_studies"}  # 40 s and more: in `make test-
 
 
 @pytest.mark.notebook
-@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_NOTEBOOKS else p
-                                  for p in NOTEBOOKS], ids=[p.stem for p in NOTEBOOKS])
+@pytest.mark.parametrize(
+    "path",
+    [pytest.param(p, marks=pytest.mark.slow) if p.stem in SLOW_NOTEBOOKS else p for p in NOTEBOOKS],
+    ids=[p.stem for p in NOTEBOOKS],
+)
 def test_notebook_executes(path, tmp_path, monkeypatch, kernel_spec_manager):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     nb = execute_notebook(path, tmp_path, kernel_spec_manager)

@@ -23,35 +23,61 @@ def wheel_env(tmp_path_factory):
     """
     tmp = tmp_path_factory.mktemp("wheel")
     source = tmp / "source"  # a copy, so that no build/ folder of an earlier build leaks into the wheel
-    shutil.copytree(ROOT, source, symlinks=True,
-                    ignore=shutil.ignore_patterns(".git", ".venv", "build", "out", "*.egg-info", "__pycache__", ".pytest_cache"))
-    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp / "dist"), str(source)],
-                           capture_output=True, text=True, timeout=600, env=CLEAN_ENV)
+    shutil.copytree(
+        ROOT,
+        source,
+        symlinks=True,
+        ignore=shutil.ignore_patterns(".git", ".venv", "build", "out", "*.egg-info", "__pycache__", ".pytest_cache"),
+    )
+    build = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp / "dist"), str(source)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=CLEAN_ENV,
+    )
     if build.returncode != 0 and "Could not find a version" in build.stderr + build.stdout:
         pytest.skip(f"the build backend (setuptools) cannot be fetched here: {build.stderr[-300:]}")
     assert build.returncode == 0, build.stderr
-    wheel, = (tmp / "dist").glob("esail_opt-*.whl")
+    (wheel,) = (tmp / "dist").glob("esail_opt-*.whl")
     venv = tmp / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
     python = venv / "bin" / "python"
-    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          capture_output=True, text=True, check=True, env=CLEAN_ENV).stdout.strip()
+    site = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=CLEAN_ENV,
+    ).stdout.strip()
     Path(site, "_test_dependencies.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
-    install = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "-q", str(wheel)],
-                             capture_output=True, text=True, timeout=300, env=CLEAN_ENV)
+    install = subprocess.run(
+        [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "-q", str(wheel)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=CLEAN_ENV,
+    )
     assert install.returncode == 0, install.stderr
     return venv, tmp
 
 
 def _run(venv: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([str(venv / "bin" / "esail-opt"), *args], capture_output=True, text=True, cwd=cwd,
-                          env=CLEAN_ENV, timeout=600)
+    return subprocess.run(
+        [str(venv / "bin" / "esail-opt"), *args], capture_output=True, text=True, cwd=cwd, env=CLEAN_ENV, timeout=600
+    )
 
 
 def test_wheel_carries_every_shipped_problem(wheel_env):
     venv, tmp = wheel_env
-    where = subprocess.run([str(venv / "bin" / "python"), "-c", "import esail_opt; print(esail_opt.__file__)"],
-                           capture_output=True, text=True, cwd=tmp, check=True, env=CLEAN_ENV).stdout
+    where = subprocess.run(
+        [str(venv / "bin" / "python"), "-c", "import esail_opt; print(esail_opt.__file__)"],
+        capture_output=True,
+        text=True,
+        cwd=tmp,
+        check=True,
+        env=CLEAN_ENV,
+    ).stdout
     assert str(venv) in where  # the wheel's copy, not the clone's
     res = _run(venv, tmp, "problems")
     assert res.returncode == 0, res.stderr

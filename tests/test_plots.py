@@ -132,8 +132,15 @@ def fake_ensemble() -> EnsembleResult:
     d_km = 10 ** rng.uniform(0.5, 2.0, n) * MARS_RADIUS_M / 1e3
     v = 10 ** rng.uniform(-0.5, 1.5, n)
     ratio = v / np.sqrt(2 * 4.282837e13 / (d_km * 1e3))
-    return EnsembleResult("active", n, 0, "synthetic", 40.0, 0.4,
-                          {"distance_km": list(d_km), "relative_speed_m_s": list(v), "escape_ratio": list(ratio)})
+    return EnsembleResult(
+        "active",
+        n,
+        0,
+        "synthetic",
+        40.0,
+        0.4,
+        {"distance_km": list(d_km), "relative_speed_m_s": list(v), "escape_ratio": list(ratio)},
+    )
 
 
 def test_ensemble_figure_letters_classes_and_labels_lines(tmp_path):
@@ -186,7 +193,9 @@ def test_a_3d_transfer_shows_its_out_of_plane_angle_and_view():
     s = solve(Problem.from_file(PROBLEMS / "earth_mars_3d.toml"))
     angle, out_of_plane = _thrust_angles(s)
     assert np.isfinite(out_of_plane[np.isfinite(angle)]).all()
-    assert 0.0 < np.nanmax(np.abs(out_of_plane)) < 90.0  # Mars' orbit is inclined 1.85 deg: some thrust leaves the plane
+    assert (
+        0.0 < np.nanmax(np.abs(out_of_plane)) < 90.0
+    )  # Mars' orbit is inclined 1.85 deg: some thrust leaves the plane
     fig = plots.build_controls_figure(s)
     assert len(fig.axes) == 3 and "out of the orbital plane" in fig.axes[2].get_title()
     side = plots.build_trajectory_figure(s).axes[1]

@@ -36,8 +36,11 @@ class CosineSquaredSail:
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         c = bk.dot(radial_unit_rtn(), attitude_rtn)
-        size = throttle * self.characteristic_acceleration_m_s2 * power_law_factor(r_m, self.radial_exponent,
-                                                                                  self.reference_distance_m)
+        size = (
+            throttle
+            * self.characteristic_acceleration_m_s2
+            * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
+        )
         return bk.scale(size * c * c, attitude_rtn)
 
 
@@ -49,7 +52,9 @@ class OrbitEnergy(EndpointKind):
     roles = ("arrival",)
     target_kind = "orbit_energy"
     target_fields = (("semi_major_axis_m",), ())
-    KEY = Key("orbit_semi_major_axis_au", FLOAT, "semi-major axis of the final orbit", required=True, low=0.1, high=50.0)
+    KEY = Key(
+        "orbit_semi_major_axis_au", FLOAT, "semi-major axis of the final orbit", required=True, low=0.1, high=50.0
+    )
 
     @classmethod
     def keys(cls, role):
@@ -86,8 +91,15 @@ class OrbitEnergy(EndpointKind):
 
 @pytest.fixture
 def plugins():
-    laws.register_law(laws.LawInfo("cos2_sail", CosineSquaredSail, laws.SAIL_NORMAL,
-                                   "toy: thrust a_c cos^2(pitch) along the normal", "this test"))
+    laws.register_law(
+        laws.LawInfo(
+            "cos2_sail",
+            CosineSquaredSail,
+            laws.SAIL_NORMAL,
+            "toy: thrust a_c cos^2(pitch) along the normal",
+            "this test",
+        )
+    )
     endpoints.register_endpoint(OrbitEnergy)
     yield
     laws.LAWS.pop("cos2_sail")
@@ -97,10 +109,13 @@ def plugins():
 
 def _problem(**sail) -> Problem:
     return Problem(
-        name="toy", departure=EndpointSpec(kind="circular", radius_au=1.0),
+        name="toy",
+        departure=EndpointSpec(kind="circular", radius_au=1.0),
         arrival=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=1.3),
-        sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0, radial_exponent=2.0, max_cone_angle_deg=60.0,
-                      **sail))
+        sail=SailSpec(
+            law="cos2_sail", characteristic_acceleration_mm_s2=1.0, radial_exponent=2.0, max_cone_angle_deg=60.0, **sail
+        ),
+    )
 
 
 def test_a_law_and_an_endpoint_from_outside_the_package_solve_and_verify(plugins):
@@ -133,28 +148,48 @@ def test_the_plug_ins_round_trip_through_a_plan_file(plugins, tmp_path):
 
 
 def test_keys_of_the_plug_ins_are_checked_and_refused_by_name(plugins):
-    with pytest.raises(ProblemError, match=r"arrival\.orbit_semi_major_axis_au = 99\.0 is out of range; allowed: \[0\.1, 50\.0\]"):
-        Problem(departure=EndpointSpec(kind="circular", radius_au=1.0),
-                arrival=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=99.0),
-                sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0))
-    with pytest.raises(ProblemError, match=r"arrival\.radius_au = 1\.3 does not apply to arrival\.kind = 'orbit_energy'; "
-                                           r"its keys: orbit_semi_major_axis_au"):
-        Problem(departure=EndpointSpec(kind="circular", radius_au=1.0),
-                arrival=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=1.3, radius_au=1.3),
-                sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0))
+    with pytest.raises(
+        ProblemError, match=r"arrival\.orbit_semi_major_axis_au = 99\.0 is out of range; allowed: \[0\.1, 50\.0\]"
+    ):
+        Problem(
+            departure=EndpointSpec(kind="circular", radius_au=1.0),
+            arrival=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=99.0),
+            sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0),
+        )
+    with pytest.raises(
+        ProblemError,
+        match=r"arrival\.radius_au = 1\.3 does not apply to arrival\.kind = 'orbit_energy'; "
+        r"its keys: orbit_semi_major_axis_au",
+    ):
+        Problem(
+            departure=EndpointSpec(kind="circular", radius_au=1.0),
+            arrival=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=1.3, radius_au=1.3),
+            sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0),
+        )
     with pytest.raises(ProblemError, match=r"departure\.kind = 'orbit_energy' is not allowed; choose one of: "):
-        Problem(departure=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=1.0),
-                arrival=EndpointSpec(kind="circular", radius_au=1.3),
-                sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0))
+        Problem(
+            departure=EndpointSpec(kind="orbit_energy", orbit_semi_major_axis_au=1.0),
+            arrival=EndpointSpec(kind="circular", radius_au=1.3),
+            sail=SailSpec(law="cos2_sail", characteristic_acceleration_mm_s2=1.0),
+        )
 
 
 def test_unknown_laws_and_kinds_are_refused_by_name():
-    base = dict(departure=EndpointSpec(kind="circular", radius_au=1.0), arrival=EndpointSpec(kind="circular", radius_au=1.5))
-    with pytest.raises(ProblemError, match=r"sail\.law = 'photon' is not allowed; choose one of: cone, flat, shaped, coned"):
+    base = dict(
+        departure=EndpointSpec(kind="circular", radius_au=1.0), arrival=EndpointSpec(kind="circular", radius_au=1.5)
+    )
+    with pytest.raises(
+        ProblemError, match=r"sail\.law = 'photon' is not allowed; choose one of: cone, flat, shaped, coned"
+    ):
         Problem(**base, sail=SailSpec(law="photon", characteristic_acceleration_mm_s2=1.0))
-    with pytest.raises(ProblemError, match=r"arrival\.kind = 'circle' is not allowed; choose one of: circular, distance"):
-        Problem(departure=base["departure"], arrival=EndpointSpec(kind="circle", radius_au=1.5),
-                sail=SailSpec(characteristic_acceleration_mm_s2=1.0))
+    with pytest.raises(
+        ProblemError, match=r"arrival\.kind = 'circle' is not allowed; choose one of: circular, distance"
+    ):
+        Problem(
+            departure=base["departure"],
+            arrival=EndpointSpec(kind="circle", radius_au=1.5),
+            sail=SailSpec(characteristic_acceleration_mm_s2=1.0),
+        )
     with pytest.raises(KeyError, match="thrust law 'photon' is not registered; registered: cone, flat, shaped, coned"):
         laws.law_info("photon")
     assert math.isfinite(laws.law_info("cone").build(1e-3, 7 / 6, 0.3).characteristic_acceleration_m_s2)

@@ -26,19 +26,27 @@ def _write(tmp_path, text):
 
 def test_unknown_key_names_file_section_and_key(tmp_path):
     f = _write(tmp_path, '[sail]\nlaw = "cone"\ncharacteristic_accel = 0.5\n')
-    with pytest.raises(ProblemError, match=r"p\.toml: unknown key 'sail\.characteristic_accel'; allowed keys in \[sail\]: law, characteristic_acceleration_mm_s2"):
+    with pytest.raises(
+        ProblemError,
+        match=r"p\.toml: unknown key 'sail\.characteristic_accel'; allowed keys in \[sail\]: law, characteristic_acceleration_mm_s2",
+    ):
         Problem.from_file(f)
 
 
 def test_bad_choice_names_value_and_allowed(tmp_path):
     f = _write(tmp_path, '[sail]\nlaw = "photon"\n')
-    with pytest.raises(ProblemError, match=r"sail\.law = 'photon' is not allowed; choose one of: cone, flat, shaped, coned"):
+    with pytest.raises(
+        ProblemError, match=r"sail\.law = 'photon' is not allowed; choose one of: cone, flat, shaped, coned"
+    ):
         Problem.from_file(f)
 
 
 def test_out_of_range_value_names_key_value_and_range(tmp_path):
-    f = _write(tmp_path, '[sail]\ncharacteristic_acceleration_mm_s2 = -0.5\n')
-    with pytest.raises(ProblemError, match=r"sail\.characteristic_acceleration_mm_s2 = -0\.5 is out of range; allowed: \(0\.001, 100\.0\]"):
+    f = _write(tmp_path, "[sail]\ncharacteristic_acceleration_mm_s2 = -0.5\n")
+    with pytest.raises(
+        ProblemError,
+        match=r"sail\.characteristic_acceleration_mm_s2 = -0\.5 is out of range; allowed: \(0\.001, 100\.0\]",
+    ):
         Problem.from_file(f)
 
 

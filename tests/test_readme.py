@@ -16,15 +16,25 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def readme_commands() -> list[str]:
     text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("## The command line"):]
+    section = text[text.index("## The command line") :]
     block = re.search(r"```bash\n(.*?)```", section, re.S).group(1)
     return [line.strip() for line in block.splitlines() if line.strip().startswith("esail-opt ")]
 
 
 def test_the_readme_shows_the_commands_of_every_area():
     names = {shlex.split(c, comments=True)[1] for c in readme_commands()}
-    assert {"problems", "solve", "replay", "export", "run", "summary", "wind", "navigate", "attitude",
-            "heliostationary"} <= names
+    assert {
+        "problems",
+        "solve",
+        "replay",
+        "export",
+        "run",
+        "summary",
+        "wind",
+        "navigate",
+        "attitude",
+        "heliostationary",
+    } <= names
 
 
 @pytest.mark.slow
@@ -38,8 +48,14 @@ def test_every_readme_command_runs_as_shown(tmp_path):
         assert "Traceback" not in res.stderr and "Warning" not in res.stderr, f"{command}\n{res.stderr[-2000:]}"
 
 
-DOCUMENTS = ["README.md", *sorted(str(p.relative_to(ROOT)) for pattern in ("docs/*.md", "docs/guide/*.md", "docs/reference/api.md")
-                                   for p in ROOT.glob(pattern))]
+DOCUMENTS = [
+    "README.md",
+    *sorted(
+        str(p.relative_to(ROOT))
+        for pattern in ("docs/*.md", "docs/guide/*.md", "docs/reference/api.md")
+        for p in ROOT.glob(pattern)
+    ),
+]
 REPO_PATH = re.compile(r"`((?:esail_opt|tests|docs|benchmarks|problems|notebooks|scripts)/[A-Za-z0-9_./-]+)`")
 
 
@@ -53,10 +69,16 @@ def test_every_repository_path_a_document_names_exists(document):
 
 def test_nothing_shipped_cites_files_outside_the_repository():
     # the papers' readings are in docs/readings.md; a user's clone has no ../shared
-    texts = [p for pattern in ("esail_opt/**/*.py", "tests/*.py", "notebooks/*.ipynb", "docs/*.md", "README.md")
-             for p in ROOT.glob(pattern)]
-    citing = [str(p.relative_to(ROOT)) for p in texts if "REFERENCE.md" in p.read_text(encoding="utf-8")
-              and p.name != "test_readme.py"]
+    texts = [
+        p
+        for pattern in ("esail_opt/**/*.py", "tests/*.py", "notebooks/*.ipynb", "docs/*.md", "README.md")
+        for p in ROOT.glob(pattern)
+    ]
+    citing = [
+        str(p.relative_to(ROOT))
+        for p in texts
+        if "REFERENCE.md" in p.read_text(encoding="utf-8") and p.name != "test_readme.py"
+    ]
     assert texts and not citing
 
 
@@ -73,8 +95,13 @@ def _resolves(dotted: str) -> bool:
         if module.with_suffix(".py").is_file() or (module / "__init__.py").is_file():
             if k == len(parts):
                 return True
-            source = (module.with_suffix(".py") if module.with_suffix(".py").is_file() else module / "__init__.py").read_text()
-            return re.search(rf"^(?:def|class) {parts[k]}\b|^{parts[k]}\b\s*[:=]|import .*\b{parts[k]}\b", source, re.M) is not None
+            source = (
+                module.with_suffix(".py") if module.with_suffix(".py").is_file() else module / "__init__.py"
+            ).read_text()
+            return (
+                re.search(rf"^(?:def|class) {parts[k]}\b|^{parts[k]}\b\s*[:=]|import .*\b{parts[k]}\b", source, re.M)
+                is not None
+            )
     return False
 
 

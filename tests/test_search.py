@@ -16,8 +16,14 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 AC = "sail.characteristic_acceleration_mm_s2"
 # the case: a flat sail to 1.894 au, which Radau solved to a 1870.94-day local optimum (thrust 166 d, coast
 # 1425 d, thrust 279 d) where Hermite-Simpson finds 1169.82 d (four thrust arcs, three coasts)
-FLAT_CASE = [f"{AC}=2.157", "sail.max_cone_angle_deg=18.43", "arrival.radius_au=1.894", 'sail.law="flat"',
-             "solver.segments=51", 'solver.transcription="radau"']
+FLAT_CASE = [
+    f"{AC}=2.157",
+    "sail.max_cone_angle_deg=18.43",
+    "arrival.radius_au=1.894",
+    'sail.law="flat"',
+    "solver.segments=51",
+    'solver.transcription="radau"',
+]
 
 
 @pytest.fixture(scope="module")
@@ -34,14 +40,22 @@ def test_the_quoted_flat_sail_case_gives_the_better_optimum(earth_mars, transcri
 
 
 def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json"], capture_output=True,
-                         text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     s = json.loads(res.stdout)
     o = s["optimality"]
     assert o["search"] == "quick" and o["starts_tried"] == 2 and o["other_transcription_agrees"] is True
     assert o["other_transcription_relaxed_tf_days"] == pytest.approx(s["tf_days"], rel=0.002)
-    text = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--search", "single"],
-                          capture_output=True, text=True, timeout=300).stdout
+    text = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--search", "single"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    ).stdout
     assert "optimality       single descent (solver.search = single): no other start tried" in text
 
 
@@ -71,16 +85,23 @@ def test_a_point_slower_than_one_it_can_emulate_is_repaired_from_it(earth_mars):
     weak = solve_verified(point(0))
     # the stronger sail's genuine worse local optimum: its partial-throttle arc read as a coast (thrust-coast-thrust)
     st = find_structures(point(1))[0]
-    coasting = Structure(detect_arcs(build_model(point(1)), st.relaxed, max_pulses=0), st.relaxed, st.seed, st.transcription)
+    coasting = Structure(
+        detect_arcs(build_model(point(1)), st.relaxed, max_pulses=0), st.relaxed, st.seed, st.transcription
+    )
     strong = solve_verified(point(1), warm_start=solve(point(1), structure=coasting))
     assert strong.solution.tf_days > weak.solution.tf_days + 20.0  # 738 d against 697 d: the violation
-    rows = [{**{k: None for k in ROW_KEYS}, AC: v, "index": i, **row_of(o), "start": "cold"}
-            for i, (v, o) in enumerate(zip(axes[0].values, (weak, strong)))]
+    rows = [
+        {**{k: None for k in ROW_KEYS}, AC: v, "index": i, **row_of(o), "start": "cold"}
+        for i, (v, o) in enumerate(zip(axes[0].values, (weak, strong)))
+    ]
     table = Table(rows, {}, {0: weak.solution, 1: strong.solution})
     assert monotone.violations(axes, rows) == [(1, 0, pytest.approx(strong.solution.tf_days - weak.solution.tf_days))]
     fixed = monotone.repair(axes, table, point, lambda p, g: solve_verified(p, guess=g, require=False))
     assert fixed == 1 and rows[1]["verified"] and rows[1]["tf_days"] <= rows[0]["tf_days"] + monotone.SLACK_DAYS
-    assert rows[1]["start"] == "from point 0 (monotonicity)" and "monotonicity: re-solved from point 0" in rows[1]["notes"][0]
+    assert (
+        rows[1]["start"] == "from point 0 (monotonicity)"
+        and "monotonicity: re-solved from point 0" in rows[1]["notes"][0]
+    )
     assert monotone.violations(axes, rows) == [] and "1" in table.plans
 
 
@@ -118,9 +139,12 @@ def test_a_thorough_search_tries_every_family_and_keeps_the_quick_optimum(earth_
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known defect since 2026-12-20 (casadi 3.8.2, numpy 2.4.6; the code of 2026-12-18 "
-                   "fails alike): earth_mars_3d departing in 2030-04-02 + 31 days converges from no start, so the scan's "
-                   "later point falls back on a warm start of 1540.98 d and there is nothing for causality to repair")
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect since 2026-12-20 (casadi 3.8.2, numpy 2.4.6; the code of 2026-12-18 "
+    "fails alike): earth_mars_3d departing in 2030-04-02 + 31 days converges from no start, so the scan's "
+    "later point falls back on a warm start of 1540.98 d and there is nothing for causality to repair",
+)
 def test_a_launch_window_scan_is_causal():
     from esail_opt.sweep import parse_grid, sweep
 

@@ -28,21 +28,27 @@ def test_earth_mars_reproduces_mengali_2008(earth_mars):
     assert s.status == "solved" and s.ipopt_status == "Solve_Succeeded"
     assert s.tf_days == pytest.approx(587.0, abs=1.0)
     assert [p.kind for p in s.phases] == ["thrust", "coast", "thrust"]
-    (start, end), = s.coast_arcs_days
+    ((start, end),) = s.coast_arcs_days
     assert end - start == pytest.approx(88.0, abs=2.0)
     assert s.max_violation < 1e-6
 
 
 def test_earth_mars_hermite_simpson_agrees_with_radau(earth_mars):
     assert earth_mars.transcription == "radau"
-    s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="hermite_simpson"', "solver.segments=40"]))
+    s = solve(
+        Problem.from_file(
+            PROBLEMS / "earth_mars.toml", ['solver.transcription="hermite_simpson"', "solver.segments=40"]
+        )
+    )
     assert s.transcription == "hermite_simpson"
     assert s.tf_days == pytest.approx(earth_mars.tf_days, abs=0.01)
     assert s.coast_arcs_days[0][0] == pytest.approx(earth_mars.coast_arcs_days[0][0], abs=0.1)
 
 
 def test_final_time_converges_with_the_mesh():
-    tf = [solve(Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.segments={n}"])).tf_days for n in (10, 20, 40)]
+    tf = [
+        solve(Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.segments={n}"])).tf_days for n in (10, 20, 40)
+    ]
     assert abs(tf[2] - tf[1]) < abs(tf[1] - tf[0]) and abs(tf[2] - tf[1]) < 0.01
 
 
@@ -73,22 +79,35 @@ def test_mesh_refinement_meets_its_tolerance():
     from esail_opt.ocp.model import build_model
     from esail_opt.ocp.transcription import HermiteSimpson
 
-    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ['solver.transcription="hermite_simpson"', "solver.segments=16", "solver.mesh_tol=1e-7"])
+    p = Problem.from_file(
+        PROBLEMS / "earth_mars.toml",
+        ['solver.transcription="hermite_simpson"', "solver.segments=16", "solver.mesh_tol=1e-7"],
+    )
     s = solve(p)
     model = build_model(p)
     from esail_opt.ocp.nlp import PhaseResult
 
     worst = 0.0
     for ph in s.phases:
-        pr = PhaseResult(ph.kind, ph.mesh, 0.0, (ph.t_end_days - ph.t_start_days) / CANONICAL.time_days,
-                         ph.state_tau, ph.control_tau, ph.states, ph.controls)
+        pr = PhaseResult(
+            ph.kind,
+            ph.mesh,
+            0.0,
+            (ph.t_end_days - ph.t_start_days) / CANONICAL.time_days,
+            ph.state_tau,
+            ph.control_tau,
+            ph.states,
+            ph.controls,
+        )
         worst = max(worst, float(segment_errors(model, HermiteSimpson(), pr).max()))
     assert worst < 1e-7
     assert s.nodes > 17
 
 
 def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
-    p = Problem.from_file(PROBLEMS / "earth_mars.toml", ["sail.characteristic_acceleration_mm_s2=0.02", "solver.max_tf_days=400.0"])
+    p = Problem.from_file(
+        PROBLEMS / "earth_mars.toml", ["sail.characteristic_acceleration_mm_s2=0.02", "solver.max_tf_days=400.0"]
+    )
     with pytest.raises(SolveError, match=r"IPOPT did not converge \(status \w+.*hint:"):
         solve(p)
 
@@ -138,8 +157,19 @@ def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
 
 def test_cli_solve_json_and_out(tmp_path):
     res = subprocess.run(
-        [sys.executable, "-m", "esail_opt.cli", "solve", str(PROBLEMS / "earth_mars.toml"), "--out", str(tmp_path), "--json"],
-        capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "esail_opt.cli",
+            "solve",
+            str(PROBLEMS / "earth_mars.toml"),
+            "--out",
+            str(tmp_path),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
@@ -155,13 +185,17 @@ def test_cli_solve_json_and_out(tmp_path):
 def test_cli_reports_bad_problem_key_without_traceback(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text('[sail]\nlaw = "cone"\ncone_deg = 20\n')
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", str(f)], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", str(f)], capture_output=True, text=True, timeout=120
+    )
     assert res.returncode == 2
     assert "unknown key 'sail.cone_deg'" in res.stderr and "Traceback" not in res.stderr
 
 
 def test_cli_lists_shipped_problems():
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "problems"], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "problems"], capture_output=True, text=True, timeout=120
+    )
     names = [line.split()[0] for line in res.stdout.splitlines()]
     assert sorted(names) == sorted(p.stem for p in PROBLEMS.glob("*.toml"))
 
@@ -175,6 +209,7 @@ def test_ephemeris_matches_known_j2000_positions():
     mars, _ = planet_state("mars", 2451545.0)
     np.testing.assert_allclose(earth / AU_M, [-0.1771, 0.9672, 0.0], atol=2e-3)
     np.testing.assert_allclose(mars / AU_M, [1.3907, -0.0134, -0.0345], atol=2e-3)
+
 
 def test_continuation_in_the_acceleration_reaches_the_same_optimum(earth_mars):
     s = solve(Problem.from_file(PROBLEMS / "earth_mars.toml", ["solver.continuation_steps=2"]))

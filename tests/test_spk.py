@@ -57,16 +57,30 @@ def write_kernel(path: Path, first_jd: float, last_jd: float, bodies=BODIES) -> 
     eph = _ephemeris()  # the packaged DE421
     with open(path, "w+b") as f:
         free = 3 * WORDS_PER_RECORD + 1  # after the file record, one summary record and one name record
-        f.write(FILE_RECORD.pack(b"DAF/SPK ", 2, 6, b"esail_opt test kernel".ljust(60), 2, 2, free, b"LTL-IEEE",
-                                 b"\0" * 603, FTPSTR, b"\0" * 297))
+        f.write(
+            FILE_RECORD.pack(
+                b"DAF/SPK ",
+                2,
+                6,
+                b"esail_opt test kernel".ljust(60),
+                2,
+                2,
+                free,
+                b"LTL-IEEE",
+                b"\0" * 603,
+                FTPSTR,
+                b"\0" * 297,
+            )
+        )
         f.write(b"\0" * RECORD_BYTES + b" " * RECORD_BYTES)
         daf = DAF(f)
         for target, name, days, degree in bodies:
             n = int(np.ceil((last_jd - first_jd) / days))
             data = _type2_segment(lambda jd, s=name: eph.position(s, jd), first_jd, n, days, degree)
             start_s, end_s = (first_jd - J2000_JD) * DAY_S, (first_jd + n * days - J2000_JD) * DAY_S
-            daf.add_array(f"{name} test".encode(), (start_s, end_s, target, NAIF_SSB, FRAME_J2000, SPK_TYPE_CHEBYSHEV),
-                          data)
+            daf.add_array(
+                f"{name} test".encode(), (start_s, end_s, target, NAIF_SSB, FRAME_J2000, SPK_TYPE_CHEBYSHEV), data
+            )
 
 
 @pytest.fixture(scope="module")
@@ -112,29 +126,45 @@ def test_a_relative_kernel_path_is_read_beside_the_problem_file_then_in_the_curr
     problem_file.write_text(f'ephemeris = "spk"\nephemeris_kernel = "{kernel.name}"\n' + text)
     assert Problem.from_file(problem_file).ephemeris_source == str(kernel)
     monkeypatch.chdir(kernel.parent)  # a shipped problem (no kernel beside it) with --set: the current folder
-    shipped = Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{kernel.name}"'])
+    shipped = Problem.from_file(
+        PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{kernel.name}"']
+    )
     assert shipped.ephemeris_source == str(kernel)
 
 
 def test_a_kernel_too_short_for_the_problem_is_refused_with_its_span(kernel):
-    with pytest.raises(ProblemError, match=r"ephemeris = 'spk' covers 2030-01-01 .. 2047-01-\d\d for earth, but this "
-                                           r"problem's dates reach 2030-09-01 .. 2056-04-22"):
-        Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{kernel}"',
-                                                            "solver.max_tf_days=9000"])
+    with pytest.raises(
+        ProblemError,
+        match=r"ephemeris = 'spk' covers 2030-01-01 .. 2047-01-\d\d for earth, but this "
+        r"problem's dates reach 2030-09-01 .. 2056-04-22",
+    ):
+        Problem.from_file(
+            PROBLEMS / "earth_mars_3d.toml",
+            ['ephemeris="spk"', f'ephemeris_kernel="{kernel}"', "solver.max_tf_days=9000"],
+        )
 
 
 def test_a_kernel_without_the_target_planet_names_what_it_holds(kernel):
-    with pytest.raises(ProblemError, match=r"holds no segment of jupiter \(NAIF 5, its barycentre\); it holds NAIF 3, 4, 10"):
-        Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{kernel}"',
-                                                            'arrival.body="jupiter"'])
+    with pytest.raises(
+        ProblemError, match=r"holds no segment of jupiter \(NAIF 5, its barycentre\); it holds NAIF 3, 4, 10"
+    ):
+        Problem.from_file(
+            PROBLEMS / "earth_mars_3d.toml",
+            ['ephemeris="spk"', f'ephemeris_kernel="{kernel}"', 'arrival.body="jupiter"'],
+        )
 
 
-@pytest.mark.parametrize("overrides, message", [
-    (['ephemeris="spk"'], r"ephemeris = 'spk' needs ephemeris_kernel, the path of an SPK kernel"),
-    (['ephemeris="spk"', 'ephemeris_kernel="/nonexistent/de440s.bsp"'],
-     r"ephemeris_kernel = '/nonexistent/de440s.bsp': file not found"),
-    (['ephemeris_kernel="de440s.bsp"'], r"ephemeris_kernel = 'de440s.bsp' applies to ephemeris = 'spk' only"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (['ephemeris="spk"'], r"ephemeris = 'spk' needs ephemeris_kernel, the path of an SPK kernel"),
+        (
+            ['ephemeris="spk"', 'ephemeris_kernel="/nonexistent/de440s.bsp"'],
+            r"ephemeris_kernel = '/nonexistent/de440s.bsp': file not found",
+        ),
+        (['ephemeris_kernel="de440s.bsp"'], r"ephemeris_kernel = 'de440s.bsp' applies to ephemeris = 'spk' only"),
+    ],
+)
 def test_bad_kernel_settings_are_refused_by_name(overrides, message):
     with pytest.raises(ProblemError, match=message):
         Problem.from_file(PROBLEMS / "earth_mars_3d.toml", overrides)
@@ -157,8 +187,9 @@ def test_a_plan_on_a_kernel_that_is_gone_says_which_file(kernel, tmp_path):
 
     moved = tmp_path / "moved.bsp"
     shutil.copy(kernel, moved)
-    problem = Problem.from_file(PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{moved}"',
-                                                                 "solver.max_tf_days=1500"])
+    problem = Problem.from_file(
+        PROBLEMS / "earth_mars_3d.toml", ['ephemeris="spk"', f'ephemeris_kernel="{moved}"', "solver.max_tf_days=1500"]
+    )
     plan = plan_from_solution(solve(problem))
     save_plan(plan, tmp_path / "plan.json")
     moved.unlink()

@@ -29,9 +29,15 @@ def test_grid_axes_read_ranges_dates_and_lists():
     assert dates == ("2030-01-01", "2030-01-11", "2030-01-21", "2030-01-31")
     assert parse_grid("sail.max_cone_angle_deg=10,20,35").values == (10, 20, 35)
     assert parse_grid("arrival.radius_au=[0.723, 1.524]").values == (0.723, 1.524)
-    for bad, message in (("nokey", "must read KEY="), (f"{AC}=1:2:x", "COUNT"), (f"{AC}=1:2:0", "out of range"),
-                         ("solver=1:2:3", "section.key"), (f"{AC}=a:b:3", "START and STOP must be finite numbers"),
-                         (f"{AC}=0.5,nan", "nan is not a finite number"), (f"{AC}=[0.5, \"x\"]", "mix text and numbers")):
+    for bad, message in (
+        ("nokey", "must read KEY="),
+        (f"{AC}=1:2:x", "COUNT"),
+        (f"{AC}=1:2:0", "out of range"),
+        ("solver=1:2:3", "section.key"),
+        (f"{AC}=a:b:3", "START and STOP must be finite numbers"),
+        (f"{AC}=0.5,nan", "nan is not a finite number"),
+        (f'{AC}=[0.5, "x"]', "mix text and numbers"),
+    ):
         with pytest.raises(ProblemError, match=message):
             parse_grid(bad)
 
@@ -50,8 +56,11 @@ def test_an_acceleration_sweep_is_continued_verified_and_decreasing(earth_mars):
 
 
 def test_values_that_do_not_fit_the_problem_are_refused_before_any_work(earth_mars):
-    with pytest.raises(ProblemError, match=r"--grid sail\.max_cone_angle_deg: the value 95\.0 does not fit the problem: .*"
-                                           r"sail\.max_cone_angle_deg = 95\.0 is out of range; allowed: \(0\.0, 89\.0\]"):
+    with pytest.raises(
+        ProblemError,
+        match=r"--grid sail\.max_cone_angle_deg: the value 95\.0 does not fit the problem: .*"
+        r"sail\.max_cone_angle_deg = 95\.0 is out of range; allowed: \(0\.0, 89\.0\]",
+    ):
         sweep(earth_mars, [GridAxis("sail.max_cone_angle_deg", (20.0, 95.0))], workers=1)
 
 
@@ -83,8 +92,24 @@ def test_a_sweep_on_a_real_local_dask_cluster_gives_the_same_table(earth_mars):
 
 
 def test_cli_sweep_json_and_files(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "sweep", "earth_mars", "--grid", f"{AC}=0.9,1.1",
-                          "--json", "--out", str(tmp_path), "--plans"], capture_output=True, text=True, timeout=600)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esail_opt.cli",
+            "sweep",
+            "earth_mars",
+            "--grid",
+            f"{AC}=0.9,1.1",
+            "--json",
+            "--out",
+            str(tmp_path),
+            "--plans",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout)
     assert data["summary"]["verified"] == 2 and len(data["rows"]) == 2
@@ -120,8 +145,10 @@ def test_a_launch_window_scan_finds_the_free_window_optimum(tmp_path):
     free = solve_verified(problem)  # departure free in its 365-day window from 2030-09-01
     in_window = [r for r in verified if "2030-09-01" <= r["departure_date"] <= "2031-09-01"]
     best = min(in_window, key=lambda r: r["tf_days"])
-    print(f"\nscan best in the window: {best['departure_date']} t_f {best['tf_days']:.2f} d; free-window optimum: "
-          f"t_f {free.solution.tf_days:.2f} d")
+    print(
+        f"\nscan best in the window: {best['departure_date']} t_f {best['tf_days']:.2f} d; free-window optimum: "
+        f"t_f {free.solution.tf_days:.2f} d"
+    )
     assert free.solution.tf_days <= best["tf_days"] + 1e-6  # the free date is at least as good as any scanned one
     assert best["tf_days"] - free.solution.tf_days < 1.0  # and the scan finds it within a day
     paths = sweep_figures(scan, tmp_path)

@@ -9,9 +9,9 @@ from hypothesis import strategies as st
 from esail_opt.physics import coned_sail as cs
 from esail_opt.physics import thrust_law as tl
 from esail_opt.physics.attitude_frames import normal_from_pitch_clock
+from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor
 from esail_opt.physics.vectoring import ConedSail, ConeModel, FlatSail, ShapedSail
 from esail_opt.units import AU_M
-from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor
 
 SCALAR_LAWS = {
     "thrust_per_length": (lambda v, n, u, t: tl.thrust_per_length_n_m(v, n, u, t, 5e-4), [1e4, 7.3e6, 4e5, 12.0]),

@@ -46,8 +46,9 @@ _cache: dict = {}
 def numeric(minutes: float, sign: int, m_ru: float = M_RU, n_points: int = 2001):
     key = (minutes, sign, m_ru, n_points)
     if key not in _cache:
-        _cache[key] = solve_tether_shape(L_TJ, XI_V, sign * ALPHA, MU, m_ru,
-                                         omega_for_period(minutes), n_points=n_points)
+        _cache[key] = solve_tether_shape(
+            L_TJ, XI_V, sign * ALPHA, MU, m_ru, omega_for_period(minutes), n_points=n_points
+        )
     return _cache[key]
 
 
@@ -88,8 +89,9 @@ def test_tension_grows_toward_root_by_centrifugal_force_only(minutes, sign):
     assert np.max(np.abs(dt_dl - expected)[1:-1]) < 1e-4 * np.max(expected)
 
 
-@pytest.mark.parametrize("minutes, sign, m_ru", [(125.0, +1, M_RU), (125.0, -1, M_RU),
-                                                 (70.0, -1, M_RU), (70.0, +1, 0.0)])
+@pytest.mark.parametrize(
+    "minutes, sign, m_ru", [(125.0, +1, M_RU), (125.0, -1, M_RU), (70.0, -1, M_RU), (70.0, +1, 0.0)]
+)
 def test_shooting_solution_satisfies_equation_of_shape(minutes, sign, m_ru):
     # Recompute the force integrals of Eq. (13) (Eqs. 6, 11, 12) from the returned shape by an
     # independent trapezoid rule in rho, from each point to the tip, and compare u (Eq. 4).
@@ -221,8 +223,7 @@ def test_spin_rate_window_for_2_km():
     assert w_max / RPH_RAD_S == pytest.approx(45.74, abs=0.02)
     # At omega_min Eqs. (9) and (11) give b / x_t = 0.4 exactly (paper, below Eq. 12).
     b = log_shape_reference_length(SIGMA, U_SW, RHO_LIN, w_min)
-    assert b / tip_distance_for_length(L_B, SIGMA, U_SW, RHO_LIN, w_min) == pytest.approx(0.4,
-                                                                                         rel=1e-9)
+    assert b / tip_distance_for_length(L_B, SIGMA, U_SW, RHO_LIN, w_min) == pytest.approx(0.4, rel=1e-9)
 
 
 def test_spin_rate_window_with_x_t_equal_to_length_moves_omega_min_2_percent():

@@ -5,8 +5,8 @@ import pytest
 
 from esail_opt.errors import PhysicalRangeError
 from esail_opt.physics import thrust_law as tl
-from esail_opt.units import AU_M
 from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor, power_law_factor
+from esail_opt.units import AU_M
 
 CM3 = 1.0e6
 
@@ -21,7 +21,9 @@ def test_thrust_per_length_at_1au_is_5e8_n_per_m():
 
 def test_mengali_wire_radius_design_gives_half_mm_s2():
     # docs/readings.md: with r_w as effective radius, eta = 0.72, 10 kV, Mengali's wind: a0 close to 0.5 mm/s^2.
-    design = tl.SailDesign(max_voltage_v=10e3, payload_fraction=0.72, reference_density_m3=7.3 * CM3, effective_radius="wire")
+    design = tl.SailDesign(
+        max_voltage_v=10e3, payload_fraction=0.72, reference_density_m3=7.3 * CM3, effective_radius="wire"
+    )
     assert design.acceleration_m_s2(7.3 * CM3, 400e3, 12.0) == pytest.approx(0.5e-3, rel=0.01)
 
 

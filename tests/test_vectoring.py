@@ -23,7 +23,9 @@ def test_flat_sail_largest_cone_angle_19_47_deg_at_54_74_deg():
     law = FlatSail(1e-3)
     res = minimize_scalar(
         lambda p: -_cone_angle_deg(law.acceleration_rtn(normal_from_pitch_clock(p, 0.3), 1.0, AU_M)),
-        bounds=(0.1, 1.5), method="bounded", options={"xatol": 1e-9},
+        bounds=(0.1, 1.5),
+        method="bounded",
+        options={"xatol": 1e-9},
     )
     assert math.degrees(res.x) == pytest.approx(54.7356, abs=1e-3)
     assert -res.fun == pytest.approx(19.4712, abs=1e-3)
@@ -61,7 +63,9 @@ def test_shaped_sail_reduces_to_flat_and_torque_vanishes_sun_facing():
 def test_cone_model_magnitude_scales_as_r_to_minus_7_6():
     law = ConeModel(0.5e-3)
     d = np.array([math.cos(0.2), math.sin(0.2), 0.0])
-    assert np.linalg.norm(law.acceleration_rtn(d, 1.0, 1.524 * AU_M)) == pytest.approx(0.5e-3 * 1.524 ** (-7 / 6), rel=1e-12)
+    assert np.linalg.norm(law.acceleration_rtn(d, 1.0, 1.524 * AU_M)) == pytest.approx(
+        0.5e-3 * 1.524 ** (-7 / 6), rel=1e-12
+    )
 
 
 def test_pitch_clock_round_trip():
@@ -71,6 +75,7 @@ def test_pitch_clock_round_trip():
 
 
 # --- Toivanen & Janhunen (2017), Secs. 3-4 -----------------------------------------------------------
+
 
 @pytest.mark.parametrize("alpha_deg", [10.0, 45.0, 70.0])
 @pytest.mark.parametrize("u_s", [-0.05, -0.15])
@@ -116,7 +121,9 @@ def test_numerical_sail_load_agrees_with_second_order_closed_forms():
     assert load.thrust[0] == pytest.approx(x * math.sin(alpha), abs=5e-4)
     assert load.thrust[2] == pytest.approx(z, abs=5e-4)
     assert cs.torque_free_amplitude_numerical(alpha, u_s) == pytest.approx(a, rel=2e-3)
-    np.testing.assert_allclose(cs.integrated_sail_load(alpha, u_s, cs.torque_free_amplitude_numerical(alpha, u_s)).torque, 0.0, atol=1e-14)
+    np.testing.assert_allclose(
+        cs.integrated_sail_load(alpha, u_s, cs.torque_free_amplitude_numerical(alpha, u_s)).torque, 0.0, atol=1e-14
+    )
 
 
 def test_table1_fx_second_order_sign_follows_integration_not_print():
@@ -149,7 +156,9 @@ def test_coned_sail_law_reduces_to_flat_sail_without_coning():
         n = normal_from_pitch_clock(pitch, 0.5)
         np.testing.assert_allclose(
             ConedSail(1e-3, force_ratio_k=0.0).acceleration_rtn(n, 0.8, 1.2 * AU_M),
-            FlatSail(1e-3).acceleration_rtn(n, 0.8, 1.2 * AU_M), rtol=1e-6, atol=1e-14,
+            FlatSail(1e-3).acceleration_rtn(n, 0.8, 1.2 * AU_M),
+            rtol=1e-6,
+            atol=1e-14,
         )
 
 

@@ -14,8 +14,13 @@ from esail_opt.ocp.ipopt_options import validate_ipopt_options
 from esail_opt.ocp.problem import Problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-COARSE_VENUS = ["solver.segments=10", 'solver.transcription="hermite_simpson"', "sail.characteristic_acceleration_mm_s2=0.369",
-                "sail.max_cone_angle_deg=15.63", "arrival.radius_au=0.723"]
+COARSE_VENUS = [
+    "solver.segments=10",
+    'solver.transcription="hermite_simpson"',
+    "sail.characteristic_acceleration_mm_s2=0.369",
+    "sail.max_cone_angle_deg=15.63",
+    "arrival.radius_au=0.723",
+]
 SINGLE = ['solver.search="single"']  # the primary solve and its own fallbacks only (the search: tests/test_search.py)
 
 
@@ -47,37 +52,52 @@ def test_a_solution_that_cannot_be_verified_is_an_error_or_marked_unverified(mon
 
 @pytest.mark.slow
 def test_continuation_is_checked_against_a_direct_solve():
-    outcome = solve_verified(Problem.from_file(PROBLEMS / "earth_mars_flat.toml", ["solver.continuation_steps=2"] + SINGLE))
+    outcome = solve_verified(
+        Problem.from_file(PROBLEMS / "earth_mars_flat.toml", ["solver.continuation_steps=2"] + SINGLE)
+    )
     starts = {s["start"]: s for s in outcome.starts}
     assert set(starts) == {"continuation", "direct"} and outcome.verified
     assert outcome.solution.tf_days == min(s["tf_days"] for s in starts.values() if s["verified"])
     assert outcome.solution.tf_days == pytest.approx(741.59, abs=0.05)  # the flat-sail optimum (tests/test_solve.py)
 
 
-@pytest.mark.parametrize("options, message", [
-    ({"tol": 1e6}, r"solver.ipopt.tol = 1000000.0 is out of range"),
-    ({"output_file": "x.txt"}, r"output_file writes files or prints"),
-    ({"print_options_documentation": "yes"}, r"writes files or prints"),
-    ({"max_iter": "many"}, r"max_iter = 'many' must be an integer"),
-    ({"linear_solver": "magic"}, r"choose one of: mumps"),
-    ({"hessian_approximation": 3}, r"not allowed"),
-    ({"derivative_test": "first-order"}, r"is not among the options"),
-])
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"tol": 1e6}, r"solver.ipopt.tol = 1000000.0 is out of range"),
+        ({"output_file": "x.txt"}, r"output_file writes files or prints"),
+        ({"print_options_documentation": "yes"}, r"writes files or prints"),
+        ({"max_iter": "many"}, r"max_iter = 'many' must be an integer"),
+        ({"linear_solver": "magic"}, r"choose one of: mumps"),
+        ({"hessian_approximation": 3}, r"not allowed"),
+        ({"derivative_test": "first-order"}, r"is not among the options"),
+    ],
+)
 def test_ipopt_options_outside_the_allow_list_are_refused(options, message):
     with pytest.raises(ProblemError, match=message):
         validate_ipopt_options(options, "p.toml")
     with pytest.raises(ProblemError, match=message):
-        Problem.from_file(PROBLEMS / "earth_mars.toml", [f"solver.ipopt={{{', '.join(f'{k} = {json.dumps(v)}' for k, v in options.items())}}}"])
+        Problem.from_file(
+            PROBLEMS / "earth_mars.toml",
+            [f"solver.ipopt={{{', '.join(f'{k} = {json.dumps(v)}' for k, v in options.items())}}}"],
+        )
 
 
 def test_ipopt_options_in_range_pass_checked():
-    assert validate_ipopt_options({"tol": 1e-9, "max_iter": 500, "mu_strategy": "monotone"}, "p") == \
-        {"tol": 1e-9, "max_iter": 500, "mu_strategy": "monotone"}
+    assert validate_ipopt_options({"tol": 1e-9, "max_iter": 500, "mu_strategy": "monotone"}, "p") == {
+        "tol": 1e-9,
+        "max_iter": 500,
+        "mu_strategy": "monotone",
+    }
 
 
 def test_ipopt_printing_never_breaks_json_output():
-    res = subprocess.run([sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json", "--set", "solver.print_level=5"],
-                         capture_output=True, text=True, timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json", "--set", "solver.print_level=5"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["verified"] is True
     assert "Ipopt" in res.stderr  # the printing went to standard error
@@ -104,9 +124,17 @@ def test_a_pitch_flip_inside_a_segment_is_not_the_optimum_kept():
     # first order only (78,590 km at 400 segments: a SolveError, later mended by local refinement). A refinement
     # round that leaves its basin (here the first, +50 d) is solved again from a small barrier and cold, and the
     # better optimum (1563.6 d, no flip) verifies on a uniform mesh
-    problem = Problem.from_file(PROBLEMS / "earth_mars_flat.toml", [
-        "arrival.radius_au=2.0", "sail.characteristic_acceleration_mm_s2=1.0", "sail.max_cone_angle_deg=15",
-        'solver.transcription="hermite_simpson"', "solver.segments=20"] + SINGLE)
+    problem = Problem.from_file(
+        PROBLEMS / "earth_mars_flat.toml",
+        [
+            "arrival.radius_au=2.0",
+            "sail.characteristic_acceleration_mm_s2=1.0",
+            "sail.max_cone_angle_deg=15",
+            'solver.transcription="hermite_simpson"',
+            "solver.segments=20",
+        ]
+        + SINGLE,
+    )
     outcome = solve_verified(problem)
     assert outcome.verified
     assert outcome.replay.miss_position_km <= 100.0 and outcome.replay.miss_velocity_m_s <= 0.1

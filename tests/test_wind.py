@@ -64,8 +64,11 @@ def test_tampered_or_missing_embedded_file_is_refused(tmp_path):
     data[len(data) // 2] ^= 0x01
     copy.write_bytes(bytes(data))
     actual = hashlib.sha256(bytes(data)).hexdigest()
-    with pytest.raises(DataError, match=rf"omni2_1999_2018\.npz: checksum mismatch, sha256 {actual}, "
-                                        rf"expected {EMBEDDED_SHA256}"):
+    with pytest.raises(
+        DataError,
+        match=rf"omni2_1999_2018\.npz: checksum mismatch, sha256 {actual}, "
+        rf"expected {EMBEDDED_SHA256}",
+    ):
         embedded_omni(path=copy)
     with pytest.raises(DataError, match=rf"gone\.npz: the embedded OMNI2 record is missing .*{EMBEDDED_SHA256}"):
         embedded_omni(path=tmp_path / "gone.npz")
@@ -86,8 +89,12 @@ def test_embedded_record_equals_the_files_record(omni_record, files_record):
 @needs_omni
 def test_derivation_script_reproduces_the_shipped_file(tmp_path):
     out = tmp_path / "omni2_1999_2018.npz"
-    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "derive_omni_record.py"), str(OMNI), str(out)],
-                         capture_output=True, text=True, cwd=tmp_path)
+    run = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "derive_omni_record.py"), str(OMNI), str(out)],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     assert run.returncode == 0, run.stderr
     assert hashlib.sha256(out.read_bytes()).hexdigest() == EMBEDDED_SHA256
     shipped = embedded_omni_path().parent / "omni2_1999_2018.json"
@@ -121,8 +128,18 @@ def test_gaps_are_stacked_or_bridged(omni_record):
 def test_synthetic_wind_matches_the_omni_record_within_10_percent(omni_record):
     observed = wind_statistics(omni_record)
     synthetic = wind_statistics(SyntheticWind.calibrate(omni_record).sample(len(omni_record), seed=1))
-    keys = ["speed_mean_km_s", "density_mean_cm3", "log_speed_std", "log_density_std", "speed_std_km_s",
-            "corr_log_speed_log_density", "speed_efold_hours", "log_density_efold_hours", "speed_acf_27d", "log_density_acf_27d"]
+    keys = [
+        "speed_mean_km_s",
+        "density_mean_cm3",
+        "log_speed_std",
+        "log_density_std",
+        "speed_std_km_s",
+        "corr_log_speed_log_density",
+        "speed_efold_hours",
+        "log_density_efold_hours",
+        "speed_acf_27d",
+        "log_density_acf_27d",
+    ]
     print(f"\n{'statistic':30s} {'OMNI':>10s} {'synthetic':>10s}")  # shown with pytest -s or -rP
     for k in keys + ["density_std_cm3"]:
         print(f"{k:30s} {observed[k]:10.4f} {synthetic[k]:10.4f}")
@@ -193,15 +210,43 @@ def test_nominal_wind_is_constant():
 # $ESAIL_OMNI_DIR is set) ---------------------------------------------------------------------------
 
 # the OMNI2 record, (count, kind, width, decimals): NASA's Fortran format, omni2_format.txt
-_OMNI_FORMAT = [(2, "I", 4, 0), (1, "I", 3, 0), (1, "I", 5, 0), (2, "I", 3, 0), (2, "I", 4, 0), (14, "F", 6, 1),
-                (1, "F", 9, 0), (1, "F", 6, 1), (1, "F", 6, 0), (2, "F", 6, 1), (1, "F", 6, 3), (1, "F", 6, 2),
-                (1, "F", 9, 0), (1, "F", 6, 1), (1, "F", 6, 0), (2, "F", 6, 1), (1, "F", 6, 3), (2, "F", 7, 2),
-                (1, "F", 6, 1), (1, "I", 3, 0), (1, "I", 4, 0), (1, "I", 6, 0), (1, "I", 5, 0), (1, "F", 10, 2),
-                (5, "F", 9, 2), (1, "I", 3, 0), (1, "I", 4, 0), (2, "F", 6, 1), (2, "I", 6, 0), (1, "F", 5, 1)]
+_OMNI_FORMAT = [
+    (2, "I", 4, 0),
+    (1, "I", 3, 0),
+    (1, "I", 5, 0),
+    (2, "I", 3, 0),
+    (2, "I", 4, 0),
+    (14, "F", 6, 1),
+    (1, "F", 9, 0),
+    (1, "F", 6, 1),
+    (1, "F", 6, 0),
+    (2, "F", 6, 1),
+    (1, "F", 6, 3),
+    (1, "F", 6, 2),
+    (1, "F", 9, 0),
+    (1, "F", 6, 1),
+    (1, "F", 6, 0),
+    (2, "F", 6, 1),
+    (1, "F", 6, 3),
+    (2, "F", 7, 2),
+    (1, "F", 6, 1),
+    (1, "I", 3, 0),
+    (1, "I", 4, 0),
+    (1, "I", 6, 0),
+    (1, "I", 5, 0),
+    (1, "F", 10, 2),
+    (5, "F", 9, 2),
+    (1, "I", 3, 0),
+    (1, "I", 4, 0),
+    (2, "F", 6, 1),
+    (2, "I", 6, 0),
+    (1, "F", 5, 1),
+]
 
 
-def omni_line(year: int, doy: int, hour: int, temperature: float = 80000.0, density: float = 5.3,
-              speed: float = 409.0) -> str:
+def omni_line(
+    year: int, doy: int, hour: int, temperature: float = 80000.0, density: float = 5.3, speed: float = 409.0
+) -> str:
     """One 327-character OMNI2 record: the given time and values, every other field at its fill (all nines)."""
     widths = [(k, w, d) for n, k, w, d in _OMNI_FORMAT for _ in range(n)]
     values = {0: year, 1: doy, 2: hour, 22: temperature, 23: density, 24: speed}
@@ -258,15 +303,18 @@ def test_a_missing_or_added_column_is_refused_with_file_line_and_lengths(tmp_pat
         read_omni(f)
 
 
-@pytest.mark.parametrize("field, a, b, text, message", [
-    ("year", 0, 4, "2_00", r"line 3 is not an OMNI2 record: year '2_00' \(characters 1-4\) is not a Fortran I4"),
-    ("hour", 8, 11, " 1a", r"line 3 is not an OMNI2 record: hour ' 1a' \(characters 9-11\) is not a Fortran I3"),
-    ("speed", 129, 135, "   nan", r"speed '   nan' \(characters 130-135\) is not a Fortran F6.0 number"),
-    ("speed", 129, 135, " 4.1e2", r"speed ' 4\.1e2' .* is not a Fortran F6\.0 number"),
-    ("density", 123, 129, "  5.31", r"density '  5\.31' .* is not a Fortran F6\.1 number"),
-    ("density", 123, 129, "      ", r"density '      ' .* is not a Fortran F6\.1 number"),
-    ("speed", 129, 135, " \u0664\u0660\u0669.".encode("utf-8").decode("latin-1")[:6], r"not printable ASCII"),
-])
+@pytest.mark.parametrize(
+    "field, a, b, text, message",
+    [
+        ("year", 0, 4, "2_00", r"line 3 is not an OMNI2 record: year '2_00' \(characters 1-4\) is not a Fortran I4"),
+        ("hour", 8, 11, " 1a", r"line 3 is not an OMNI2 record: hour ' 1a' \(characters 9-11\) is not a Fortran I3"),
+        ("speed", 129, 135, "   nan", r"speed '   nan' \(characters 130-135\) is not a Fortran F6.0 number"),
+        ("speed", 129, 135, " 4.1e2", r"speed ' 4\.1e2' .* is not a Fortran F6\.0 number"),
+        ("density", 123, 129, "  5.31", r"density '  5\.31' .* is not a Fortran F6\.1 number"),
+        ("density", 123, 129, "      ", r"density '      ' .* is not a Fortran F6\.1 number"),
+        ("speed", 129, 135, " \u0664\u0660\u0669.".encode("utf-8").decode("latin-1")[:6], r"not printable ASCII"),
+    ],
+)
 def test_fields_must_be_numbers_of_their_fortran_format(tmp_path, field, a, b, text, message):
     lines = omni_lines()
     lines[2] = lines[2][:a] + text + lines[2][b:]
@@ -276,13 +324,16 @@ def test_fields_must_be_numbers_of_their_fortran_format(tmp_path, field, a, b, t
         read_omni(f)
 
 
-@pytest.mark.parametrize("time, message", [
-    ((2000, 367, 0), r"line 1: day of year 367 out of range for 2000; allowed 1-366"),
-    ((1999, 366, 0), r"line 1: day of year 366 out of range for 1999; allowed 1-365"),
-    ((2000, 0, 0), r"day of year 0 out of range for 2000"),
-    ((2000, 1, 24), r"line 1: hour 24 out of range; allowed 0-23"),
-    ((1900, 1, 0), r"line 1: year 1900 out of range; allowed 1960-2100"),
-])
+@pytest.mark.parametrize(
+    "time, message",
+    [
+        ((2000, 367, 0), r"line 1: day of year 367 out of range for 2000; allowed 1-366"),
+        ((1999, 366, 0), r"line 1: day of year 366 out of range for 1999; allowed 1-365"),
+        ((2000, 0, 0), r"day of year 0 out of range for 2000"),
+        ((2000, 1, 24), r"line 1: hour 24 out of range; allowed 0-23"),
+        ((1900, 1, 0), r"line 1: year 1900 out of range; allowed 1960-2100"),
+    ],
+)
 def test_time_fields_must_be_in_range(tmp_path, time, message):
     f = write_omni(tmp_path / "omni2.dat", [omni_line(*time)] + omni_lines(3)[1:])
     with pytest.raises(DataError, match=message):
@@ -305,20 +356,32 @@ def test_near_fill_values_are_missing(tmp_path):
     lines[0] = omni_line(1999, 1, 0, 9_950_000.0, 999.8, 9998.0)
     lines[1] = omni_line(1999, 1, 1, 9_999_999.0, 990.0, 9900.0)  # the threshold itself: 0.99 x fill
     r = read_omni(write_omni(tmp_path / "omni2_1999.dat", lines))
-    assert np.all(np.isnan(r.speed_m_s[:2])) and np.all(np.isnan(r.density_m3[:2])) and np.all(np.isnan(r.temperature_k[:2]))
+    assert (
+        np.all(np.isnan(r.speed_m_s[:2]))
+        and np.all(np.isnan(r.density_m3[:2]))
+        and np.all(np.isnan(r.temperature_k[:2]))
+    )
     assert np.all(np.isfinite(r.speed_m_s[2:])) and len(r.stacked()) == 2
 
 
-@pytest.mark.parametrize("values, message", [
-    ({"speed": 3500.0}, r"speed 3500\. km/s is neither data nor fill; allowed 50-3000 km/s, or the fill 9999\."),
-    ({"speed": 2.0}, r"speed 2\. km/s is neither data nor fill; allowed 50-3000"),
-    ({"speed": -400.0}, r"speed -400\. km/s is neither data nor fill"),
-    ({"density": 989.9}, (r"density 989\.9 cm\^-3 is neither data nor fill; allowed 0\.1-500 cm\^-3, or the fill "
-                          r"999\.9 \(values >= 990\.0 cm\^-3 count as missing\)")),
-    ({"density": 0.0}, r"density 0\.0 cm\^-3 is neither data nor fill"),
-    ({"density": -5.0}, r"density -5\.0 cm\^-3"),
-    ({"temperature": -100.0}, r"temperature -100\. K is neither data nor fill"),
-])
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        ({"speed": 3500.0}, r"speed 3500\. km/s is neither data nor fill; allowed 50-3000 km/s, or the fill 9999\."),
+        ({"speed": 2.0}, r"speed 2\. km/s is neither data nor fill; allowed 50-3000"),
+        ({"speed": -400.0}, r"speed -400\. km/s is neither data nor fill"),
+        (
+            {"density": 989.9},
+            (
+                r"density 989\.9 cm\^-3 is neither data nor fill; allowed 0\.1-500 cm\^-3, or the fill "
+                r"999\.9 \(values >= 990\.0 cm\^-3 count as missing\)"
+            ),
+        ),
+        ({"density": 0.0}, r"density 0\.0 cm\^-3 is neither data nor fill"),
+        ({"density": -5.0}, r"density -5\.0 cm\^-3"),
+        ({"temperature": -100.0}, r"temperature -100\. K is neither data nor fill"),
+    ],
+)
 def test_impossible_values_that_are_not_fill_are_errors(tmp_path, values, message):
     lines = omni_lines(4, 1999)
     lines[1] = omni_line(1999, 1, 1, **values)
@@ -330,13 +393,18 @@ def test_impossible_values_that_are_not_fill_are_errors(tmp_path, values, messag
 def test_a_year_without_valid_speed_or_density_is_named(tmp_path, fill, what):
     write_omni(tmp_path / "omni2_1999.dat", omni_lines(4, 1999))
     write_omni(tmp_path / "omni2_2001.dat", [omni_line(2001, 1, h, **fill) for h in range(5)])
-    with pytest.raises(DataError, match=rf"omni2_2001\.dat: year 2001 has no hour with a valid {what} "
-                                        r"\(all 5 records are fill\)"):
+    with pytest.raises(
+        DataError,
+        match=rf"omni2_2001\.dat: year 2001 has no hour with a valid {what} "
+        r"\(all 5 records are fill\)",
+    ):
         read_omni(tmp_path)
 
 
 def test_a_year_without_any_hour_of_both_is_named(tmp_path):
-    f = write_omni(tmp_path / "omni2_2001.dat", [omni_line(2001, 1, 0, speed=9999.0), omni_line(2001, 1, 1, density=999.9)])
+    f = write_omni(
+        tmp_path / "omni2_2001.dat", [omni_line(2001, 1, 0, speed=9999.0), omni_line(2001, 1, 1, density=999.9)]
+    )
     with pytest.raises(DataError, match=r"omni2_2001\.dat: year 2001 has no hour with a valid speed and density"):
         read_omni(f, gaps="stack")
 
@@ -352,13 +420,16 @@ def test_an_empty_record_cannot_be_stacked_or_bridged():
         rec.bridged()
 
 
-@pytest.mark.parametrize("content, message", [
-    (b"", r"omni2_2000\.dat: no OMNI2 records \(empty file\)"),
-    (b"\n  \n", r"no OMNI2 records"),
-    (bytes(range(256)) * 4, r"omni2_2000\.dat: line 1, column 1: byte 0x00 is not printable ASCII"),
-    ("2000   1  0 \u00e9t\u00e9".encode("latin-1"), r"line 1, column 13: byte 0xe9 is not printable ASCII"),
-    ("2000   1  0 \u00e9t\u00e9".encode("utf-8"), r"line 1, column 13: byte 0xc3 is not printable ASCII"),
-])
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", r"omni2_2000\.dat: no OMNI2 records \(empty file\)"),
+        (b"\n  \n", r"no OMNI2 records"),
+        (bytes(range(256)) * 4, r"omni2_2000\.dat: line 1, column 1: byte 0x00 is not printable ASCII"),
+        ("2000   1  0 \u00e9t\u00e9".encode("latin-1"), r"line 1, column 13: byte 0xe9 is not printable ASCII"),
+        ("2000   1  0 \u00e9t\u00e9".encode("utf-8"), r"line 1, column 13: byte 0xc3 is not printable ASCII"),
+    ],
+)
 def test_empty_binary_and_non_ascii_files_are_refused(tmp_path, content, message):
     f = tmp_path / "omni2_2000.dat"
     f.write_bytes(content)
@@ -381,6 +452,9 @@ def test_unreadable_entries_and_empty_lists_are_refused(tmp_path):
 def test_duplicate_hours_across_files_name_both_places(tmp_path):
     write_omni(tmp_path / "omni2_2000.dat", omni_lines(4))
     write_omni(tmp_path / "omni2_2000_copy.dat", omni_lines(4)[2:])
-    with pytest.raises(DataError, match=r"omni2_2000\.dat: line 3 and .*omni2_2000_copy\.dat: line 1 are both "
-                                        r"year 2000, day 1, hour 2; each hour must appear once"):
+    with pytest.raises(
+        DataError,
+        match=r"omni2_2000\.dat: line 3 and .*omni2_2000_copy\.dat: line 1 are both "
+        r"year 2000, day 1, hour 2; each hour must appear once",
+    ):
         read_omni(tmp_path)

@@ -47,15 +47,31 @@ COVERAGE_JD = (2414992.5, 2524624.5)  # DE421, TDB
 OBLIQUITY_J2000_RAD = math.radians(84381.448 / 3600.0)
 INSTALL_HINT = "install esail_opt[jpl] (jplephem, de421)"
 DE421 = "de421"  # the source key of the packaged DE421; any other source key is the path of an SPK kernel
-_SERIES = {"mercury": "mercury", "venus": "venus", "earth": "earthmoon", "mars": "mars", "jupiter": "jupiter",
-           "saturn": "saturn", "uranus": "uranus", "neptune": "neptune"}
+_SERIES = {
+    "mercury": "mercury",
+    "venus": "venus",
+    "earth": "earthmoon",
+    "mars": "mars",
+    "jupiter": "jupiter",
+    "saturn": "saturn",
+    "uranus": "uranus",
+    "neptune": "neptune",
+}
 PLANETS = tuple(_SERIES)
 # NAIF integer codes of what a planet is here: its system barycentre (the Earth-Moon barycentre for
 # "earth"), as in the JPL development ephemerides' SPK kernels; and the Sun
 NAIF_ID = {"mercury": 1, "venus": 2, "earth": 3, "mars": 4, "jupiter": 5, "saturn": 6, "uranus": 7, "neptune": 8}
 NAIF_SUN = 10
-SPACING_DAYS = {"mercury": 0.5, "venus": 1.0, "earth": 2.0, "mars": 4.0, "jupiter": 4.0, "saturn": 4.0, "uranus": 4.0,
-                "neptune": 4.0}
+SPACING_DAYS = {
+    "mercury": 0.5,
+    "venus": 1.0,
+    "earth": 2.0,
+    "mars": 4.0,
+    "jupiter": 4.0,
+    "saturn": 4.0,
+    "uranus": 4.0,
+    "neptune": 4.0,
+}
 SPLINE_DEGREE = 5
 _SPAN_MARGIN_DAYS = 40.0  # table margin beyond the requested span (a few spline intervals and guesses' slack)
 _J2000_JD = 2451545.0
@@ -85,7 +101,9 @@ def _ephemeris():
         import de421
         from jplephem.ephem import Ephemeris
     except ImportError as exc:
-        raise ProblemError(f"ephemeris = 'de421' needs the optional packages jplephem and de421: {INSTALL_HINT}") from exc
+        raise ProblemError(
+            f"ephemeris = 'de421' needs the optional packages jplephem and de421: {INSTALL_HINT}"
+        ) from exc
     import warnings
 
     with warnings.catch_warnings():  # the package-ephemeris reader is deprecated upstream, not broken
@@ -150,17 +168,23 @@ class KernelSeries:
         target = NAIF_ID[key]
         if target not in self.segments:
             held = sorted(self.segments)
-            raise ProblemError(f"ephemeris_kernel = {self.path!r} holds no segment of {key} (NAIF {target}, its "
-                               f"barycentre); it holds NAIF {', '.join(map(str, held)) or 'nothing'}")
+            raise ProblemError(
+                f"ephemeris_kernel = {self.path!r} holds no segment of {key} (NAIF {target}, its "
+                f"barycentre); it holds NAIF {', '.join(map(str, held)) or 'nothing'}"
+            )
         if self._root(target) != self._root(NAIF_SUN):
-            raise ProblemError(f"ephemeris_kernel = {self.path!r}: {key} (NAIF {target}) and the Sun (NAIF {NAIF_SUN}) "
-                               "do not reach a common centre in it; a kernel of the planets relative to the Sun or the "
-                               "solar-system barycentre is needed")
+            raise ProblemError(
+                f"ephemeris_kernel = {self.path!r}: {key} (NAIF {target}) and the Sun (NAIF {NAIF_SUN}) "
+                "do not reach a common centre in it; a kernel of the planets relative to the Sun or the "
+                "solar-system barycentre is needed"
+            )
         for segs in self._chain(target) + self._chain(NAIF_SUN):
             bad = [s for s in segs if s.data_type not in (2, 3)]
             if bad:
-                raise ProblemError(f"ephemeris_kernel = {self.path!r}: segment {bad[0].target} of SPK data type "
-                                   f"{bad[0].data_type}; jplephem reads types 2 and 3 (the JPL planetary kernels)")
+                raise ProblemError(
+                    f"ephemeris_kernel = {self.path!r}: segment {bad[0].target} of SPK data type "
+                    f"{bad[0].data_type}; jplephem reads types 2 and 3 (the JPL planetary kernels)"
+                )
         return target, NAIF_SUN
 
     def coverage_jd(self, key: str) -> tuple[float, float]:
@@ -185,8 +209,10 @@ class KernelSeries:
             if not done.all():
                 from esail_opt.astro.ephemeris import iso_from_jd
 
-                raise ProblemError(f"ephemeris_kernel = {self.path!r}: date {iso_from_jd(float(jd[~done][0]))} is outside "
-                                   f"its segments of NAIF {segs[0].target} relative to {segs[0].center}")
+                raise ProblemError(
+                    f"ephemeris_kernel = {self.path!r}: date {iso_from_jd(float(jd[~done][0]))} is outside "
+                    f"its segments of NAIF {segs[0].target} relative to {segs[0].center}"
+                )
         return p, v
 
     def state_km(self, key: str, jd: np.ndarray):
@@ -224,7 +250,9 @@ def coverage_jd(name: str, source: str = DE421) -> tuple[float, float]:
 def _known(name: str) -> str:
     key = name.lower()
     if key not in _SERIES:
-        raise ProblemError(f"body = {name!r} is not a planet of the JPL ephemerides here; allowed: {', '.join(PLANETS)}")
+        raise ProblemError(
+            f"body = {name!r} is not a planet of the JPL ephemerides here; allowed: {', '.join(PLANETS)}"
+        )
     return key
 
 
@@ -235,9 +263,11 @@ def _check(name: str, jd, source: str = DE421) -> str:
     if jd.size and (jd.min() < lo or jd.max() > hi):
         from esail_opt.astro.ephemeris import iso_from_jd
 
-        raise ProblemError(f"date {iso_from_jd(float(jd.min() if jd.min() < lo else jd.max()))} is outside "
-                           f"{source_name(source)} for {key} ({iso_from_jd(lo)[:10]} .. {iso_from_jd(hi)[:10]}); "
-                           "use ephemeris = 'standish' or another date")
+        raise ProblemError(
+            f"date {iso_from_jd(float(jd.min() if jd.min() < lo else jd.max()))} is outside "
+            f"{source_name(source)} for {key} ({iso_from_jd(lo)[:10]} .. {iso_from_jd(hi)[:10]}); "
+            "use ephemeris = 'standish' or another date"
+        )
     return key
 
 
@@ -264,8 +294,9 @@ def spline_span(jd_start: float, jd_end: float, name: str | None = None, source:
     lo = max(cover[0], jd_start - _SPAN_MARGIN_DAYS)
     hi = min(cover[1], jd_end + _SPAN_MARGIN_DAYS)
     if not hi > lo:
-        raise ProblemError(f"dates JD {jd_start:.1f} .. {jd_end:.1f} are outside {source_name(source)} "
-                           f"(JD {cover[0]} .. {cover[1]})")
+        raise ProblemError(
+            f"dates JD {jd_start:.1f} .. {jd_end:.1f} are outside {source_name(source)} (JD {cover[0]} .. {cover[1]})"
+        )
     return lo, hi
 
 
@@ -287,8 +318,9 @@ def planet_position_spline(name: str, jd_start: float, jd_end: float, source: st
     grid = grid[(grid >= first) & (grid <= last)]
     r, _ = planet_state(key, grid, source)
     # the spline's argument is days after J2000 (numbers of order 10^4, not 2.4e6: no loss of digits)
-    return ca.interpolant(f"{key}_jpl", "bspline", [grid - _J2000_JD], np.ravel(r.T, order="C"),
-                          {"degree": [SPLINE_DEGREE]})
+    return ca.interpolant(
+        f"{key}_jpl", "bspline", [grid - _J2000_JD], np.ravel(r.T, order="C"), {"degree": [SPLINE_DEGREE]}
+    )
 
 
 def planet_state_expression(name: str, jd, span: tuple[float, float], source: str = DE421):

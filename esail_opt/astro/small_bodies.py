@@ -48,17 +48,29 @@ class SmallBodyEntry:
     def elements(self):
         from esail_opt.astro.ephemeris import OrbitalElements
 
-        return OrbitalElements(self.semi_major_axis_m, self.eccentricity, self.inclination_rad, self.raan_rad,
-                               self.argument_of_perihelion_rad, self.mean_anomaly_rad, self.epoch_jd)
+        return OrbitalElements(
+            self.semi_major_axis_m,
+            self.eccentricity,
+            self.inclination_rad,
+            self.raan_rad,
+            self.argument_of_perihelion_rad,
+            self.mean_anomaly_rad,
+            self.epoch_jd,
+        )
 
     def problem_elements(self) -> dict:
         """The elements as the keys of an ``elements`` endpoint (au, degrees, the epoch as an ISO date)."""
         from esail_opt.astro.ephemeris import iso_from_jd
 
-        return {"semi_major_axis_au": self.semi_major_axis_m / AU_M, "eccentricity": self.eccentricity,
-                "inclination_deg": math.degrees(self.inclination_rad), "raan_deg": math.degrees(self.raan_rad),
-                "argument_of_perihelion_deg": math.degrees(self.argument_of_perihelion_rad),
-                "mean_anomaly_deg": math.degrees(self.mean_anomaly_rad), "epoch": iso_from_jd(self.epoch_jd)}
+        return {
+            "semi_major_axis_au": self.semi_major_axis_m / AU_M,
+            "eccentricity": self.eccentricity,
+            "inclination_deg": math.degrees(self.inclination_rad),
+            "raan_deg": math.degrees(self.raan_rad),
+            "argument_of_perihelion_deg": math.degrees(self.argument_of_perihelion_rad),
+            "mean_anomaly_deg": math.degrees(self.mean_anomaly_rad),
+            "epoch": iso_from_jd(self.epoch_jd),
+        }
 
 
 def _entry(row: dict) -> SmallBodyEntry:
@@ -74,12 +86,22 @@ def _entry(row: dict) -> SmallBodyEntry:
     radius = row.get("radius_km")
     gm = row.get("gm_km3_s2")
     return SmallBodyEntry(
-        name=row["name"], full_name=row["full_name"], body_class=row["class"], aliases=tuple(row.get("aliases", ())),
-        semi_major_axis_m=a_m, eccentricity=e, inclination_rad=math.radians(float(row["i_deg"])),
-        raan_rad=math.radians(float(row["raan_deg"])), argument_of_perihelion_rad=math.radians(float(row["argp_deg"])),
-        mean_anomaly_rad=mean_anomaly, epoch_jd=float(row["epoch_jd"]),
-        radius_m=None if radius is None else float(radius) * 1e3, gm_m3_s2=None if gm is None else float(gm) * 1e9,
-        source=row["source"], solution=row["solution"])
+        name=row["name"],
+        full_name=row["full_name"],
+        body_class=row["class"],
+        aliases=tuple(row.get("aliases", ())),
+        semi_major_axis_m=a_m,
+        eccentricity=e,
+        inclination_rad=math.radians(float(row["i_deg"])),
+        raan_rad=math.radians(float(row["raan_deg"])),
+        argument_of_perihelion_rad=math.radians(float(row["argp_deg"])),
+        mean_anomaly_rad=mean_anomaly,
+        epoch_jd=float(row["epoch_jd"]),
+        radius_m=None if radius is None else float(radius) * 1e3,
+        gm_m3_s2=None if gm is None else float(gm) * 1e9,
+        source=row["source"],
+        solution=row["solution"],
+    )
 
 
 @lru_cache(maxsize=1)
@@ -114,7 +136,6 @@ def small_body(name: str) -> SmallBodyEntry:
     if entry is None:
         raise ProblemError(f"body = {name!r} is not in the small-body catalogue; shipped: {', '.join(catalogue())}")
     return entry
-
 
 
 def small_body_names() -> tuple[str, ...]:

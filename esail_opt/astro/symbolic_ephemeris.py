@@ -24,8 +24,13 @@ def _canonical(r, v):
     return ca.vertcat(r / CANONICAL.length_m, v / CANONICAL.speed_m_s)
 
 
-def planet_state_function(name: str, jd_ref: float, ephemeris: str = "standish",
-                          span_jd: tuple[float, float] | None = None, kernel: str | None = None) -> ca.Function:
+def planet_state_function(
+    name: str,
+    jd_ref: float,
+    ephemeris: str = "standish",
+    span_jd: tuple[float, float] | None = None,
+    kernel: str | None = None,
+) -> ca.Function:
     """CasADi Function t [TU after jd_ref] -> canonical 6-state of a planet.
 
     ``ephemeris``: one of :data:`EPHEMERIDES`; for "de421" and "spk", ``span_jd`` = (first, last Julian
@@ -42,7 +47,9 @@ def planet_state_function(name: str, jd_ref: float, ephemeris: str = "standish",
         if ephemeris == "spk" and not kernel:
             raise ValueError("ephemeris = 'spk' needs the kernel's path")
         source = jpl.DE421 if ephemeris == "de421" else str(kernel)
-        r, v = jpl.planet_state_expression(name, jd, span_jd if span_jd is not None else (jd_ref, jd_ref + 5000.0), source)
+        r, v = jpl.planet_state_expression(
+            name, jd, span_jd if span_jd is not None else (jd_ref, jd_ref + 5000.0), source
+        )
     else:
         raise ValueError(f"ephemeris = {ephemeris!r}; allowed: {', '.join(EPHEMERIDES)}")
     return ca.Function(f"{name}_state_{ephemeris}", [t], [_canonical(r, v)])
@@ -53,6 +60,13 @@ def body_state_function(elements: OrbitalElements, jd_ref: float, name: str = "b
     t = ca.SX.sym("t")
     n = math.sqrt(CANONICAL.mu_m3_s2 / elements.semi_major_axis_m**3)
     m = elements.mean_anomaly_rad + n * ((jd_ref - elements.epoch_jd) * DAY_S + t * CANONICAL.time_s)
-    r, v = kepler.elements_to_state(elements.semi_major_axis_m, elements.eccentricity, elements.inclination_rad,
-                                    elements.raan_rad, elements.argument_of_perihelion_rad, m, CANONICAL.mu_m3_s2)
+    r, v = kepler.elements_to_state(
+        elements.semi_major_axis_m,
+        elements.eccentricity,
+        elements.inclination_rad,
+        elements.raan_rad,
+        elements.argument_of_perihelion_rad,
+        m,
+        CANONICAL.mu_m3_s2,
+    )
     return ca.Function(name, [t], [_canonical(r, v)])

@@ -48,9 +48,11 @@ def _terminated(signum, frame):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(
-        prog="esail-opt", formatter_class=HelpFormatter, epilog=EXAMPLES,
+        prog="esail-opt",
+        formatter_class=HelpFormatter,
+        epilog=EXAMPLES,
         description="Trajectory design for electric solar wind sail (E-sail) spacecraft: minimum-time transfers, "
-                    "navigation plans, their replay and flights through the observed solar wind.",
+        "navigation plans, their replay and flights through the observed solar wind.",
     )
     parser.add_argument("--version", action="version", version=f"esail-opt {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
@@ -77,8 +79,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"esail-opt: error: {exc}", file=sys.stderr)
         return 1 if isinstance(exc, SolveError) else 2
     except Terminated:
-        print("esail-opt: terminated (SIGTERM); files already written are complete, nothing was half-written",
-              file=sys.stderr)
+        print(
+            "esail-opt: terminated (SIGTERM); files already written are complete, nothing was half-written",
+            file=sys.stderr,
+        )
         return TERMINATED
     except KeyboardInterrupt:
         print("esail-opt: interrupted; files already written are complete, nothing was half-written", file=sys.stderr)
@@ -86,13 +90,17 @@ def main(argv: list[str] | None = None) -> int:
     except MemoryError:
         if args.debug:
             raise
-        print("esail-opt: error: out of memory; ask for less (fewer --runs, fewer grid points, fewer segments)",
-              file=sys.stderr)
+        print(
+            "esail-opt: error: out of memory; ask for less (fewer --runs, fewer grid points, fewer segments)",
+            file=sys.stderr,
+        )
         return 2
     except Exception as exc:  # noqa: BLE001 -- a bug of esail_opt: one line, and the way to the traceback
         if args.debug:
             raise
-        print(f"esail-opt: internal error ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); "
-              "this is a bug of esail_opt: run the command again with --debug and report the traceback",
-              file=sys.stderr)
+        print(
+            f"esail-opt: internal error ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); "
+            "this is a bug of esail_opt: run the command again with --debug and report the traceback",
+            file=sys.stderr,
+        )
         return INTERNAL_ERROR

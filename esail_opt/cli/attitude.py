@@ -34,6 +34,7 @@ def _emit(result: dict, args: argparse.Namespace, lines: list[str]) -> None:
 
 # --- attitude ---------------------------------------------------------------------------------------
 
+
 def _attitude_sail(args: argparse.Namespace):
     from esail_opt.control.spinning_sail import SpinningSail
     from esail_opt.physics.thrust_law import sigma_design_kg_m_s
@@ -47,8 +48,11 @@ def _attitude_sail(args: argparse.Namespace):
     if args.m_coefficient is not None:
         check_range("--m-coefficient", args.m_coefficient, 0.0, 1.0)
     return SpinningSail(
-        tethers=int(args.tethers), length_m=args.length_m, transverse_inertia_kg_m2=args.inertia_t,
-        inertia_parameter=args.inertia_parameter, spin_rate_rad_s=args.spin_rph * RPH_RAD_S,
+        tethers=int(args.tethers),
+        length_m=args.length_m,
+        transverse_inertia_kg_m2=args.inertia_t,
+        inertia_parameter=args.inertia_parameter,
+        spin_rate_rad_s=args.spin_rph * RPH_RAD_S,
         sigma_kg_m_s=float(sigma_design_kg_m_s(args.voltage_kv * 1e3)),
         m_coefficient_override=args.m_coefficient,
     )
@@ -61,8 +65,7 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
     check_range("--duration-s", args.duration_s, 0.0, low_inclusive=False, unit="s")
     sail = _attitude_sail(args)
     lin = linear_attitude(sail)
-    hist = simulate_attitude(sail, math.radians(args.pitch_deg), math.radians(args.clock_deg),
-                             args.duration_s)
+    hist = simulate_attitude(sail, math.radians(args.pitch_deg), math.radians(args.clock_deg), args.duration_s)
     result = {
         "m_coefficient": sail.m_coefficient,
         "p_coefficient": sail.p_coefficient,
@@ -95,14 +98,16 @@ def _cmd_attitude(args: argparse.Namespace) -> int:
 
 # --- heliostationary --------------------------------------------------------------------------------
 
+
 def _controller(args: argparse.Namespace):
     from esail_opt.control.heliostationary import RadialController
 
     check_range("--kp", args.kp, 0.0)
     if args.vmax_factor is not None:  # V_max must exceed the wind potential V_w (Eq. 4)
         nominal = RadialController()
-        check_range("--vmax-factor", args.vmax_factor,
-                    nominal.wind_potential_v / nominal.nominal_voltage_v, low_inclusive=False)
+        check_range(
+            "--vmax-factor", args.vmax_factor, nominal.wind_potential_v / nominal.nominal_voltage_v, low_inclusive=False
+        )
     limit = {"max_voltage_factor": args.vmax_factor}
     if args.zeta is None:
         return RadialController(proportional_gain=args.kp, **limit)
@@ -154,41 +159,66 @@ def _cmd_heliostationary(args: argparse.Namespace) -> int:
 
 # --- registration -----------------------------------------------------------------------------------
 
+
 def register(subparsers) -> None:
     """Add the ``attitude`` and ``heliostationary`` subcommands to an argparse subparsers object."""
-    p = add_parser(subparsers, "attitude", "spinning E-sail attitude: linear periods and a nonlinear run", """
+    p = add_parser(
+        subparsers,
+        "attitude",
+        "spinning E-sail attitude: linear periods and a nonlinear run",
+        """
   esail-opt attitude --pitch-deg 5 --spin-rph 40 --json
   esail-opt attitude --m-coefficient 0.0026 --out out/attitude   # the printed M of Bassetto et al.""",
-                   description="Spin-axis dynamics of a spinning E-sail (Bassetto et al. 2019, Eqs. 27-47): the "
-                               "linear nutation and precession periods (Eq. 43) and a nonlinear run.")
+        description="Spin-axis dynamics of a spinning E-sail (Bassetto et al. 2019, Eqs. 27-47): the "
+        "linear nutation and precession periods (Eq. 43) and a nonlinear run.",
+    )
     p.add_argument("--pitch-deg", type=number(), default=5.0, help="initial pitch angle alpha_n of the spin axis, deg")
     p.add_argument("--clock-deg", type=number(), default=90.0, help="initial clock angle delta_n, deg")
     p.add_argument("--spin-rph", type=number(), default=40.0, help="spin rate, revolutions per hour")
-    p.add_argument("--tethers", type=number(3, 100000, integer=True), default=500, help="number of tethers N (at least 3)")
+    p.add_argument(
+        "--tethers", type=number(3, 100000, integer=True), default=500, help="number of tethers N (at least 3)"
+    )
     p.add_argument("--length-m", type=number(), default=2000.0, help="tether length L, m")
     p.add_argument("--inertia-t", type=number(), default=1000.0, help="transverse moment of inertia I_t, kg m^2")
-    p.add_argument("--lambda", dest="inertia_parameter", type=number(), default=-0.5,
-                   help="inertia parameter lambda = (I_t - I_z)/I_t, in [-1, 1)")
+    p.add_argument(
+        "--lambda",
+        dest="inertia_parameter",
+        type=number(),
+        default=-0.5,
+        help="inertia parameter lambda = (I_t - I_z)/I_t, in [-1, 1)",
+    )
     p.add_argument("--voltage-kv", type=number(), default=20.0, help="tether voltage, kV (sets sigma of Eq. 4)")
-    p.add_argument("--m-coefficient", type=number(), default=None,
-                   help="shape coefficient M instead of the log-shape value (e.g. the printed 0.0026)")
+    p.add_argument(
+        "--m-coefficient",
+        type=number(),
+        default=None,
+        help="shape coefficient M instead of the log-shape value (e.g. the printed 0.0026)",
+    )
     p.add_argument("--duration-s", type=number(), default=1200.0, help="simulated time, s")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", default=None, metavar="DIR", help="write the figures and attitude.json here")
     p.set_defaults(func=_cmd_attitude)
 
-    p = add_parser(subparsers, "heliostationary", "radial motion about a heliostationary point under voltage control", """
+    p = add_parser(
+        subparsers,
+        "heliostationary",
+        "radial motion about a heliostationary point under voltage control",
+        """
   esail-opt heliostationary --insertion-error 0.01 --kp 2
   esail-opt heliostationary --kp 2 --zeta 1 --vmax-factor 1.2 --json""",
-                   description="Radial motion of an E-sail about its heliostationary point under P or PD voltage "
-                               "control (Bassetto et al. 2019, Eqs. 16-26).")
-    p.add_argument("--insertion-error", type=number(), default=0.01,
-                   help="initial radial error nu_0 = r/r_0 - 1 (dimensionless, in [-0.5, 0.5])")
+        description="Radial motion of an E-sail about its heliostationary point under P or PD voltage "
+        "control (Bassetto et al. 2019, Eqs. 16-26).",
+    )
+    p.add_argument(
+        "--insertion-error",
+        type=number(),
+        default=0.01,
+        help="initial radial error nu_0 = r/r_0 - 1 (dimensionless, in [-0.5, 0.5])",
+    )
     p.add_argument("--kp", type=number(), default=2.0, help="proportional gain k_p (0: no control)")
     p.add_argument("--zeta", type=number(), default=None, help="damping ratio for PD control (needs k_p > 1)")
     p.add_argument("--years", type=number(), default=3.0, help="simulated time, years")
-    p.add_argument("--vmax-factor", type=number(), default=None,
-                   help="voltage limit V_max / V_bar (default: no limit)")
+    p.add_argument("--vmax-factor", type=number(), default=None, help="voltage limit V_max / V_bar (default: no limit)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--out", default=None, metavar="DIR", help="write the figure and heliostationary.json here")
     p.set_defaults(func=_cmd_heliostationary)

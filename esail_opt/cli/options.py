@@ -26,8 +26,15 @@ def _show(value: float) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def number(low: float | None = None, high: float | None = None, *, integer: bool = False, low_open: bool = False,
-           high_open: bool = False, unit: str = ""):
+def number(
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    integer: bool = False,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+):
     """An argparse ``type``: a finite number (``integer``: a whole number) in the range given (None: unbounded)."""
     kind = "a whole number" if integer else "a finite number"
 

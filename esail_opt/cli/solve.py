@@ -31,22 +31,36 @@ def _cmd_bodies(args: argparse.Namespace) -> int:
 
     if args.json:
         rows: list[dict] = [{"name": n, "class": "planet", "ephemerides": "standish, de421, spk"} for n in PLANETS]
-        rows += [{"name": e.name, "class": e.body_class, "full_name": e.full_name, "aliases": list(e.aliases),
-                  **e.problem_elements(), "radius_km": None if e.radius_m is None else e.radius_m / 1e3,
-                  "gm_km3_s2": None if e.gm_m3_s2 is None else e.gm_m3_s2 / 1e9, "source": e.source,
-                  "solution": e.solution} for e in catalogue().values()]
+        rows += [
+            {
+                "name": e.name,
+                "class": e.body_class,
+                "full_name": e.full_name,
+                "aliases": list(e.aliases),
+                **e.problem_elements(),
+                "radius_km": None if e.radius_m is None else e.radius_m / 1e3,
+                "gm_km3_s2": None if e.gm_m3_s2 is None else e.gm_m3_s2 / 1e9,
+                "source": e.source,
+                "solution": e.solution,
+            }
+            for e in catalogue().values()
+        ]
         print_json(rows)
         return 0
     print(f"{'name':18s} {'class':8s} {'a_au':>8s} {'e':>6s} {'i_deg':>7s}  {'epoch':10s}  full name / source")
     for n in PLANETS:
         el = planet_elements(n, J2000_JD)
-        print(f"{n:18s} {'planet':8s} {el.semi_major_axis_m / AU_M:8.3f} {el.eccentricity:6.3f} "
-              f"{math.degrees(el.inclination_rad):7.2f}  {'J2000':10s}  ephemeris standish, de421 or spk")
+        print(
+            f"{n:18s} {'planet':8s} {el.semi_major_axis_m / AU_M:8.3f} {el.eccentricity:6.3f} "
+            f"{math.degrees(el.inclination_rad):7.2f}  {'J2000':10s}  ephemeris standish, de421 or spk"
+        )
     for e in catalogue().values():
         keys = e.problem_elements()
-        print(f"{e.name:18s} {e.body_class:8s} {keys['semi_major_axis_au']:8.3f} {keys['eccentricity']:6.3f} "
-              f"{keys['inclination_deg']:7.2f}  {keys['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}")
-    print("\nuse as departure.body or arrival.body (kind = \"body\" or \"flyby\"); --json gives elements and sources")
+        print(
+            f"{e.name:18s} {e.body_class:8s} {keys['semi_major_axis_au']:8.3f} {keys['eccentricity']:6.3f} "
+            f"{keys['inclination_deg']:7.2f}  {keys['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}"
+        )
+    print('\nuse as departure.body or arrival.body (kind = "body" or "flyby"); --json gives elements and sources')
     return 0
 
 
@@ -86,14 +100,20 @@ def solve_and_write(args: argparse.Namespace, folder=None, stage: Path | None = 
 
     problem = Problem.from_file(resolve_problem_path(args.file), search_overrides(args))
     warm = Solution.load(args.warm_start) if getattr(args, "warm_start", None) else None
-    outcome = solve_verified(problem, args.replay_tol_km, args.replay_tol_m_s, warm_start=warm,
-                             require=not args.unverified)
+    outcome = solve_verified(
+        problem, args.replay_tol_km, args.replay_tol_m_s, warm_start=warm, require=not args.unverified
+    )
     solution, plan = outcome.solution, outcome.plan
     summary = outcome.summary()
     if stage is not None:
         summary["figures"] = [str(folder.final(p, stage)) for p in plots().solution_figures(solution, stage)]
-        solution.extra.update({k: summary[k] for k in ("figures", "verified", "verification", "replay_miss_position_km",
-                                                       "replay_miss_velocity_m_s") if k in summary})
+        solution.extra.update(
+            {
+                k: summary[k]
+                for k in ("figures", "verified", "verification", "replay_miss_position_km", "replay_miss_velocity_m_s")
+                if k in summary
+            }
+        )
         solution.save(stage)
         summary["plan"] = str(folder.final(save_plan(plan, stage / "plan.json"), stage))
     return solution, plan, summary, outcome
@@ -165,20 +185,24 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
-DEVIATION_NOTE = ("largest distance between the replayed path and the plan's collocation nodes along the way; "
-                  "the arrival miss above is measured against the target at t_f")
+DEVIATION_NOTE = (
+    "largest distance between the replayed path and the plan's collocation nodes along the way; "
+    "the arrival miss above is measured against the target at t_f"
+)
 
 
 def format_replay(s: dict) -> str:
-    return "\n".join([
-        f"plan                 {s['plan']} ({s['problem']})",
-        f"tf_days              {s['tf_days']:.4f}",
-        f"arrival miss         {s['miss_position_km']:.3f} km, {s['miss_velocity_m_s']:.5f} m/s "
-        "(replayed final state minus the target's)",
-        f"max_deviation_km     {s['max_deviation_from_nominal_km']:.3f} ({DEVIATION_NOTE})",
-        f"coast arcs           {coast_lines(s['coast_arcs_days'])}",
-        f"integrator           {s['integrator']}, {s['replay_seconds']:.3f} s",
-    ])
+    return "\n".join(
+        [
+            f"plan                 {s['plan']} ({s['problem']})",
+            f"tf_days              {s['tf_days']:.4f}",
+            f"arrival miss         {s['miss_position_km']:.3f} km, {s['miss_velocity_m_s']:.5f} m/s "
+            "(replayed final state minus the target's)",
+            f"max_deviation_km     {s['max_deviation_from_nominal_km']:.3f} ({DEVIATION_NOTE})",
+            f"coast arcs           {coast_lines(s['coast_arcs_days'])}",
+            f"integrator           {s['integrator']}, {s['replay_seconds']:.3f} s",
+        ]
+    )
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
@@ -188,8 +212,13 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     plan = load_plan(args.plan)
     result = replay(plan, integrator=args.integrator)
     arcs = plan.coast_arcs_days
-    summary = {"plan": str(args.plan), "problem": plan.problem, **result.summary(),
-               "coast_arcs_days": arcs, "coast_days": [b - a for a, b in arcs]}
+    summary = {
+        "plan": str(args.plan),
+        "problem": plan.problem,
+        **result.summary(),
+        "coast_arcs_days": arcs,
+        "coast_days": [b - a for a, b in arcs],
+    }
     if args.json:
         print_json(summary)
     else:
@@ -203,8 +232,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     source = Path(args.plan)
     target = Path(args.out) if args.out else source.with_suffix(f".{args.format}")
     plan = load_plan(source)
-    path = (export_csv(plan, target, source=source) if args.format == "csv"
-            else export_oem(plan, target, source=source))
+    path = export_csv(plan, target, source=source) if args.format == "csv" else export_oem(plan, target, source=source)
     print(path)
     return 0
 
@@ -213,7 +241,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
     """The main job: solve, write the plan, load it back, replay it, print the summary table and plots."""
     from esail_opt.nav.io import load_plan
     from esail_opt.nav.propagate import replay
-
     from esail_opt.ocp.catalog import resolve_problem_path
 
     if args.out is None:
@@ -249,22 +276,36 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _verification_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--replay-tol-km", type=number(1e-3, 1e7), metavar="KM",
-                   help="position miss the replayed plan may have at the target (default: the problem's "
-                        "solver.replay_tol_km, 100 km); the mesh is refined until it is met")
-    p.add_argument("--replay-tol-m-s", type=number(1e-6, 1e4), metavar="M_S",
-                   help="velocity miss allowed (default: the problem's solver.replay_tol_m_s, 0.1 m/s)")
-    p.add_argument("--unverified", action="store_true",
-                   help="return a solution whose replay misses the tolerance, marked unverified, instead of failing")
+    p.add_argument(
+        "--replay-tol-km",
+        type=number(1e-3, 1e7),
+        metavar="KM",
+        help="position miss the replayed plan may have at the target (default: the problem's "
+        "solver.replay_tol_km, 100 km); the mesh is refined until it is met",
+    )
+    p.add_argument(
+        "--replay-tol-m-s",
+        type=number(1e-6, 1e4),
+        metavar="M_S",
+        help="velocity miss allowed (default: the problem's solver.replay_tol_m_s, 0.1 m/s)",
+    )
+    p.add_argument(
+        "--unverified",
+        action="store_true",
+        help="return a solution whose replay misses the tolerance, marked unverified, instead of failing",
+    )
     search_option(p)
 
 
 def search_option(p: argparse.ArgumentParser) -> None:
     """``--search``: how far a verified solve searches for the minimum (the problem's solver.search)."""
-    p.add_argument("--search", choices=("single", "quick", "thorough"),
-                   help="single: one descent; quick: probe the other transcription (a warm start: a cold start) and "
-                        "follow it where it promises a shorter transfer; thorough: also continuation, a wider cone, more "
-                        "departure dates and basin hopping (default: the problem's solver.search, quick)")
+    p.add_argument(
+        "--search",
+        choices=("single", "quick", "thorough"),
+        help="single: one descent; quick: probe the other transcription (a warm start: a cold start) and "
+        "follow it where it promises a shorter transfer; thorough: also continuation, a wider cone, more "
+        "departure dates and basin hopping (default: the problem's solver.search, quick)",
+    )
 
 
 def search_overrides(args: argparse.Namespace) -> list[str]:
@@ -274,56 +315,114 @@ def search_overrides(args: argparse.Namespace) -> list[str]:
 
 def register(sub) -> None:
     """Add the transfer and plan subcommands to an argparse subparsers object."""
-    p = add_parser(sub, "problems", "list the shipped problems, one line each", """
-  esail-opt problems""")
+    p = add_parser(
+        sub,
+        "problems",
+        "list the shipped problems, one line each",
+        """
+  esail-opt problems""",
+    )
     p.set_defaults(func=_cmd_problems)
 
-    p = add_parser(sub, "bodies", "list the planets and the catalogued small bodies a problem can name", """
+    p = add_parser(
+        sub,
+        "bodies",
+        "list the planets and the catalogued small bodies a problem can name",
+        """
   esail-opt bodies
-  esail-opt bodies --json""")
+  esail-opt bodies --json""",
+    )
     p.add_argument("--json", action="store_true", help="print every body with its elements (au, deg), size and source")
     p.set_defaults(func=_cmd_bodies)
 
-    p = add_parser(sub, "solve", "solve a minimum-time transfer problem (TOML file or shipped name)", """
+    p = add_parser(
+        sub,
+        "solve",
+        "solve a minimum-time transfer problem (TOML file or shipped name)",
+        """
   esail-opt solve earth_mars --json
   esail-opt solve problems/earth_mars.toml --set sail.characteristic_acceleration_mm_s2=1.0 --out out/em1
-  esail-opt solve earth_mars --replay-tol-km 1 --out out/em""")
-    p.add_argument("file", metavar="PROBLEM", help="problem file, or the name of a shipped problem (esail-opt problems)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
-    p.add_argument("--out", metavar="DIR", help="write solution.json, solution.npz, plan.json and the figures here "
-                   "(no files without it); the folder must be new, empty or an earlier solve's, and is replaced only "
-                   "when the solve succeeds")
+  esail-opt solve earth_mars --replay-tol-km 1 --out out/em""",
+    )
+    p.add_argument(
+        "file", metavar="PROBLEM", help="problem file, or the name of a shipped problem (esail-opt problems)"
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a problem key, e.g. --set solver.segments=60 (repeatable)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write solution.json, solution.npz, plan.json and the figures here "
+        "(no files without it); the folder must be new, empty or an earlier solve's, and is replaced only "
+        "when the solve succeeds",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--warm-start", metavar="DIR", help="start from the solution saved in DIR by an earlier --out")
     _verification_options(p)
     p.set_defaults(func=_cmd_solve)
 
-    p = add_parser(sub, "replay", "replay a plan in the validating propagator and print the arrival miss", """
+    p = add_parser(
+        sub,
+        "replay",
+        "replay a plan in the validating propagator and print the arrival miss",
+        """
   esail-opt replay out/earth_mars/plan.json
-  esail-opt replay out/earth_mars/plan.json --integrator dop853 --json""")
+  esail-opt replay out/earth_mars/plan.json --integrator dop853 --json""",
+    )
     p.add_argument("plan", metavar="PLAN", help="plan.json written by `esail-opt solve --out` or `esail-opt run`")
-    p.add_argument("--integrator", choices=("cvodes", "dop853"), default="cvodes",
-                   help="CVODES (SUNDIALS, Adams, tolerance 1e-14) or scipy's DOP853")
+    p.add_argument(
+        "--integrator",
+        choices=("cvodes", "dop853"),
+        default="cvodes",
+        help="CVODES (SUNDIALS, Adams, tolerance 1e-14) or scipy's DOP853",
+    )
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_cmd_replay)
 
-    p = add_parser(sub, "export", "export a plan's nominal trajectory as CSV or CCSDS OEM", """
+    p = add_parser(
+        sub,
+        "export",
+        "export a plan's nominal trajectory as CSV or CCSDS OEM",
+        """
   esail-opt export out/earth_mars/plan.json --format oem
-  esail-opt export out/earth_mars/plan.json --format csv --out earth_mars.csv""")
+  esail-opt export out/earth_mars/plan.json --format csv --out earth_mars.csv""",
+    )
     p.add_argument("plan", metavar="PLAN", help="plan.json to export")
-    p.add_argument("--format", choices=("csv", "oem"), required=True,
-                   help="csv: time, state and control columns (throttle, cone and clock angles) with units; oem: CCSDS Orbit Ephemeris Message (needs the oem package)")
+    p.add_argument(
+        "--format",
+        choices=("csv", "oem"),
+        required=True,
+        help="csv: time, state and control columns (throttle, cone and clock angles) with units; oem: CCSDS Orbit Ephemeris Message (needs the oem package)",
+    )
     p.add_argument("--out", metavar="FILE", help="output file (default: beside the plan, with the format's suffix)")
     p.set_defaults(func=_cmd_export)
 
-    p = add_parser(sub, "run", "the main job: solve a problem, write its plan, replay it, print and plot", """
+    p = add_parser(
+        sub,
+        "run",
+        "the main job: solve a problem, write its plan, replay it, print and plot",
+        """
   esail-opt run                               # earth_mars into out/earth_mars
-  esail-opt run earth_venus --out out/venus""")
+  esail-opt run earth_venus --out out/venus""",
+    )
     p.add_argument("file", metavar="PROBLEM", nargs="?", default="earth_mars", help="problem file or shipped name")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a problem key, e.g. --set solver.segments=60 (repeatable)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: out/PROBLEM); it must be new, empty or an "
-                   "earlier solve's, and is replaced only when the run succeeds")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a problem key, e.g. --set solver.segments=60 (repeatable)",
+    )
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder (default: out/PROBLEM); it must be new, empty or an "
+        "earlier solve's, and is replaced only when the run succeeds",
+    )
     _verification_options(p)
     p.set_defaults(func=_cmd_run)

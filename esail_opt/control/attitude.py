@@ -43,8 +43,8 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from esail_opt.backend import check_range
-from esail_opt.errors import PhysicalRangeError
 from esail_opt.control.spinning_sail import SpinningSail
+from esail_opt.errors import PhysicalRangeError
 from esail_opt.physics.shaped_sail import shaped_sail_thrust, shaped_sail_torque
 
 __all__ = [
@@ -67,6 +67,7 @@ _INTEGRATION_ATOL = 1e-14
 
 # --- frames and angles (Eqs. 27-29, 45-47) ---------------------------------------------------------
 
+
 def sun_line_in_body(phi, theta) -> np.ndarray:
     """[r_hat]_B = (-cos phi sin theta, sin phi, cos phi cos theta), Eq. (27)."""
     phi, theta = np.asarray(phi, float), np.asarray(theta, float)
@@ -77,9 +78,7 @@ def spin_axis_in_inertial(phi, theta, psi) -> np.ndarray:
     """[k_hat]_I, the third row of the 3-1-2 rotation matrix (the brackets of Eqs. 45-47)."""
     phi, theta, psi = (np.asarray(x, float) for x in (phi, theta, psi))
     cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
-    return np.stack([st * np.cos(psi) + sf * ct * np.sin(psi),
-                     st * np.sin(psi) - sf * ct * np.cos(psi),
-                     cf * ct])
+    return np.stack([st * np.cos(psi) + sf * ct * np.sin(psi), st * np.sin(psi) - sf * ct * np.cos(psi), cf * ct])
 
 
 def pitch_clock_from_euler(phi, theta) -> tuple[np.ndarray, np.ndarray]:
@@ -109,15 +108,20 @@ def euler_from_pitch_clock(pitch_rad: float, clock_rad: float) -> tuple[float, f
 
 # --- linear model (Eqs. 34-43) ---------------------------------------------------------------------
 
+
 def state_matrix(h: float, inertia_parameter: float) -> np.ndarray:
     """A of Eq. (43): d/dt~ [Omega~_x, Omega~_y, phi, theta] = A x, with t~ = omega t (Eq. 42)."""
     check_range("h", h, 0.0)
     check_range("inertia_parameter", inertia_parameter, -1.0, 1.0, high_inclusive=False)
     lam = inertia_parameter
-    return np.array([[0.0, lam, -h, 0.0],    # Eq. (38)
-                     [-lam, 0.0, 0.0, -h],   # Eq. (39)
-                     [1.0, 0.0, 0.0, 1.0],   # Eq. (34)
-                     [0.0, 1.0, -1.0, 0.0]])  # Eq. (35)
+    return np.array(
+        [
+            [0.0, lam, -h, 0.0],  # Eq. (38)
+            [-lam, 0.0, 0.0, -h],  # Eq. (39)
+            [1.0, 0.0, 0.0, 1.0],  # Eq. (34)
+            [0.0, 1.0, -1.0, 0.0],
+        ]
+    )  # Eq. (35)
 
 
 @dataclass(frozen=True)
@@ -192,8 +196,13 @@ def linear_attitude(sail: SpinningSail) -> LinearAttitude:
     return LinearAttitude(a, np.linalg.eigvals(a), _signed_mode_frequencies(a), sail.spin_rate_rad_s)
 
 
-def linear_response(sail: SpinningSail, pitch0_rad: float, clock0_rad: float, times_s,
-                    body_rates0_rad_s: tuple[float, float] = (0.0, 0.0)) -> dict[str, np.ndarray]:
+def linear_response(
+    sail: SpinningSail,
+    pitch0_rad: float,
+    clock0_rad: float,
+    times_s,
+    body_rates0_rad_s: tuple[float, float] = (0.0, 0.0),
+) -> dict[str, np.ndarray]:
     """Solution x(t) = expm(A omega t) x0 of Eq. (43) from a given pitch and clock angle.
 
     Returns
@@ -217,11 +226,17 @@ def linear_response(sail: SpinningSail, pitch0_rad: float, clock0_rad: float, ti
     else:
         for i, ti in enumerate(t):
             x[:, i] = expm(a * w * ti) @ x0
-    return {"time_s": t, "phi": x[2], "theta": x[3], "body_rate_rad_s": x[:2] * w,
-            "pitch_rad": np.arccos(np.clip(np.cos(x[2]) * np.cos(x[3]), -1.0, 1.0))}
+    return {
+        "time_s": t,
+        "phi": x[2],
+        "theta": x[3],
+        "body_rate_rad_s": x[:2] * w,
+        "pitch_rad": np.arccos(np.clip(np.cos(x[2]) * np.cos(x[3]), -1.0, 1.0)),
+    }
 
 
 # --- nonlinear model --------------------------------------------------------------------------------
+
 
 def _euler_angle_rates(phi, theta, rates) -> tuple[float, float, float]:
     """Exact kinematics of the 3-1-2 sequence (their linearization is Eqs. 31-33).
@@ -264,10 +279,14 @@ class _RigidSail:
         tx, ty, tz = self.torque_matrix @ (-cf * math.sin(theta), math.sin(phi), cf * math.cos(theta))
         dphi, dtheta, dpsi = _euler_angle_rates(phi, theta, (wx, wy, wz))
         # Euler's equations of the axisymmetric body (Eqs. 38-40 before linearization)
-        return [dphi, dtheta, dpsi,
-                (tx + (self.i_t - self.i_z) * wy * wz) / self.i_t,
-                (ty - (self.i_t - self.i_z) * wx * wz) / self.i_t,
-                tz / self.i_z]
+        return [
+            dphi,
+            dtheta,
+            dpsi,
+            (tx + (self.i_t - self.i_z) * wy * wz) / self.i_t,
+            (ty - (self.i_t - self.i_z) * wx * wz) / self.i_t,
+            tz / self.i_z,
+        ]
 
 
 @dataclass(frozen=True)
@@ -353,8 +372,9 @@ def simulate_attitude(
     rhs = _RigidSail(sail)
     y0 = [phi0, theta0, psi0_rad, body_rates0_rad_s[0], body_rates0_rad_s[1], sail.spin_rate_rad_s]
     t_eval = np.linspace(0.0, duration_s, int(n_out))
-    sol = solve_ivp(rhs, (0.0, duration_s), y0, method="DOP853", t_eval=t_eval,
-                    rtol=_INTEGRATION_RTOL, atol=_INTEGRATION_ATOL)
+    sol = solve_ivp(
+        rhs, (0.0, duration_s), y0, method="DOP853", t_eval=t_eval, rtol=_INTEGRATION_RTOL, atol=_INTEGRATION_ATOL
+    )
     if not sol.success:
         raise PhysicalRangeError(f"attitude integration failed: {sol.message}")
     phi, theta, psi, wx, wy, wz = sol.y
@@ -367,9 +387,18 @@ def _history(sail, rhs, t, phi, theta, psi, rates) -> AttitudeHistory:
     thrust = shaped_sail_thrust(sail.force_scale_n, sail.p_coefficient, _Z_HAT, k_inertial)  # Eq. (2)
     torque = rhs.torque_body(phi, theta)
     c = sail.torque_coefficient_n_m
-    energy = (0.5 * rhs.i_t * (rates[0] ** 2 + rates[1] ** 2) + 0.5 * rhs.i_z * rates[2] ** 2
-              - c * np.cos(pitch))
+    energy = 0.5 * rhs.i_t * (rates[0] ** 2 + rates[1] ** 2) + 0.5 * rhs.i_z * rates[2] ** 2 - c * np.cos(pitch)
     r_body = sun_line_in_body(phi, theta)
     h_body = np.vstack([rhs.i_t * rates[0], rhs.i_t * rates[1], rhs.i_z * rates[2]])
-    return AttitudeHistory(t, np.vstack([phi, theta, psi]), rates, pitch, clock, k_inertial,
-                           thrust, torque, energy, np.sum(h_body * r_body, axis=0))
+    return AttitudeHistory(
+        t,
+        np.vstack([phi, theta, psi]),
+        rates,
+        pitch,
+        clock,
+        k_inertial,
+        thrust,
+        torque,
+        energy,
+        np.sum(h_body * r_body, axis=0),
+    )

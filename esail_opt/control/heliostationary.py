@@ -98,13 +98,15 @@ class RadialController:
         check_range("proportional_gain", self.proportional_gain, 0.0)
         check_range("derivative_gain", self.derivative_gain, 0.0)
         check_range("wind_potential_v", self.wind_potential_v, 0.0, unit="V")
-        check_range("nominal_voltage_v", self.nominal_voltage_v, self.wind_potential_v,
-                    low_inclusive=False, unit="V")
-        check_range("reference_distance_m", self.reference_distance_m, 0.0, low_inclusive=False,
-                    unit="m")
+        check_range("nominal_voltage_v", self.nominal_voltage_v, self.wind_potential_v, low_inclusive=False, unit="V")
+        check_range("reference_distance_m", self.reference_distance_m, 0.0, low_inclusive=False, unit="m")
         if self.max_voltage_factor is not None:
-            check_range("max_voltage_factor", self.max_voltage_factor,
-                        self.wind_potential_v / self.nominal_voltage_v, low_inclusive=False)
+            check_range(
+                "max_voltage_factor",
+                self.max_voltage_factor,
+                self.wind_potential_v / self.nominal_voltage_v,
+                low_inclusive=False,
+            )
 
     @classmethod
     def with_damping(cls, proportional_gain: float, damping_ratio: float, **kwargs) -> "RadialController":
@@ -141,8 +143,10 @@ class RadialController:
         if self.max_voltage_factor is None:
             return math.inf
         v_max = self.max_voltage_factor * self.nominal_voltage_v
-        return float(sigma_design_kg_m_s(v_max, wind_potential_v=self.wind_potential_v)
-                     / sigma_design_kg_m_s(self.nominal_voltage_v, wind_potential_v=self.wind_potential_v))
+        return float(
+            sigma_design_kg_m_s(v_max, wind_potential_v=self.wind_potential_v)
+            / sigma_design_kg_m_s(self.nominal_voltage_v, wind_potential_v=self.wind_potential_v)
+        )
 
     def commanded_throttle(self, nu, nu_rate_per_n):
         """u = 1 - k_p nu - k_d nu_dot / n (Eqs. 20, 24), before any voltage limit."""
@@ -269,20 +273,30 @@ def simulate_radial(
     crossing.direction = 1.0  # type: ignore[attr-defined]
     rhs = _radial_rhs(controller)
     y0 = [nu0, nu_rate0_per_s / n]
-    sol = solve_ivp(rhs, (0.0, tau_end), y0, method="DOP853", rtol=1e-11, atol=1e-14,
-                    events=(escape, collapse, crossing), dense_output=True)
+    sol = solve_ivp(
+        rhs,
+        (0.0, tau_end),
+        y0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-14,
+        events=(escape, collapse, crossing),
+        dense_output=True,
+    )
     if sol.status < 0:
         raise PhysicalRangeError(f"radial integration failed: {sol.message}")
     tau = np.linspace(0.0, sol.t[-1], int(n_out))
     nu, dnu = sol.sol(tau)
     commanded = controller.commanded_throttle(nu, dnu)
     u = controller.throttle(nu, dnu)
-    return RadialHistory(tau / n, nu, dnu * n, u, controller.voltage_v(u), commanded != u,
-                         sol.t_events[2] / n, sol.status == 1)
+    return RadialHistory(
+        tau / n, nu, dnu * n, u, controller.voltage_v(u), commanded != u, sol.t_events[2] / n, sol.status == 1
+    )
 
 
-def linear_radial_response(controller: RadialController, nu0: float, times_s,
-                           nu_rate0_per_s: float = 0.0) -> np.ndarray:
+def linear_radial_response(
+    controller: RadialController, nu0: float, times_s, nu_rate0_per_s: float = 0.0
+) -> np.ndarray:
     """nu(t) of the linearized dynamics, Eqs. (19), (22), (25): nu'' + k_d n nu' + (k_p - 1) n^2 nu = 0.
 
     Eqs. (23) and (26) are its closed forms for zeta = 0 and zeta = 1. No voltage limit.
@@ -295,8 +309,9 @@ def linear_radial_response(controller: RadialController, nu0: float, times_s,
     return np.array([(expm(a * (n * ti)) @ x0)[0] for ti in t.ravel()]).reshape(t.shape)
 
 
-def required_throttle_variation(controller: RadialController, nu0: float,
-                                nu_rate0_per_s: float = 0.0) -> dict[str, float]:
+def required_throttle_variation(
+    controller: RadialController, nu0: float, nu_rate0_per_s: float = 0.0
+) -> dict[str, float]:
     """Voltage variation the linear closed loop needs (Eqs. 21, 23, 26), no voltage limit.
 
     For P control the motion of Eq. (23) has amplitude ``A = sqrt(nu_0^2 + (nu_dot_0/omega_n)^2)``, so
@@ -327,14 +342,14 @@ def required_throttle_variation(controller: RadialController, nu0: float,
 
 # --- Appendix: Lyapunov function of the P-controlled motion (Eqs. 48-51) ----------------------------
 
+
 def _potential(q1, kp):
     """W(q1) = q1/(1+q1) + k_p q1 - (1 + k_p) ln(1 + q1), the bracket of Eq. (51); W' = -g / n^2."""
     q1 = np.asarray(q1, dtype=float)
     return q1 / (1.0 + q1) + kp * q1 - (1.0 + kp) * np.log1p(q1)
 
 
-def lyapunov_function(q1, q2_per_s, proportional_gain: float,
-                      reference_distance_m: float = AU_M):
+def lyapunov_function(q1, q2_per_s, proportional_gain: float, reference_distance_m: float = AU_M):
     """V(q) = mu/r_0^3 [q1/(1+q1) + k_p q1 - (1+k_p) ln(1+q1)] + q2^2/2, Eq. (51), in 1/s^2.
 
     ``q1 = nu`` (> -1), ``q2 = d nu / dt`` (1/s). V is conserved along the P-controlled motion of

@@ -67,6 +67,7 @@ _N_PHI = 64  # azimuth samples: the trapezoid rule is exact for the trigonometri
 
 # --- Eq. (44) inverted ------------------------------------------------------------------------------
 
+
 def sail_angle_from_thrust_angle(psi_rad: ArrayLike) -> np.ndarray:
     """Sail angle alpha of a flat sail whose thrust makes the angle psi with the Sun line (rad).
 
@@ -83,6 +84,7 @@ def sail_angle_from_thrust_angle(psi_rad: ArrayLike) -> np.ndarray:
 
 
 # --- rigid-tether models (T&J 2017 Sec. 4.1) ----------------------------------------------------------
+
 
 def rigid_coning_tangent(k: ArrayLike, alpha_rad: ArrayLike, reading: str = "root") -> np.ndarray:
     """|tan(Lambda)| of a rigid-tether model compared at force ratio k and sail angle alpha.
@@ -181,6 +183,7 @@ def modulation_comparison_maps(alpha_deg: ArrayLike, k: ArrayLike, reading: str 
 
 # --- control torque of the modulation (T&J 2017 Eq. 38) -----------------------------------------------
 
+
 def control_torque_slope(alpha_rad: ArrayLike, u_s: ArrayLike) -> np.ndarray:
     """|dT_y / da| of the modulated coned sail, in units of N xi v L^2 (T&J 2017 Eq. 38).
 
@@ -201,8 +204,9 @@ def control_torque_slope(alpha_rad: ArrayLike, u_s: ArrayLike) -> np.ndarray:
     return np.abs(torque_y(1.0) - torque_y(0.0))
 
 
-def available_turn_rate_rad_s(sail: SpinningSail, alpha_rad: ArrayLike, r_m: ArrayLike,
-                              force_ratio_k: float | None = None) -> dict[str, np.ndarray]:
+def available_turn_rate_rad_s(
+    sail: SpinningSail, alpha_rad: ArrayLike, r_m: ArrayLike, force_ratio_k: float | None = None
+) -> dict[str, np.ndarray]:
     """Largest turning rate of the spin axis the modulation can drive, Omega_max = T_max / (I_z omega).
 
     ``T_max = N xi v L^2 slope (1/2 - a_0)`` with the slope of :func:`control_torque_slope`, the
@@ -226,8 +230,19 @@ def available_turn_rate_rad_s(sail: SpinningSail, alpha_rad: ArrayLike, r_m: Arr
     u_s = cs.signed_coning_tangent(k, np.cos(alpha))
     a0 = cs.torque_free_amplitude(alpha, u_s)
     force_per_length = sail.sigma_kg_m_s * sail.wind_speed_m_s * scale
-    torque = (sail.tethers * force_per_length * sail.length_m**2 * control_torque_slope(alpha, u_s)
-              * np.maximum(MAX_AMPLITUDE - a0, 0.0))
+    torque = (
+        sail.tethers
+        * force_per_length
+        * sail.length_m**2
+        * control_torque_slope(alpha, u_s)
+        * np.maximum(MAX_AMPLITUDE - a0, 0.0)
+    )
     rate = torque / (sail.axial_inertia_kg_m2 * sail.spin_rate_rad_s)
-    return {"rate_rad_s": rate, "torque_n_m": torque, "amplitude": a0, "efficiency": 1.0 - a0,
-            "force_ratio_k": k, "u_s": u_s}
+    return {
+        "rate_rad_s": rate,
+        "torque_n_m": torque,
+        "amplitude": a0,
+        "efficiency": 1.0 - a0,
+        "force_ratio_k": k,
+        "u_s": u_s,
+    }

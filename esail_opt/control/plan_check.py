@@ -50,6 +50,7 @@ __all__ = ["PlanAttitudeCheck", "check_plan"]
 
 # --- the plan check -----------------------------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class PlanAttitudeCheck:
     """Attitude demanded by a plan, its modulation cost, and the turning-rate check (module docs).
@@ -230,9 +231,18 @@ def check_plan(plan: NavigationPlan, sail: SpinningSail, force_ratio_k: float | 
     worst = int(np.argmin(margin))
     flyable = bool(np.all(reachable) and np.all(amplitude <= MAX_AMPLITUDE) and margin[worst] >= 1.0)
     return PlanAttitudeCheck(
-        time_s=t, sail_angle_deg=np.degrees(np.where(reachable, alpha, np.nan)),
-        thrust_angle_deg=np.degrees(psi), reachable=reachable, amplitude=amplitude,
-        efficiency=1.0 - amplitude, pitch_rate_deg_day=pitch_rate, frame_rate_deg_day=frame,
-        demanded_rate_deg_day=demanded, available_rate_deg_day=available, margin=margin,
-        flyable=flyable, worst_margin=float(margin[worst]), worst_time_s=float(t[worst]),
+        time_s=t,
+        sail_angle_deg=np.degrees(np.where(reachable, alpha, np.nan)),
+        thrust_angle_deg=np.degrees(psi),
+        reachable=reachable,
+        amplitude=amplitude,
+        efficiency=1.0 - amplitude,
+        pitch_rate_deg_day=pitch_rate,
+        frame_rate_deg_day=frame,
+        demanded_rate_deg_day=demanded,
+        available_rate_deg_day=available,
+        margin=margin,
+        flyable=flyable,
+        worst_margin=float(margin[worst]),
+        worst_time_s=float(t[worst]),
     )

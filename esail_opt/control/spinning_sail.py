@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
-
 from esail_opt.backend import check_range
 from esail_opt.errors import PhysicalRangeError
 from esail_opt.physics import log_shape as ls
@@ -71,14 +70,12 @@ class SpinningSail:
     def __post_init__(self) -> None:
         check_range("tethers", self.tethers, 3.0)
         check_range("length_m", self.length_m, 0.0, low_inclusive=False, unit="m")
-        check_range("transverse_inertia_kg_m2", self.transverse_inertia_kg_m2, 0.0,
-                    low_inclusive=False, unit="kg m^2")
+        check_range("transverse_inertia_kg_m2", self.transverse_inertia_kg_m2, 0.0, low_inclusive=False, unit="kg m^2")
         check_range("inertia_parameter", self.inertia_parameter, -1.0, 1.0, high_inclusive=False)
         check_range("spin_rate_rad_s", self.spin_rate_rad_s, 0.0, low_inclusive=False, unit="rad/s")
         check_range("sigma_kg_m_s", self.sigma_kg_m_s, 0.0, low_inclusive=False, unit="kg/m/s")
         check_range("wind_speed_m_s", self.wind_speed_m_s, 0.0, low_inclusive=False, unit="m/s")
-        check_range("linear_density_kg_m", self.linear_density_kg_m, 0.0, low_inclusive=False,
-                    unit="kg/m")
+        check_range("linear_density_kg_m", self.linear_density_kg_m, 0.0, low_inclusive=False, unit="kg/m")
         check_range("remote_unit_mass_kg", self.remote_unit_mass_kg, 0.0, unit="kg")
         if self.m_coefficient_override is not None:
             check_range("m_coefficient_override", self.m_coefficient_override, 0.0, 1.0)
@@ -91,8 +88,7 @@ class SpinningSail:
             x_t = self.tip_distance_m
         except PhysicalRangeError as exc:
             raise PhysicalRangeError(f"spin_rate_rad_s = {self.spin_rate_rad_s:g} rad/s: {exc}") from None
-        omega_min = math.sqrt(5.0 * self.sigma_kg_m_s * self.wind_speed_m_s
-                              / (self.linear_density_kg_m * x_t))
+        omega_min = math.sqrt(5.0 * self.sigma_kg_m_s * self.wind_speed_m_s / (self.linear_density_kg_m * x_t))
         if self.spin_rate_rad_s <= omega_min:
             raise PhysicalRangeError(
                 f"spin_rate_rad_s = {self.spin_rate_rad_s:g} rad/s "
@@ -126,14 +122,16 @@ class SpinningSail:
     @property
     def reference_length_m(self) -> float:
         """b = 2 sigma u / (rho omega^2), m (Eq. 11)."""
-        return ls.log_shape_reference_length(self.sigma_kg_m_s, self.wind_speed_m_s,
-                                             self.linear_density_kg_m, self.spin_rate_rad_s)
+        return ls.log_shape_reference_length(
+            self.sigma_kg_m_s, self.wind_speed_m_s, self.linear_density_kg_m, self.spin_rate_rad_s
+        )
 
     @cached_property
     def tip_distance_m(self) -> float:
         """x_t of the log-shaped tether of arc length L (Eq. 1 solved for x_t), m."""
-        return ls.tip_distance_for_length(self.length_m, self.sigma_kg_m_s, self.wind_speed_m_s,
-                                          self.linear_density_kg_m, self.spin_rate_rad_s)
+        return ls.tip_distance_for_length(
+            self.length_m, self.sigma_kg_m_s, self.wind_speed_m_s, self.linear_density_kg_m, self.spin_rate_rad_s
+        )
 
     @cached_property
     def _shape(self) -> tuple[float, float, float]:
@@ -168,11 +166,21 @@ class SpinningSail:
     def h_eq41(self) -> float:
         """h exactly as printed in Eq. (41): ln(2) b N L sigma u (1 - lambda) / (2 I_z omega^2)."""
         b = self.reference_length_m
-        return (math.log(2.0) * b * self.force_scale_n * (1.0 - self.inertia_parameter)
-                / (2.0 * self.axial_inertia_kg_m2 * self.spin_rate_rad_s**2))
+        return (
+            math.log(2.0)
+            * b
+            * self.force_scale_n
+            * (1.0 - self.inertia_parameter)
+            / (2.0 * self.axial_inertia_kg_m2 * self.spin_rate_rad_s**2)
+        )
 
     @property
     def force_ratio_k(self) -> float:
         """k of T&J 2017 Eq. (22) with xi v = sigma u (force ratio of sail to centrifugal force)."""
-        return ts.force_ratio(self.length_m, self.sigma_kg_m_s * self.wind_speed_m_s,
-                              self.linear_density_kg_m, self.remote_unit_mass_kg, self.spin_rate_rad_s)
+        return ts.force_ratio(
+            self.length_m,
+            self.sigma_kg_m_s * self.wind_speed_m_s,
+            self.linear_density_kg_m,
+            self.remote_unit_mass_kg,
+            self.spin_rate_rad_s,
+        )

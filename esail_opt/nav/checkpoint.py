@@ -40,11 +40,23 @@ MAX_SHOWN = 3  # differing inputs a refusal names (the first ones, by path)
 FORMAT = 1
 # the per-spacecraft lists every chunk result carries: the start hours, the closest approach, and the
 # voltage use (passive and active flights) or the guidance's statistics (the closed loop)
-CLOSEST_APPROACH_KEYS = ("start_hours", "distance_km", "relative_speed_m_s", "escape_ratio", "time_days",
-                         "final_distance_km", "min_distance_km")
+CLOSEST_APPROACH_KEYS = (
+    "start_hours",
+    "distance_km",
+    "relative_speed_m_s",
+    "escape_ratio",
+    "time_days",
+    "final_distance_km",
+    "min_distance_km",
+)
 VOLTAGE_KEYS = ("fraction_at_max_voltage", "fraction_at_zero_voltage", "mean_voltage_fraction")
-CLOSED_LOOP_KEYS = VOLTAGE_KEYS + ("mean_command_fraction_of_cap", "max_cone_angle_deg", "cone_limit_deg", "replans",
-                                   "replan_failures")
+CLOSED_LOOP_KEYS = VOLTAGE_KEYS + (
+    "mean_command_fraction_of_cap",
+    "max_cone_angle_deg",
+    "cone_limit_deg",
+    "replans",
+    "replan_failures",
+)
 REQUIRED_KEYS = CLOSEST_APPROACH_KEYS
 log = logging.getLogger(__name__)
 
@@ -74,9 +86,19 @@ def wind_hash(record: WindRecord) -> str:
     return h.hexdigest()
 
 
-def ensemble_inputs(plan: NavigationPlan, record: WindRecord, *, mode: str, runs: int, seed: int,
-                    max_voltage_v: float, margin: float | None, chunks: int, replan_threshold_km: float,
-                    body) -> dict:
+def ensemble_inputs(
+    plan: NavigationPlan,
+    record: WindRecord,
+    *,
+    mode: str,
+    runs: int,
+    seed: int,
+    max_voltage_v: float,
+    margin: float | None,
+    chunks: int,
+    replan_threshold_km: float,
+    body,
+) -> dict:
     """Everything that determines an ensemble, as plain JSON values (the manifest's ``inputs``)."""
     return {
         "plan_sha256": _sha256_json(plan_to_dict(plan)),
@@ -147,8 +169,10 @@ class Checkpoint:
         except OSError:
             holder = os.read(fd, 64).decode("ascii", "replace").strip() or "unknown"
             os.close(fd)
-            raise DataError(f"checkpoint {self.directory}: in use by another run (process {holder}); wait for it "
-                            "to end, or use another checkpoint folder") from None
+            raise DataError(
+                f"checkpoint {self.directory}: in use by another run (process {holder}); wait for it "
+                "to end, or use another checkpoint folder"
+            ) from None
         os.ftruncate(fd, 0)
         os.write(fd, str(os.getpid()).encode())
         self._lock = fd
@@ -178,10 +202,14 @@ class Checkpoint:
         if not manifest.exists():
             old = sorted(p.name for p in d.glob("chunk_*.json"))
             if old:
-                raise DataError(f"checkpoint {d}: holds chunk files ({old[0]}, ...) but no {MANIFEST}, so their "
-                                f"inputs are unknown (an older esail_opt wrote them?); {advice}")
-            write_text_atomic(manifest, json.dumps({"format": FORMAT, "sha256": self.hash, "inputs": self.inputs},
-                                                   indent=1, sort_keys=True))
+                raise DataError(
+                    f"checkpoint {d}: holds chunk files ({old[0]}, ...) but no {MANIFEST}, so their "
+                    f"inputs are unknown (an older esail_opt wrote them?); {advice}"
+                )
+            write_text_atomic(
+                manifest,
+                json.dumps({"format": FORMAT, "sha256": self.hash, "inputs": self.inputs}, indent=1, sort_keys=True),
+            )
             return
         try:
             saved = json.loads(manifest.read_text(encoding="utf-8"))
@@ -193,11 +221,15 @@ class Checkpoint:
         if saved.get("sha256") == self.hash and saved_inputs == self.inputs:
             return
         diffs = differences(saved_inputs, self.inputs)
-        shown = "; ".join(diffs[:MAX_SHOWN]) + (f"; and {len(diffs) - MAX_SHOWN} more" if len(diffs) > MAX_SHOWN else "")
+        shown = "; ".join(diffs[:MAX_SHOWN]) + (
+            f"; and {len(diffs) - MAX_SHOWN} more" if len(diffs) > MAX_SHOWN else ""
+        )
         what = "sweep" if self.inputs.get("kind") == "sweep" else "ensemble"
         self.close()
-        raise DataError(f"checkpoint {d}: written for another {what}: {shown or 'its hash differs'} (the folder's "
-                        f"value first, this run's second); {advice}")
+        raise DataError(
+            f"checkpoint {d}: written for another {what}: {shown or 'its hash differs'} (the folder's "
+            f"value first, this run's second); {advice}"
+        )
 
     def chunk_path(self, i: int, name: str | None = None) -> Path:
         if name is not None:  # a named result beside the chunks (a sweep's passes after its chains)
@@ -249,7 +281,9 @@ class Checkpoint:
 
     def save(self, i: int, result: dict, name: str | None = None) -> Path:
         """Write chunk ``i``'s result atomically, with the ensemble's hash."""
-        return write_text_atomic(self.chunk_path(i, name), json.dumps({"sha256": self.hash, "chunk": i, "result": result}))
+        return write_text_atomic(
+            self.chunk_path(i, name), json.dumps({"sha256": self.hash, "chunk": i, "result": result})
+        )
 
 
 __all__ = ["MANIFEST", "Checkpoint", "ensemble_inputs", "inputs_hash", "wind_hash"]

@@ -83,26 +83,38 @@ class GuidanceSettings:
     calibrate_pointing: bool = True  # trim the attitude by the pointing bias the accelerometer has measured so far
 
     def __post_init__(self) -> None:
-        for name, lo, hi in (("cadence_days", 1e-3, 1e4), ("threshold_km", 0.0, 1e9), ("threshold_m_s", 0.0, 1e5),
-                             ("endgame_days", 0.0, 1e4), ("cap_quantile", 0.0, 0.5), ("near_hours", 0.0, 1e4),
-                             ("delay_days", 0.0, 115.0), ("delay_step_days", 0.5, 115.0)):
+        for name, lo, hi in (
+            ("cadence_days", 1e-3, 1e4),
+            ("threshold_km", 0.0, 1e9),
+            ("threshold_m_s", 0.0, 1e5),
+            ("endgame_days", 0.0, 1e4),
+            ("cap_quantile", 0.0, 0.5),
+            ("near_hours", 0.0, 1e4),
+            ("delay_days", 0.0, 115.0),
+            ("delay_step_days", 0.5, 115.0),
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
                 raise PhysicalRangeError(f"guidance: {name} = {v!r} is out of range; allowed: [{lo}, {hi}]")
         if not isinstance(self.calibrate_pointing, bool):
-            raise PhysicalRangeError(f"guidance: calibrate_pointing = {self.calibrate_pointing!r}; allowed: True or False")
+            raise PhysicalRangeError(
+                f"guidance: calibrate_pointing = {self.calibrate_pointing!r}; allowed: True or False"
+            )
         v = self.cap_fraction
         if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and 1e-3 <= v <= 1.0):
-            raise PhysicalRangeError(f"guidance: cap_fraction = {v!r} is out of range; allowed: [0.001, 1.0] (or None: "
-                                     "from the record's wind)")
+            raise PhysicalRangeError(
+                f"guidance: cap_fraction = {v!r} is out of range; allowed: [0.001, 1.0] (or None: "
+                "from the record's wind)"
+            )
 
     def far_cap(self, sail: SailInWind, record_available: np.ndarray | None) -> tuple[float, str]:
         """The far cap (a thrust ratio) and how it was found: the design-wind fraction, or the record's quantile."""
         if self.cap_fraction is not None or record_available is None:
             fraction = DESIGN_WIND_CAP_FRACTION if self.cap_fraction is None else self.cap_fraction
             ratio_v0 = float(sail.thrust_ratio(sail.max_voltage_v, DESIGN_WIND.density_m3, DESIGN_WIND.speed_m_s))
-            return fraction * ratio_v0, (f"cap_fraction {fraction:g} x the thrust ratio {ratio_v0:.3f} at V0 in the "
-                                         "design wind")
+            return fraction * ratio_v0, (
+                f"cap_fraction {fraction:g} x the thrust ratio {ratio_v0:.3f} at V0 in the design wind"
+            )
         cap = float(np.quantile(record_available, self.cap_quantile))
         return cap, f"the thrust ratio at V0 that {1 - self.cap_quantile:.0%} of the record's hours give"
 
@@ -130,7 +142,9 @@ def _truth_step(law, sail: SailInWind, thrust_error_fraction: float) -> ca.Funct
     flown = ca.fmin(wanted, available)
 
     def f(y):
-        acc = law.acceleration_rtn(attitude, flown, ca.norm_2(y[0:3]) * CANONICAL.length_m) / CANONICAL.acceleration_m_s2
+        acc = (
+            law.acceleration_rtn(attitude, flown, ca.norm_2(y[0:3]) * CANONICAL.length_m) / CANONICAL.acceleration_m_s2
+        )
         return ca.vertcat(cartesian_rhs(y[0:6], acc), ca.norm_2(acc))
 
     z_next = rk4_step(f, z, h)
@@ -144,7 +158,9 @@ def truth_law(plan: NavigationPlan, truth: TruthModel):
     if truth.law == "plan":
         return law
     probe = ConedSail(1.0, truth.coned_force_ratio_k, law.radial_exponent)
-    sun_facing = float(np.linalg.norm(np.asarray(probe.acceleration_rtn(np.array([1.0, 0.0, 0.0]), 1.0, AU_M), dtype=float)))
+    sun_facing = float(
+        np.linalg.norm(np.asarray(probe.acceleration_rtn(np.array([1.0, 0.0, 0.0]), 1.0, AU_M), dtype=float))
+    )
     return ConedSail(law.characteristic_acceleration_m_s2 / sun_facing, truth.coned_force_ratio_k, law.radial_exponent)
 
 
@@ -180,11 +196,20 @@ def voltage_for_ratio(sail: SailInWind, ratio: np.ndarray, density_m3: np.ndarra
     return np.where(np.asarray(ratio) <= 1e-9, 0.0, v)
 
 
-def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
-                    seeds: list, settings: GuidanceSettings = GuidanceSettings(),
-                    navigation: NavigationModel = NavigationModel(), start_hours: np.ndarray | None = None,
-                    guidance: Guidance | None = None, record_available: np.ndarray | None = None,
-                    truth: TruthModel = TruthModel(), body: TargetBody | None = None) -> ClosedLoopFlights:
+def fly_closed_loop(
+    plan: NavigationPlan,
+    sail: SailInWind,
+    density_m3: np.ndarray,
+    speed_m_s: np.ndarray,
+    seeds: list,
+    settings: GuidanceSettings = GuidanceSettings(),
+    navigation: NavigationModel = NavigationModel(),
+    start_hours: np.ndarray | None = None,
+    guidance: Guidance | None = None,
+    record_available: np.ndarray | None = None,
+    truth: TruthModel = TruthModel(),
+    body: TargetBody | None = None,
+) -> ClosedLoopFlights:
     """Fly ``plan`` closed loop with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
 
     ``seeds`` (one per spacecraft, e.g. [ensemble seed, member index]) draw each spacecraft's
@@ -199,18 +224,27 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))
     body = body or arrival_body(plan)
     cap, how = settings.far_cap(sail, record_available)
-    g = guidance or build_guidance(plan, cap, delay_days=settings.delay_days, accept_km=ACCEPT_RADII * body.radius_m / 1e3,
-                                   delay_step_days=settings.delay_step_days)
+    g = guidance or build_guidance(
+        plan,
+        cap,
+        delay_days=settings.delay_days,
+        accept_km=ACCEPT_RADII * body.radius_m / 1e3,
+        delay_step_days=settings.delay_step_days,
+    )
     end_s = g.grid_s[-1]
     n_hours = int(math.ceil(end_s / HOUR_S - 1e-9))
     n_craft = density_m3.shape[1]
     if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape or len(seeds) != n_craft:
-        raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} and {len(seeds)} seeds do not "
-                        f"cover the {n_hours} hours of the plan and its arrival delay for every spacecraft")
+        raise PlanError(
+            f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} and {len(seeds)} seeds do not "
+            f"cover the {n_hours} hours of the plan and its arrival delay for every spacecraft"
+        )
     largest = float(np.max(np.linalg.norm(g.reference_commands, axis=0) / g.segment_size))
     if largest > g.cap * (1 + 1e-9):
-        raise PlanError(f"guidance: the plan commands up to {largest:.3f} of its a_c, above the far cap {g.cap:.3f} "
-                        f"({how}); the sail needs more margin (--margin, --mean-margin) or a larger cap (--cap-fraction)")
+        raise PlanError(
+            f"guidance: the plan commands up to {largest:.3f} of its a_c, above the far cap {g.cap:.3f} "
+            f"({how}); the sail needs more margin (--margin, --mean-margin) or a larger cap (--cap-fraction)"
+        )
     grid = g.grid_s
     t = np.unique(np.concatenate([np.arange(0.0, end_s, HOUR_S), grid]))
     t = t[np.concatenate([[True], np.diff(t) > 1e-6])]
@@ -228,7 +262,9 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     pointing_bias = np.stack([truth.bias_axes(r) for r in rngs], axis=1)  # (2, n)
     pointing_noise = np.stack([truth.noise_axes(r, t.size - 1) for r in rngs], axis=2)  # (steps, 2, n): hourly
     fix_times = np.arange(fix_noise.shape[0]) * navigation.fix_interval_s
-    reference_at_fixes = np.stack([np.interp(fix_times, grid, g.reference_states[i]) for i in range(3)]) * CANONICAL.length_m
+    reference_at_fixes = (
+        np.stack([np.interp(fix_times, grid, g.reference_states[i]) for i in range(3)]) * CANONICAL.length_m
+    )
     taken = navigation.fixes_taken(fix_times, reference_at_fixes, _station_track(plan, fix_times))
     scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 3)[:, None]
 
@@ -266,9 +302,10 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
             flying = arrival_index[aim] > j  # the spacecraft not yet at their arrival date
             acc_error = bias + scale_error[None, :] * w_inertial_m_s2
             estimate = z[:6] + navigation.estimation_error(t[k], fix_noise, acc_error, taken, walk) / scale
-            dx = estimate - g.reference_states[:, j:j + 1]
+            dx = estimate - g.reference_states[:, j : j + 1]
             now = thrust_factor * np.asarray(
-                sail.thrust_ratio(sail.max_voltage_v, density_m3[hour[k]], speed_m_s[hour[k]]), dtype=float)
+                sail.thrust_ratio(sail.max_voltage_v, density_m3[hour[k]], speed_m_s[hour[k]]), dtype=float
+            )
             caps = np.full((g.n_segments - j, n_craft), g.cap * thrust_factor)
             near = g.grid_s[j:-1] < t[k] + settings.near_hours * HOUR_S  # the segments the wind of the hour reaches
             caps[near] = now[None, :]
@@ -280,12 +317,17 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
                 miss[:, idx] = g.predicted_miss(j, dx[:, idx], corrections[:, :, idx], c)
                 km = np.linalg.norm(miss[:3, idx], axis=0) * CANONICAL.length_m / 1e3
                 m_s = np.linalg.norm(miss[3:, idx], axis=0) * CANONICAL.speed_m_s
-                due[idx] = ((t[k] - last_replan[idx] >= settings.cadence_days * DAY_S - 1.0) | (km > settings.threshold_km)
-                            | (m_s > settings.threshold_m_s) | (t[k] >= g.arrival_s(c) - settings.endgame_days * DAY_S))
+                due[idx] = (
+                    (t[k] - last_replan[idx] >= settings.cadence_days * DAY_S - 1.0)
+                    | (km > settings.threshold_km)
+                    | (m_s > settings.threshold_m_s)
+                    | (t[k] >= g.arrival_s(c) - settings.endgame_days * DAY_S)
+                )
             idx = np.flatnonzero(due)
             if idx.size:  # the earliest date the spacecraft can still meet, not only the one it aimed at
-                new, new_miss, lam, date, ok = _resolve_to_a_date(g, j, first_date, dx[:, idx], corrections[:, :, idx],
-                                                                  multipliers[:, idx], caps[:, idx])
+                new, new_miss, lam, date, ok = _resolve_to_a_date(
+                    g, j, first_date, dx[:, idx], corrections[:, :, idx], multipliers[:, idx], caps[:, idx]
+                )
                 adopt = g.miss_size(new_miss) < g.miss_size(miss[:, idx])  # else the current commands are kept
                 sel = idx[adopt]
                 corrections[:, :, sel] = new[:, :, adopt]
@@ -294,7 +336,7 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
                 replans[idx] += 1
                 failures[idx[~ok]] += 1
                 last_replan[idx] = t[k]
-            w = g.reference_commands[:, j:j + 1] + corrections[:, j, :]
+            w = g.reference_commands[:, j : j + 1] + corrections[:, j, :]
             w = g.project(w, caps[0])
             w[:, arrival_index[aim] <= j] = 0.0  # arrived: coasting with the target
             w_norm = np.linalg.norm(w, axis=0)  # held until the next boundary
@@ -313,17 +355,26 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
         hours = hour[k:end]
         # the attitude flown: the command turned by the pointing error, less the trim calibrated so far
         angles = pointing_bias[None] + pointing_noise[k:end] - trim[None]  # (n, 2, n_craft)
-        flown_attitude = tilt(np.repeat(attitude[:, None, :], n, axis=1).reshape(3, -1),
-                              angles.transpose(1, 0, 2).reshape(2, -1))
-        if settings.calibrate_pointing:  # the accelerometer's thrust direction against the command, over the thrust time
-            weight = np.diff(t[k:end + 1])[:, None] * (w_norm > 1e-9)[None, :]  # (n, n_craft)
+        flown_attitude = tilt(
+            np.repeat(attitude[:, None, :], n, axis=1).reshape(3, -1), angles.transpose(1, 0, 2).reshape(2, -1)
+        )
+        if (
+            settings.calibrate_pointing
+        ):  # the accelerometer's thrust direction against the command, over the thrust time
+            weight = np.diff(t[k : end + 1])[:, None] * (w_norm > 1e-9)[None, :]  # (n, n_craft)
             measured_sum += np.einsum("sn,san->an", weight, pointing_bias[None] + pointing_noise[k:end])
             measured_time += weight.sum(axis=0)
             trim = np.where(measured_time > 0, measured_sum / np.maximum(measured_time, 1e-300), 0.0)
         # every input step-major, (1 or 3, n steps x n_craft): the step length too, per spacecraft
-        z_all, sat = fly(z, flown_attitude, np.tile(wanted, n)[None, :], density_m3[hours].reshape(1, -1),
-                         speed_m_s[hours].reshape(1, -1), np.repeat(h_tu[k:end], n_craft)[None, :])
-        states[k + 1:end + 1] = np.asarray(z_all).reshape(7, n, n_craft).transpose(1, 0, 2)
+        z_all, sat = fly(
+            z,
+            flown_attitude,
+            np.tile(wanted, n)[None, :],
+            density_m3[hours].reshape(1, -1),
+            speed_m_s[hours].reshape(1, -1),
+            np.repeat(h_tu[k:end], n_craft)[None, :],
+        )
+        states[k + 1 : end + 1] = np.asarray(z_all).reshape(7, n, n_craft).transpose(1, 0, 2)
         z = states[end]
         commands_norm[k:end] = w_norm
         saturated[k:end] = np.asarray(sat).reshape(n, n_craft)
@@ -332,8 +383,16 @@ def fly_closed_loop(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarr
     use = _use(sail, g, t, hour, commands_norm, saturated, density_m3, speed_m_s, max_cone)
     use["arrival_delay_days"] = np.array([g.arrivals[c].delay_days for c in aim])
     unrecorded = np.full((t.size, n_craft), np.nan)  # the voltage is found daily, in ``use``, not at every step
-    flight = EnsembleFlight(t, states, unrecorded, np.zeros(n_craft) if start_hours is None else
-                            np.asarray(start_hours), "closed-loop", None, sail.max_voltage_v, plan.t_end_s)
+    flight = EnsembleFlight(
+        t,
+        states,
+        unrecorded,
+        np.zeros(n_craft) if start_hours is None else np.asarray(start_hours),
+        "closed-loop",
+        None,
+        sail.max_voltage_v,
+        plan.t_end_s,
+    )
     return ClosedLoopFlights(flight, replans, failures, use)
 
 

@@ -88,7 +88,6 @@ class CommandMap:
         return n, throttle
 
 
-
 def command_of(law, acceleration_rtn_m_s2: np.ndarray, r_m: np.ndarray) -> np.ndarray:
     """The thrust-vector command (3, n) of an acceleration (RTN, m/s^2) at Sun distances r_m: a / (a_c (r0/r)^k)."""
     r0 = getattr(law, "reference_distance_m", AU_M)
@@ -104,8 +103,15 @@ def command_map(law, plan_pitch_rad: float | None = None) -> CommandMap:
     pitch = np.linspace(0.0, LARGEST_PITCH_RAD, PITCH_SAMPLES)
     r0 = getattr(law, "reference_distance_m", AU_M)
     unit = law.characteristic_acceleration_m_s2
-    acc = np.array([np.asarray(law.acceleration_rtn(np.array([math.cos(a), math.sin(a), 0.0]), 1.0, r0), dtype=float)
-                    for a in pitch]).T / unit
+    acc = (
+        np.array(
+            [
+                np.asarray(law.acceleration_rtn(np.array([math.cos(a), math.sin(a), 0.0]), 1.0, r0), dtype=float)
+                for a in pitch
+            ]
+        ).T
+        / unit
+    )
     angle = np.arctan2(acc[1], acc[0])
     size = np.hypot(acc[0], acc[1])
     last = int(np.argmax(angle))  # the branch on which the thrust angle grows with the pitch

@@ -30,7 +30,9 @@ def law_from_plan(plan: NavigationPlan):
     try:
         return law_info(plan.sail["law"]).law_class(**params)
     except (KeyError, TypeError) as exc:
-        raise PlanError(f"plan: field 'sail' has parameters {sorted(params)} that do not fit law {plan.sail['law']!r}: {exc}") from exc
+        raise PlanError(
+            f"plan: field 'sail' has parameters {sorted(params)} that do not fit law {plan.sail['law']!r}: {exc}"
+        ) from exc
 
 
 def plan_thrust(plan: NavigationPlan) -> SailThrust:
@@ -80,7 +82,9 @@ def controls_at(plan: NavigationPlan, t_s: np.ndarray) -> tuple[np.ndarray, np.n
     return u, on
 
 
-def throttle_cone_clock(plan: NavigationPlan, u: np.ndarray, on: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def throttle_cone_clock(
+    plan: NavigationPlan, u: np.ndarray, on: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The controls of :func:`controls_at` as a user reads them: throttle, cone and clock angles (deg).
 
     The direction is the thrust fraction w (cone law) or the sail normal (sail laws) in the RTN
@@ -104,4 +108,3 @@ def throttle_cone_clock(plan: NavigationPlan, u: np.ndarray, on: np.ndarray) -> 
     cone = np.where(pointed, np.degrees(np.arctan2(np.hypot(t, n), r)), np.nan)
     clock = np.where(pointed, np.degrees(np.arctan2(n, t)), np.nan)
     return throttle, cone, clock
-

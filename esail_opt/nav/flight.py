@@ -42,9 +42,9 @@ import numpy as np
 from esail_opt.astro.dynamics import CANONICAL, rk4_step
 from esail_opt.astro.sail_dynamics import sail_rhs
 from esail_opt.errors import PlanError
-from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.controls import controls_at, plan_thrust
 from esail_opt.nav.flight_kernel import compiler, fly_compiled, load_kernel
+from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sail_in_wind import SailInWind
 
 HOUR_S = 3600.0
@@ -72,7 +72,7 @@ def mode_spec(mode: str) -> ModeSpec:
     base = mode[: -len(EXTENDED)] if extend else mode
     if base == "passive":
         return ModeSpec(False, None, extend)
-    return ModeSpec(True, "speed-gain" if base == "active" else base[len("active-"):], extend)
+    return ModeSpec(True, "speed-gain" if base == "active" else base[len("active-") :], extend)
 
 
 def reference_speed(reference: "EnsembleFlight", reading: str = "speed-gain") -> np.ndarray:
@@ -110,7 +110,9 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool, reading
     nu = len(plan.control_layout)
     z = ca.SX.sym("z", 8)
     u0, um, u1 = ca.SX.sym("u0", nu), ca.SX.sym("um", nu), ca.SX.sym("u1", nu)
-    density, speed, on, h, hourly, reference = (ca.SX.sym(n) for n in ("density", "speed", "on", "h", "hourly", "reference"))
+    density, speed, on, h, hourly, reference = (
+        ca.SX.sym(n) for n in ("density", "speed", "on", "h", "hourly", "reference")
+    )
     volts = z[7]
     g = on * sail.thrust_ratio(volts, density, speed)
 
@@ -127,10 +129,14 @@ def _step_function(plan: NavigationPlan, sail: SailInWind, active: bool, reading
         volts_next = ca.if_else(hourly * on > 0.5, stepped, volts)
     else:
         volts_next = volts
-    return ca.Function("step", [z, u0, um, u1, density, speed, on, h, hourly, reference], [ca.vertcat(y_next, volts_next)])
+    return ca.Function(
+        "step", [z, u0, um, u1, density, speed, on, h, hourly, reference], [ca.vertcat(y_next, volts_next)]
+    )
 
 
-def _integrate_per_step(step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.ndarray, speed: np.ndarray) -> np.ndarray:
+def _integrate_per_step(
+    step: ca.Function, z0: np.ndarray, per_step: tuple, density: np.ndarray, speed: np.ndarray
+) -> np.ndarray:
     """Apply ``step`` over all steps for all spacecraft; returns (n_steps + 1, 8, n_craft).
 
     The path without the compiled flight (and its reference in the tests); ``density`` and
@@ -146,15 +152,37 @@ def _integrate_per_step(step: ca.Function, z0: np.ndarray, per_step: tuple, dens
     if n_craft <= 4:
         rep = lambda a: np.repeat(np.atleast_2d(a), n_craft, axis=1)  # mapaccum splits inputs per step and craft
         flight = step.map(n_craft).mapaccum(n_steps)
-        z = np.array(flight(z0, rep(u0), rep(um), rep(u1), density.reshape(1, -1), speed.reshape(1, -1),
-                            rep(on), rep(h), rep(hourly), rep(ref)))
+        z = np.array(
+            flight(
+                z0,
+                rep(u0),
+                rep(um),
+                rep(u1),
+                density.reshape(1, -1),
+                speed.reshape(1, -1),
+                rep(on),
+                rep(h),
+                rep(hourly),
+                rep(ref),
+            )
+        )
         return np.concatenate([z0[None], z.reshape(8, n_steps, n_craft).transpose(1, 0, 2)], axis=0)
     mapped = _compiled(step).map(n_craft)
     traj = np.empty((n_steps + 1, 8, n_craft))
     traj[0] = z = z0
     for k in range(n_steps):
-        z = mapped(z, u0[:, k], um[:, k], u1[:, k], density[k][None, :], speed[k][None, :], on[0, k], h[0, k],
-                   hourly[0, k], ref[0, k]).full()
+        z = mapped(
+            z,
+            u0[:, k],
+            um[:, k],
+            u1[:, k],
+            density[k][None, :],
+            speed[k][None, :],
+            on[0, k],
+            h[0, k],
+            hourly[0, k],
+            ref[0, k],
+        ).full()
         traj[k + 1] = z
     return traj
 
@@ -163,8 +191,12 @@ def _compiled(f: ca.Function) -> ca.Function:
     """``f`` compiled to machine code when a C compiler is available (else interpreted as is)."""
     if compiler() is not None:
         try:
-            return ca.Function(f"{f.name()}_jit", f.sx_in(), f.call(f.sx_in()),
-                               {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}})
+            return ca.Function(
+                f"{f.name()}_jit",
+                f.sx_in(),
+                f.call(f.sx_in()),
+                {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"], "verbose": False}},
+            )
         except RuntimeError:
             pass
     return f
@@ -179,7 +211,11 @@ def _kernel(step: ca.Function):
         return load_kernel(step)
     except (subprocess.CalledProcessError, OSError) as exc:
         detail = getattr(exc, "stderr", "") or str(exc)
-        warnings.warn(f"flight kernel not compiled ({detail.strip()[:300]}); flying the interpreted step", RuntimeWarning)
+        warnings.warn(
+            f"flight kernel not compiled ({detail.strip()[:300]}); flying the interpreted step",
+            RuntimeWarning,
+            stacklevel=2,
+        )
         return None
 
 
@@ -209,14 +245,24 @@ class EnsembleFlight:
             return {}
         w = w / w.sum()
         v = self.voltage_v[:-1] / self.max_voltage_v  # held over the step that starts there
-        return {"fraction_at_max_voltage": w @ (v >= 1.0 - 1e-9), "fraction_at_zero_voltage": w @ (v <= 1e-9),
-                "mean_voltage_fraction": w @ v}
+        return {
+            "fraction_at_max_voltage": w @ (v >= 1.0 - 1e-9),
+            "fraction_at_zero_voltage": w @ (v <= 1e-9),
+            "mean_voltage_fraction": w @ v,
+        }
 
 
-def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarray,
-                 mode: str = "active", reference_speed_m_s: np.ndarray | None = None,
-                 start_hours: np.ndarray | None = None, threads: int | None = None,
-                 extend_days: float | None = None) -> EnsembleFlight:
+def fly_ensemble(
+    plan: NavigationPlan,
+    sail: SailInWind,
+    density_m3: np.ndarray,
+    speed_m_s: np.ndarray,
+    mode: str = "active",
+    reference_speed_m_s: np.ndarray | None = None,
+    start_hours: np.ndarray | None = None,
+    threads: int | None = None,
+    extend_days: float | None = None,
+) -> EnsembleFlight:
     """Fly ``plan`` with one spacecraft per column of the hourly wind arrays (n_hours, n_craft).
 
     The steps are the whole hours and the plan's switching times (:func:`flight_grid`); the extended
@@ -238,8 +284,10 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
     speed_m_s = np.atleast_2d(np.asarray(speed_m_s, dtype=float))
     density_m3, speed_m_s = density_m3[:n_hours], speed_m_s[:n_hours]
     if density_m3.shape[0] < n_hours or density_m3.shape != speed_m_s.shape:
-        raise PlanError(f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} do not cover the plan's "
-                        f"{n_hours} hours for every spacecraft")
+        raise PlanError(
+            f"wind arrays of shape {density_m3.shape} / {speed_m_s.shape} do not cover the plan's "
+            f"{n_hours} hours for every spacecraft"
+        )
     n_craft = density_m3.shape[1]
     if spec.active and reference_speed_m_s is None:
         raise PlanError("active navigation needs the plan's reference speed (see reference_flight)")
@@ -256,27 +304,47 @@ def fly_ensemble(plan: NavigationPlan, sail: SailInWind, density_m3: np.ndarray,
         ref = np.concatenate([ref, np.zeros(n_ext)])
     hour_of_step = np.minimum((t[:-1] // HOUR_S).astype(int), n_hours - 1)
     ends_on_hour = np.isclose(np.mod(t[1:], HOUR_S), 0.0, atol=1e-6)
-    z0 = np.vstack([
-        np.repeat(np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
-                                  np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s, [0.0]])[:, None], n_craft, axis=1),
-        np.full((1, n_craft), sail.nominal_voltage_v),
-    ])
+    z0 = np.vstack(
+        [
+            np.repeat(
+                np.concatenate(
+                    [
+                        np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
+                        np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s,
+                        [0.0],
+                    ]
+                )[:, None],
+                n_craft,
+                axis=1,
+            ),
+            np.full((1, n_craft), sail.nominal_voltage_v),
+        ]
+    )
     h = np.diff(t) / CANONICAL.time_s
     per_step = (u0, um, u1, thrusting[None, :], h[None, :], ends_on_hour.astype(float)[None, :], ref[1:][None, :])
     step = _step_function(plan, sail, spec.active, spec.reading or "speed-gain")
     kernel = _kernel(step)
     if kernel is not None:
         scale = np.array([CANONICAL.length_m] * 3 + [CANONICAL.speed_m_s] * 4)  # velocity and the integrated speed gain
-        out_x, out_v = fly_compiled(kernel, z0, u0, um, u1, np.vstack(per_step[3:]), hour_of_step,
-                                    density_m3, speed_m_s, scale, threads)
+        out_x, out_v = fly_compiled(
+            kernel, z0, u0, um, u1, np.vstack(per_step[3:]), hour_of_step, density_m3, speed_m_s, scale, threads
+        )
     else:
         traj = _integrate_per_step(step, z0, per_step, density_m3[hour_of_step], speed_m_s[hour_of_step])
         out_x = traj[:, :7].copy()
         out_v = traj[:, 7].copy()
         out_x[:, :3] *= CANONICAL.length_m
         out_x[:, 3:] *= CANONICAL.speed_m_s  # velocity and the integrated speed gain
-    return EnsembleFlight(t, out_x, out_v, np.zeros(n_craft) if start_hours is None else np.asarray(start_hours), mode,
-                          thrusting, sail.max_voltage_v, plan.t_end_s)
+    return EnsembleFlight(
+        t,
+        out_x,
+        out_v,
+        np.zeros(n_craft) if start_hours is None else np.asarray(start_hours),
+        mode,
+        thrusting,
+        sail.max_voltage_v,
+        plan.t_end_s,
+    )
 
 
 def reference_flight(plan: NavigationPlan, sail: SailInWind) -> EnsembleFlight:
@@ -286,4 +354,6 @@ def reference_flight(plan: NavigationPlan, sail: SailInWind) -> EnsembleFlight:
     # the design wind gives thrust ratio 1 at V_nom: pass it as a constant wind
     from esail_opt.physics.baseline import DESIGN_WIND
 
-    return fly_ensemble(plan, sail, ratio_one * DESIGN_WIND.density_m3, ratio_one * DESIGN_WIND.speed_m_s, mode="passive")
+    return fly_ensemble(
+        plan, sail, ratio_one * DESIGN_WIND.density_m3, ratio_one * DESIGN_WIND.speed_m_s, mode="passive"
+    )

@@ -165,7 +165,9 @@ def load_kernel(step: ca.Function) -> ctypes.CDLL | None:
     if cc is None:
         return None
     source = kernel_source(step)
-    key = hashlib.sha256("\0".join([source, cc, " ".join(FLAGS), platform.machine(), platform.system()]).encode()).hexdigest()[:24]
+    key = hashlib.sha256(
+        "\0".join([source, cc, " ".join(FLAGS), platform.machine(), platform.system()]).encode()
+    ).hexdigest()[:24]
     with _lock:
         lib = _loaded.get(key)
         if lib is not None:
@@ -185,9 +187,19 @@ def load_kernel(step: ca.Function) -> ctypes.CDLL | None:
         return lib
 
 
-def fly_compiled(lib: ctypes.CDLL, z0: np.ndarray, u0: np.ndarray, um: np.ndarray, u1: np.ndarray, per: np.ndarray,
-                 row: np.ndarray, density: np.ndarray, speed: np.ndarray, scale: np.ndarray,
-                 threads: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def fly_compiled(
+    lib: ctypes.CDLL,
+    z0: np.ndarray,
+    u0: np.ndarray,
+    um: np.ndarray,
+    u1: np.ndarray,
+    per: np.ndarray,
+    row: np.ndarray,
+    density: np.ndarray,
+    speed: np.ndarray,
+    scale: np.ndarray,
+    threads: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Fly every spacecraft over every step in one call.
 
     z0 (8, n_craft); u0, um, u1 (n_controls, n_steps); per (4, n_steps): thrust flag, step (TU),
@@ -214,8 +226,18 @@ def fly_compiled(lib: ctypes.CDLL, z0: np.ndarray, u0: np.ndarray, um: np.ndarra
 
     def fly(j0: int, j1: int) -> int:  # spacecraft j0 .. j1 - 1: the same arrays, pointers moved to column j0
         at = lambda a: int(a.ctypes.data + j0 * size)
-        return fn(n_steps, int(j1 - j0), n_craft, *shared, at(dens), at(spd), at(z0c), scalec.ctypes.data,
-                  at(states), at(volts))
+        return fn(
+            n_steps,
+            int(j1 - j0),
+            n_craft,
+            *shared,
+            at(dens),
+            at(spd),
+            at(z0c),
+            scalec.ctypes.data,
+            at(states),
+            at(volts),
+        )
 
     n_threads = max(1, min(threads or os.cpu_count() or 1, n_craft // MIN_CRAFT_PER_THREAD))
     bounds = np.linspace(0, n_craft, n_threads + 1).astype(int)

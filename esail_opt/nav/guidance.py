@@ -59,13 +59,19 @@ AVERAGING_SAMPLES = 25  # samples of the plan's thrust per segment for the refer
 NEWTON_ITERATIONS = 25
 NEWTON_TOLERANCE = 1e-4  # of the acceptance
 LINE_SEARCH_HALVINGS = 10
-ACCEPT_RADII = 0.1  # predicted arrival miss a re-solve must reach: this share of the target's radius (339 km at Mars) ...
+ACCEPT_RADII = (
+    0.1  # predicted arrival miss a re-solve must reach: this share of the target's radius (339 km at Mars) ...
+)
 ACCEPT_M_S = 0.5  # ... and this relative speed
 DELAY_STEP_DAYS = 5.0  # the candidate arrival dates past the plan's
 
 
-def guidance_grid(arrivals_s, segment_days: float = SEGMENT_DAYS, endgame_days: float = ENDGAME_DAYS,
-                  endgame_segment_hours: float = ENDGAME_SEGMENT_HOURS) -> np.ndarray:
+def guidance_grid(
+    arrivals_s,
+    segment_days: float = SEGMENT_DAYS,
+    endgame_days: float = ENDGAME_DAYS,
+    endgame_segment_hours: float = ENDGAME_SEGMENT_HOURS,
+) -> np.ndarray:
     """Segment boundaries (s after the plan epoch): daily, every few hours in the last days before each arrival date.
 
     ``arrivals_s`` (increasing): the plan's arrival date and the later candidates; each is a boundary.
@@ -74,7 +80,9 @@ def guidance_grid(arrivals_s, segment_days: float = SEGMENT_DAYS, endgame_days: 
     for arrival in np.atleast_1d(np.asarray(arrivals_s, dtype=float)):
         end_game = max(start, arrival - endgame_days * DAY_S)
         cruise = np.arange(start, end_game, segment_days * DAY_S)
-        late = arrival - endgame_segment_hours * 3600.0 * np.arange(int(endgame_days * 24 / endgame_segment_hours), 0, -1)
+        late = arrival - endgame_segment_hours * 3600.0 * np.arange(
+            int(endgame_days * 24 / endgame_segment_hours), 0, -1
+        )
         late = late[late > (cruise[-1] if cruise.size else start) + 3600.0]
         pieces += [cruise, late]
         start = arrival
@@ -159,16 +167,26 @@ class Guidance:
     def predicted_miss(self, j: int, dx: np.ndarray, d: np.ndarray, c: int = 0) -> np.ndarray:
         """Predicted miss (6, n) at arrival date c from boundary j: state deviation dx (6, n), corrections d (3, N, n)."""
         arr = self.arrivals[c]
-        return (arr.reference_miss[:, None] + arr.to_arrival_from_state[j] @ dx
-                + np.einsum("kab,bkn->an", arr.to_arrival_from_command[j:], d[:, j:arr.index]))
+        return (
+            arr.reference_miss[:, None]
+            + arr.to_arrival_from_state[j] @ dx
+            + np.einsum("kab,bkn->an", arr.to_arrival_from_command[j:], d[:, j : arr.index])
+        )
 
     def project(self, w: np.ndarray, cap=None) -> np.ndarray:
         """Nearest command within the law's limits (3, ..., n): within its largest thrust angle about +R, at most
         cap m(psi) long (cap default :attr:`cap`; or per segment and spacecraft, of the shape of w[0])."""
         return self.commands.project(w, self.cap if cap is None else cap)
 
-    def resolve(self, j: int, dx: np.ndarray, d: np.ndarray, warm: np.ndarray | None = None,
-                caps: np.ndarray | None = None, c: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def resolve(
+        self,
+        j: int,
+        dx: np.ndarray,
+        d: np.ndarray,
+        warm: np.ndarray | None = None,
+        caps: np.ndarray | None = None,
+        c: int = 0,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Re-solve from boundary j to arrival date c: new corrections (3, N, n), their predicted miss (6, n), multipliers (6, n).
 
         Each segment's correction e is written in the frame of its reference command (along w, along
@@ -200,7 +218,9 @@ class Guidance:
         caps_k = None if caps is None else caps[:k]
         if caps_k is not None:  # the bound on the length of each command, per spacecraft
             hi = np.repeat(hi, n, axis=1)
-            hi[0::3] = caps_k * self.segment_size[j:a, None] - np.linalg.norm(self.reference_commands[:, j:a], axis=0)[:, None]
+            hi[0::3] = (
+                caps_k * self.segment_size[j:a, None] - np.linalg.norm(self.reference_commands[:, j:a], axis=0)[:, None]
+            )
 
         def solve_for(lam, cols):
             free = (E.T @ lam) * weight
@@ -236,7 +256,12 @@ class Guidance:
                 break
             sel = todo[better]
             lam[:, sel] = lam[:, sel] + alpha[better] * step[:, better]
-            e[:, sel], free[:, sel], miss[:, sel], size[sel] = e_t[:, better], free_t[:, better], miss_t[:, better], size_t[better]
+            e[:, sel], free[:, sel], miss[:, sel], size[sel] = (
+                e_t[:, better],
+                free_t[:, better],
+                miss_t[:, better],
+                size_t[better],
+            )
         e = e.reshape(k, 3, n).transpose(1, 0, 2)
         W = self.reference_commands[:, j:a, None]
         w = self.project(W + np.einsum("kab,bkn->akn", self.frames[j:a], e), caps_k if caps_k is not None else None)
@@ -286,9 +311,15 @@ def _reference_commands(plan: NavigationPlan, grid: np.ndarray) -> np.ndarray:
     return commands
 
 
-def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None = None, substeps: int = SUBSTEPS,
-                   delay_days: float = 0.0, accept_km: float | None = None,
-                   delay_step_days: float = DELAY_STEP_DAYS) -> Guidance:
+def build_guidance(
+    plan: NavigationPlan,
+    cap: float,
+    grid_s: np.ndarray | None = None,
+    substeps: int = SUBSTEPS,
+    delay_days: float = 0.0,
+    accept_km: float | None = None,
+    delay_step_days: float = DELAY_STEP_DAYS,
+) -> Guidance:
     """Reference commands, trajectory and sensitivities of ``plan`` for commands |w| <= ``cap`` m(psi).
 
     ``delay_days`` > 0 extends the reference past the plan's arrival by that many days, the spacecraft
@@ -299,8 +330,9 @@ def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None =
     law = law_from_plan(plan)
     if not info_of(law).guidance:
         able = ", ".join(name for name, info in LAWS.items() if info.guidance)
-        raise PlanError(f"closed-loop guidance cannot re-solve the controls of law {plan.sail['law']!r}; it flies plans "
-                        f"of: {able}")
+        raise PlanError(
+            f"closed-loop guidance cannot re-solve the controls of law {plan.sail['law']!r}; it flies plans of: {able}"
+        )
     if not (math.isfinite(cap) and cap > 0):
         raise PlanError(f"guidance command cap = {cap!r}; allowed: a positive number (the thrust ratio at V0)")
     if accept_km is None:
@@ -308,8 +340,12 @@ def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None =
 
         accept_km = ACCEPT_RADII * arrival_body(plan).radius_m / 1e3
     cmap = command_map(law, plan_pitch_rad(plan))
-    model = ConeModel(law.characteristic_acceleration_m_s2, law.radial_exponent, cmap.max_angle_rad,
-                      getattr(law, "reference_distance_m", ConeModel.reference_distance_m))
+    model = ConeModel(
+        law.characteristic_acceleration_m_s2,
+        law.radial_exponent,
+        cmap.max_angle_rad,
+        getattr(law, "reference_distance_m", ConeModel.reference_distance_m),
+    )
     thrust = SailThrust(model, 3)
     delays = np.arange(0.0, delay_days + 1e-9, delay_step_days) if delay_days > 0 else np.zeros(1)
     if delays[-1] < delay_days - 1e-9:
@@ -324,8 +360,12 @@ def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None =
     commands = _reference_commands(plan, grid)
     h = np.diff(grid) / CANONICAL.time_s
     step = _step(thrust, substeps)
-    x = np.concatenate([np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
-                        np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s])
+    x = np.concatenate(
+        [
+            np.asarray(plan.departure_state[:3]) / CANONICAL.length_m,
+            np.asarray(plan.departure_state[3:]) / CANONICAL.speed_m_s,
+        ]
+    )
     states = np.empty((6, n + 1))
     states[:, 0] = x
     A = np.empty((n, 6, 6))
@@ -350,8 +390,21 @@ def build_guidance(plan: NavigationPlan, cap: float, grid_s: np.ndarray | None =
         per_segment = np.einsum("kab,kcb->kac", E, E) / h[:a_idx, None, None]
         gram = np.concatenate([np.cumsum(per_segment[::-1], axis=0)[::-1], np.zeros((1, 6, 6))], axis=0)
         arrivals.append(Arrival(a_idx, float(delay), P, B, E_all, gram, states[:, a_idx] - target_c, target))
-    return Guidance(grid, commands, states, arrivals, float(cap), cmap, thrust, frames, lower, upper, allowed, size,
-                    float(accept_km))
+    return Guidance(
+        grid,
+        commands,
+        states,
+        arrivals,
+        float(cap),
+        cmap,
+        thrust,
+        frames,
+        lower,
+        upper,
+        allowed,
+        size,
+        float(accept_km),
+    )
 
 
 def command_frames(commands: np.ndarray, cap: float, cmap: CommandMap) -> tuple[np.ndarray, ...]:

@@ -26,11 +26,24 @@ from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.plan import PLAN_SCHEMA_VERSION, NavigationPlan, PlanSegment
 from esail_opt.units import DAY_S
 
-CSV_COLUMNS = ("time_s", "time_days", "segment", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s",
-               "throttle", "cone_angle_deg", "clock_angle_deg")
+CSV_COLUMNS = (
+    "time_s",
+    "time_days",
+    "segment",
+    "x_m",
+    "y_m",
+    "z_m",
+    "vx_m_s",
+    "vy_m_s",
+    "vz_m_s",
+    "throttle",
+    "cone_angle_deg",
+    "clock_angle_deg",
+)
 
 
 # --- JSON --------------------------------------------------------------------------------------------
+
 
 def plan_to_dict(plan: NavigationPlan) -> dict:
     d = asdict(plan)
@@ -73,12 +86,16 @@ def load_plan(path: str | Path) -> NavigationPlan:
     except OSError as exc:
         raise PlanError(f"{path}: cannot read the plan file ({exc.strerror or exc})") from exc
     if raw[:4] == ZIP_MAGIC:
-        raise PlanError(f"{path}: a NumPy archive (a solution's arrays, solution.npz), not a JSON plan; "
-                        f"pass the plan.json written beside it")
+        raise PlanError(
+            f"{path}: a NumPy archive (a solution's arrays, solution.npz), not a JSON plan; "
+            f"pass the plan.json written beside it"
+        )
     try:
         data = json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
     except UnicodeDecodeError as exc:
-        raise PlanError(f"{path}: not a JSON plan: the file is not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+        raise PlanError(
+            f"{path}: not a JSON plan: the file is not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from exc
     except json.JSONDecodeError as exc:
         raise PlanError(f"{path}: not a JSON plan ({exc})") from exc
     except RecursionError as exc:
@@ -104,12 +121,16 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
     if not isinstance(data, dict):
         raise PlanError(f"{source}: a plan is a JSON object, got {type(data).__name__}")
     if "schema_version" not in data and {"schema", "summary"} <= set(data):
-        raise PlanError(f"{source}: a solution file (what esail-opt solve --out writes as solution.json), not a "
-                        "navigation plan; pass the plan.json written beside it")
+        raise PlanError(
+            f"{source}: a solution file (what esail-opt solve --out writes as solution.json), not a "
+            "navigation plan; pass the plan.json written beside it"
+        )
     version = data.get("schema_version")
     if version != PLAN_SCHEMA_VERSION or isinstance(version, bool) or not isinstance(version, int):
-        raise PlanError(f"{source}: field 'schema_version' = {version!r}; this esail_opt reads schema "
-                        f"{PLAN_SCHEMA_VERSION} and knows no migration from {version!r}")
+        raise PlanError(
+            f"{source}: field 'schema_version' = {version!r}; this esail_opt reads schema "
+            f"{PLAN_SCHEMA_VERSION} and knows no migration from {version!r}"
+        )
     names = {f.name for f in fields(NavigationPlan)}
     required = names - {"frame", "attitude_frame", "schema_version", "esail_opt_version", "metadata"}
     for key in sorted(required):
@@ -120,16 +141,22 @@ def plan_from_dict(data: dict, source: str = "plan") -> NavigationPlan:
         raise PlanError(f"{source}: unknown field(s) {sorted(unknown)}; allowed: {sorted(names)}")
     seg_fields = [f.name for f in fields(PlanSegment)]
     if not isinstance(data["segments"], list):
-        raise PlanError(f"{source}: field 'segments' = {type(data['segments']).__name__} is invalid; a list of segments")
+        raise PlanError(
+            f"{source}: field 'segments' = {type(data['segments']).__name__} is invalid; a list of segments"
+        )
     segments = []
     for i, s in enumerate(data["segments"]):
         if not isinstance(s, dict):
-            raise PlanError(f"{source}: field 'segments[{i}]' = {type(s).__name__} is invalid; an object with "
-                            f"{', '.join(_SEGMENT_REQUIRED)}")
+            raise PlanError(
+                f"{source}: field 'segments[{i}]' = {type(s).__name__} is invalid; an object with "
+                f"{', '.join(_SEGMENT_REQUIRED)}"
+            )
         for key in _SEGMENT_REQUIRED:
             if key not in s:
-                raise PlanError(f"{source}: required field 'segments[{i}].{key}' is missing; a segment needs "
-                                f"{', '.join(_SEGMENT_REQUIRED)}")
+                raise PlanError(
+                    f"{source}: required field 'segments[{i}].{key}' is missing; a segment needs "
+                    f"{', '.join(_SEGMENT_REQUIRED)}"
+                )
         extra = set(s) - set(seg_fields)
         if extra:
             raise PlanError(f"{source}: unknown field(s) {sorted(extra)} in 'segments[{i}]'; allowed: {seg_fields}")
@@ -153,6 +180,7 @@ def _json_default(o):
 
 
 # --- CSV ---------------------------------------------------------------------------------------------
+
 
 def _segment_index(plan: NavigationPlan, t: float) -> int:
     for i, s in enumerate(plan.segments):
@@ -208,8 +236,16 @@ def export_csv(plan: NavigationPlan, path: str | Path, source: str | Path | None
     for i in range(t.size):
         seg = segments[i]
         angles = ["" if not math.isfinite(a) else repr(float(a)) for a in (cone[i], clock[i])]
-        w.writerow([repr(float(t[i])), repr(float(t[i] / DAY_S)), f"{seg}:{plan.segments[seg].kind}",
-                    *(repr(float(v)) for v in x[:, i]), repr(float(throttle[i])), *angles])
+        w.writerow(
+            [
+                repr(float(t[i])),
+                repr(float(t[i] / DAY_S)),
+                f"{seg}:{plan.segments[seg].kind}",
+                *(repr(float(v)) for v in x[:, i]),
+                repr(float(throttle[i])),
+                *angles,
+            ]
+        )
     return write_text_atomic(path, buf.getvalue())
 
 
@@ -232,6 +268,7 @@ def read_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 # --- CCSDS OEM ------------------------------------------------------------------------------------------
 
+
 def _require_oem() -> None:
     try:
         import oem  # noqa: F401
@@ -241,8 +278,9 @@ def _require_oem() -> None:
         raise EsailError("CCSDS OEM files need the 'oem' package: pip install 'esail_opt[oem]'") from exc
 
 
-def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL",
-               source: str | Path | None = None) -> Path:
+def export_oem(
+    plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL", source: str | Path | None = None
+) -> Path:
     """The nominal trajectory as a CCSDS OEM 2.0 (KVN) message, one segment per plan segment.
 
     Written with the ``oem`` library; frame ECLIPJ2000 centred on the Sun, TDB, km and km/s.
@@ -272,10 +310,17 @@ def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             epochs = tuple(Time(plan.epoch_jd, t[j] / DAY_S, format="jd", scale="tdb") for j in idx)
-        meta = MetaDataSection({
-            "OBJECT_NAME": safe_name(object_name, "ESAIL"), "OBJECT_ID": safe_name(plan.problem), "CENTER_NAME": "SUN", "REF_FRAME": "ECLIPJ2000",
-            "TIME_SYSTEM": "TDB", "START_TIME": epochs[0].isot, "STOP_TIME": epochs[-1].isot,
-        })
+        meta = MetaDataSection(
+            {
+                "OBJECT_NAME": safe_name(object_name, "ESAIL"),
+                "OBJECT_ID": safe_name(plan.problem),
+                "CENTER_NAME": "SUN",
+                "REF_FRAME": "ECLIPJ2000",
+                "TIME_SYSTEM": "TDB",
+                "START_TIME": epochs[0].isot,
+                "STOP_TIME": epochs[-1].isot,
+            }
+        )
         cols = tuple(tuple(float(v) / 1e3 for v in x[r, idx]) for r in range(6))
         oem_segments.append(EphemerisSegment(meta, (epochs, *cols)))
     if not oem_segments:
@@ -289,8 +334,10 @@ def export_oem(plan: NavigationPlan, path: str | Path, object_name: str = "ESAIL
             message = OrbitEphemerisMessage(header, oem_segments)
             message.save_as(build, file_format="kvn")
         except (ValueError, TypeError, KeyError, IndexError) as exc:  # the library's refusals of odd inputs
-            raise PlanError(f"{path}: the oem library refused the plan's nominal states "
-                            f"(fields 'nominal_times_s', 'nominal_states'): {exc}") from exc
+            raise PlanError(
+                f"{path}: the oem library refused the plan's nominal states "
+                f"(fields 'nominal_times_s', 'nominal_states'): {exc}"
+            ) from exc
         text = Path(build).read_text(encoding="utf-8")
     finally:
         if os.path.exists(build):

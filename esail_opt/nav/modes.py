@@ -41,13 +41,25 @@ class NavigationMode:
     options: tuple[str, ...] = ()
 
 
-NAVIGATION_MODES: dict[str, NavigationMode] = {m.name: m for m in (
-    NavigationMode("passive", "the plan's commands at the nominal voltage", "T&J 2009 Sec. 5"),
-    NavigationMode("active", "the plan's commands, the voltage stepped by Eq. (8) on a measured speed against the plan's",
-                   "T&J 2009 Sec. 6, Eq. (8)", options=("reading", "extend_days")),
-    NavigationMode("closed-loop", "onboard navigation, the rest of the transfer re-solved from the estimate, the "
-                   "voltage servoed to the commanded thrust", "esail_opt.nav.closed_loop", closed_loop=True),
-)}
+NAVIGATION_MODES: dict[str, NavigationMode] = {
+    m.name: m
+    for m in (
+        NavigationMode("passive", "the plan's commands at the nominal voltage", "T&J 2009 Sec. 5"),
+        NavigationMode(
+            "active",
+            "the plan's commands, the voltage stepped by Eq. (8) on a measured speed against the plan's",
+            "T&J 2009 Sec. 6, Eq. (8)",
+            options=("reading", "extend_days"),
+        ),
+        NavigationMode(
+            "closed-loop",
+            "onboard navigation, the rest of the transfer re-solved from the estimate, the "
+            "voltage servoed to the commanded thrust",
+            "esail_opt.nav.closed_loop",
+            closed_loop=True,
+        ),
+    )
+}
 ALIASES = {"replan": "closed-loop"}
 MODE_NAMES = tuple(NAVIGATION_MODES) + tuple(ALIASES)
 
@@ -100,8 +112,8 @@ def resolve_mode(name: str, reading: str | None = None, extend_days: float | Non
         legacy_extend = ACTIVE_EXTEND_DAYS if stem != base else 0.0
         if stem in ("active", "passive"):
             base = stem
-        elif stem.startswith("active-") and stem[len("active-"):] in READINGS:
-            base, legacy_reading = "active", stem[len("active-"):]
+        elif stem.startswith("active-") and stem[len("active-") :] in READINGS:
+            base, legacy_reading = "active", stem[len("active-") :]
         else:
             raise PhysicalRangeError(f"navigation mode = {name!r}; allowed: {', '.join(MODE_NAMES)}")
     mode = NAVIGATION_MODES[base]
@@ -117,11 +129,23 @@ def resolve_mode(name: str, reading: str | None = None, extend_days: float | Non
     if reading not in READINGS:
         raise PhysicalRangeError(f"Eq. (8) reading = {reading!r}; allowed: {', '.join(READINGS)}")
     extend = ACTIVE_EXTEND_DAYS if extend is None else extend
-    if isinstance(extend, bool) or not isinstance(extend, (int, float)) or not math.isfinite(extend) \
-            or not 0.0 <= extend <= MAX_EXTEND_DAYS:
+    if (
+        isinstance(extend, bool)
+        or not isinstance(extend, (int, float))
+        or not math.isfinite(extend)
+        or not 0.0 <= extend <= MAX_EXTEND_DAYS
+    ):
         raise PhysicalRangeError(f"extend_days = {extend!r}; allowed: [0, {MAX_EXTEND_DAYS:g}] days")
     return ResolvedMode(mode, reading, float(extend))
 
 
-__all__ = ["ACTIVE_EXTEND_DAYS", "ALIASES", "MODE_NAMES", "NAVIGATION_MODES", "READINGS", "NavigationMode",
-           "ResolvedMode", "resolve_mode"]
+__all__ = [
+    "ACTIVE_EXTEND_DAYS",
+    "ALIASES",
+    "MODE_NAMES",
+    "NAVIGATION_MODES",
+    "READINGS",
+    "NavigationMode",
+    "ResolvedMode",
+    "resolve_mode",
+]

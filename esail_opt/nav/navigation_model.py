@@ -56,21 +56,41 @@ class NavigationModel:
     conjunction_angle_deg: float = 3.0
 
     def __post_init__(self) -> None:
-        for name, lo, hi in (("fix_interval_days", 1.0 / 24.0, 30.0), ("position_sigma_km", 0.0, 1e5),
-                             ("accelerometer_bias_m_s2", 0.0, 1e-5), ("accelerometer_scale_sigma", 0.0, 0.1),
-                             ("accelerometer_noise_m_s2_rthz", 0.0, 1e-4), ("conjunction_angle_deg", 0.0, 30.0)):
+        for name, lo, hi in (
+            ("fix_interval_days", 1.0 / 24.0, 30.0),
+            ("position_sigma_km", 0.0, 1e5),
+            ("accelerometer_bias_m_s2", 0.0, 1e-5),
+            ("accelerometer_scale_sigma", 0.0, 0.1),
+            ("accelerometer_noise_m_s2_rthz", 0.0, 1e-4),
+            ("conjunction_angle_deg", 0.0, 30.0),
+        ):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or not lo <= value <= hi:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or not lo <= value <= hi
+            ):
                 raise PhysicalRangeError(f"navigation model: {name} = {value!r} is out of range; allowed: [{lo}, {hi}]")
-        if isinstance(self.window_fixes, bool) or not isinstance(self.window_fixes, int) or not 2 <= self.window_fixes <= 100:
-            raise PhysicalRangeError(f"navigation model: window_fixes = {self.window_fixes!r}; allowed: a whole number in [2, 100]")
+        if (
+            isinstance(self.window_fixes, bool)
+            or not isinstance(self.window_fixes, int)
+            or not 2 <= self.window_fixes <= 100
+        ):
+            raise PhysicalRangeError(
+                f"navigation model: window_fixes = {self.window_fixes!r}; allowed: a whole number in [2, 100]"
+            )
 
     @classmethod
     def exact(cls) -> "NavigationModel":
         """A spacecraft that knows its state exactly (for tests and comparisons)."""
-        return cls(position_sigma_km=0.0, accelerometer_bias_m_s2=0.0, accelerometer_scale_sigma=0.0,
-                   accelerometer_noise_m_s2_rthz=0.0, conjunction_angle_deg=0.0)
+        return cls(
+            position_sigma_km=0.0,
+            accelerometer_bias_m_s2=0.0,
+            accelerometer_scale_sigma=0.0,
+            accelerometer_noise_m_s2_rthz=0.0,
+            conjunction_angle_deg=0.0,
+        )
 
     @property
     def fix_interval_s(self) -> float:
@@ -99,11 +119,18 @@ class NavigationModel:
         to_sun = -station_m
         to_craft = spacecraft_m - station_m
         cos = np.sum(to_sun * to_craft, axis=0) / np.maximum(
-            np.linalg.norm(to_sun, axis=0) * np.linalg.norm(to_craft, axis=0), 1e-300)
+            np.linalg.norm(to_sun, axis=0) * np.linalg.norm(to_craft, axis=0), 1e-300
+        )
         return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))) >= self.conjunction_angle_deg
 
-    def estimation_error(self, t_s: float, fix_noise_m: np.ndarray, bias_m_s2: np.ndarray,
-                         taken: np.ndarray | None = None, walk: np.ndarray | None = None) -> np.ndarray:
+    def estimation_error(
+        self,
+        t_s: float,
+        fix_noise_m: np.ndarray,
+        bias_m_s2: np.ndarray,
+        taken: np.ndarray | None = None,
+        walk: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Error of the onboard state estimate at ``t_s`` (estimate minus truth), (6, n_craft) in m and m/s.
 
         ``fix_noise_m`` is (n_fixes, 3, n_craft); ``bias_m_s2`` (3, n_craft) the accelerometer's error
@@ -116,7 +143,7 @@ class NavigationModel:
         ids = np.arange(last + 1) if taken is None else np.flatnonzero(taken[: last + 1])
         if ids.size == 0:
             ids = np.array([0])  # the launch fix
-        ids = ids[-self.window_fixes:]
+        ids = ids[-self.window_fixes :]
         if ids.size < 2:
             return np.concatenate([fix_noise_m[ids[-1]], np.zeros_like(fix_noise_m[ids[-1]])], axis=0)
         tau = ids * self.fix_interval_s - t_s  # fix times relative to t (<= 0)

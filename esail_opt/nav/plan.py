@@ -50,11 +50,10 @@ or booleans; lists of the right shape; objects where objects belong), the plan i
 
 from __future__ import annotations
 
-from typing import Any
-
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -81,6 +80,8 @@ MIN_RADIUS_M = 0.01 * 149597870700.0  # 0.01 au
 MAX_RADIUS_M = 1e4 * 149597870700.0  # 10 000 au
 MAX_SPEED_M_S = 1e6
 EPOCH_RANGE_JD = (2086308.0, 2816788.0)  # about the years 1000 to 3000
+
+
 @dataclass(frozen=True)
 class PlanSegment:
     """One thrust or coast segment of a plan."""
@@ -204,7 +205,9 @@ class _Checker:
             out = value.astype(float)
         else:
             if not isinstance(value, (list, tuple)) or len(value) != rows:
-                self.bad(field_name, value if not isinstance(value, (list, tuple)) else f"{len(value)} rows", shape_text)
+                self.bad(
+                    field_name, value if not isinstance(value, (list, tuple)) else f"{len(value)} rows", shape_text
+                )
             for i, row in enumerate(value):
                 self.vector(f"{field_name}[{i}]", row, shape_text, max_size=cols)
                 if len(row) != cols:
@@ -242,7 +245,9 @@ def normalized_sail(sail, check: _Checker) -> dict:
     try:
         obj = cls(**params)
     except (ValueError, TypeError, ArithmeticError) as exc:
-        raise PlanError(f"{check.source}: field 'sail' = {_show(dict(sail))} is invalid for law '{law}': {exc}") from exc
+        raise PlanError(
+            f"{check.source}: field 'sail' = {_show(dict(sail))} is invalid for law '{law}': {exc}"
+        ) from exc
     return {"law": law, **{name: float(getattr(obj, name)) for name in allowed}}
 
 
@@ -257,8 +262,11 @@ def _check_target(target, epoch_jd: float, check: _Checker) -> None:
     required, optional = cls.target_fields
     for key in target:
         if key != "kind" and key not in required and key not in optional:
-            check.bad(f"target.{key}", target[key], f"an unknown field of a '{kind}' target; allowed: "
-                      f"{', '.join(required + optional)}")
+            check.bad(
+                f"target.{key}",
+                target[key],
+                f"an unknown field of a '{kind}' target; allowed: {', '.join(required + optional)}",
+            )
     for key in required:
         if key not in target:
             check.bad(f"target.{key}", None, f"a '{kind}' target requires: {', '.join(required)}")
@@ -273,19 +281,33 @@ def _check_controls(name: str, u: np.ndarray, sail: dict, layout: tuple, check: 
     if THRUST_LAWS[sail["law"]].is_thrust_vector:
         j = int(np.argmax(norm))
         if norm[j] > 1 + CONTROL_TOL:
-            check.bad(f"{name}.controls[:, {j}]", a[:, j].tolist(), f"a cone-model fraction with |w| <= 1 (tolerance {CONTROL_TOL:g})")
+            check.bad(
+                f"{name}.controls[:, {j}]",
+                a[:, j].tolist(),
+                f"a cone-model fraction with |w| <= 1 (tolerance {CONTROL_TOL:g})",
+            )
         tan2 = math.tan(sail["max_cone_angle_rad"]) ** 2
         excess = np.sum(a[1:] ** 2, axis=0) - tan2 * a[0] ** 2
         for j in np.flatnonzero((excess > CONTROL_TOL) | (a[0] < -CONTROL_TOL))[:1]:
-            check.bad(f"{name}.controls[:, {j}]", a[:, j].tolist(), "a fraction inside the cone of half-angle "
-                      f"max_cone_angle_rad = {sail['max_cone_angle_rad']:g} about R (w_T^2 + w_N^2 <= tan^2 w_R^2, "
-                      f"w_R >= 0; tolerance {CONTROL_TOL:g})")
+            check.bad(
+                f"{name}.controls[:, {j}]",
+                a[:, j].tolist(),
+                "a fraction inside the cone of half-angle "
+                f"max_cone_angle_rad = {sail['max_cone_angle_rad']:g} about R (w_T^2 + w_N^2 <= tan^2 w_R^2, "
+                f"w_R >= 0; tolerance {CONTROL_TOL:g})",
+            )
         return
     for j in np.flatnonzero(np.abs(norm - 1) > CONTROL_TOL)[:1]:
-        check.bad(f"{name}.controls[:, {j}]", a[:, j].tolist(), f"a sail normal of unit length (tolerance {CONTROL_TOL:g})")
+        check.bad(
+            f"{name}.controls[:, {j}]", a[:, j].tolist(), f"a sail normal of unit length (tolerance {CONTROL_TOL:g})"
+        )
     if layout[-1] == "throttle":
         for j in np.flatnonzero((u[-1] < -CONTROL_TOL) | (u[-1] > 1 + CONTROL_TOL))[:1]:
-            check.bad(f"{name}.controls[{len(layout) - 1}, {j}]", float(u[-1, j]), f"a throttle in [0, 1] (tolerance {CONTROL_TOL:g})")
+            check.bad(
+                f"{name}.controls[{len(layout) - 1}, {j}]",
+                float(u[-1, j]),
+                f"a throttle in [0, 1] (tolerance {CONTROL_TOL:g})",
+            )
 
 
 def _control_points(interpolation: str, degree: int, mesh: np.ndarray) -> np.ndarray:
@@ -331,14 +353,23 @@ def _check_segment(i: int, s, sail: dict, layout: tuple, t_prev: float, check: _
     mesh = check.vector(f"{name}.mesh", s.mesh, mesh_text, max_size=MAX_CONTROL_POINTS)
     if mesh.size == 0 or np.any(mesh < MIN_MESH_FRACTION) or abs(mesh.sum() - 1) > 1e-9:
         check.bad(f"{name}.mesh", list(s.mesh)[:5], mesh_text)
-    tau = check.vector(f"{name}.control_tau", s.control_tau, "strictly increasing times in [0, 1]",
-                       max_size=MAX_CONTROL_POINTS)
+    tau = check.vector(
+        f"{name}.control_tau", s.control_tau, "strictly increasing times in [0, 1]", max_size=MAX_CONTROL_POINTS
+    )
     expected = _control_points(s.interpolation, int(s.radau_degree), mesh)
     if tau.shape != expected.shape or np.max(np.abs(tau - expected)) > 1e-9:
-        check.bad(f"{name}.control_tau", f"{tau.size} points from {_show(tau.tolist()[:3], 40)}",
-                  f"the {expected.size} control points of {s.interpolation} on {mesh.size} mesh segments (within 1e-9)")
-    u = check.matrix(f"{name}.controls", s.controls, len(layout), tau.size,
-                     "rows of the control layout, columns at the control points")
+        check.bad(
+            f"{name}.control_tau",
+            f"{tau.size} points from {_show(tau.tolist()[:3], 40)}",
+            f"the {expected.size} control points of {s.interpolation} on {mesh.size} mesh segments (within 1e-9)",
+        )
+    u = check.matrix(
+        f"{name}.controls",
+        s.controls,
+        len(layout),
+        tau.size,
+        "rows of the control layout, columns at the control points",
+    )
     _check_controls(name, u, sail, layout, check)
     return tau.size
 
@@ -363,7 +394,11 @@ def validate_plan(plan: NavigationPlan, source: str = "plan") -> dict:
 
 
 def _validate(plan: NavigationPlan, check: _Checker) -> dict:
-    if not isinstance(plan.schema_version, int) or isinstance(plan.schema_version, bool) or plan.schema_version != PLAN_SCHEMA_VERSION:
+    if (
+        not isinstance(plan.schema_version, int)
+        or isinstance(plan.schema_version, bool)
+        or plan.schema_version != PLAN_SCHEMA_VERSION
+    ):
         check.bad("schema_version", plan.schema_version, f"this esail_opt reads schema {PLAN_SCHEMA_VERSION}")
     if plan.frame != FRAME:
         check.bad("frame", plan.frame, f"expected '{FRAME}'")
@@ -377,7 +412,11 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
         check.bad("planar", plan.planar, "true or false")
     epoch = check.real("epoch_jd", plan.epoch_jd, "a finite Julian date")
     if not EPOCH_RANGE_JD[0] <= epoch <= EPOCH_RANGE_JD[1]:
-        check.bad("epoch_jd", plan.epoch_jd, f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}] (years 1000 to 3000)")
+        check.bad(
+            "epoch_jd",
+            plan.epoch_jd,
+            f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}] (years 1000 to 3000)",
+        )
     sail = normalized_sail(plan.sail, check)
     layout = plan.control_layout
     if not isinstance(layout, (list, tuple)) or not all(isinstance(v, str) for v in layout):
@@ -386,8 +425,12 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     if not THRUST_LAWS[sail["law"]].is_thrust_vector:
         allowed_layouts.append(expected_layout(sail["law"], bool(plan.planar), True))
     if tuple(layout) not in allowed_layouts:
-        check.bad("control_layout", list(layout), f"for law '{sail['law']}' and planar = {bool(plan.planar)}: "
-                  + " or ".join(str(list(v)) for v in allowed_layouts))
+        check.bad(
+            "control_layout",
+            list(layout),
+            f"for law '{sail['law']}' and planar = {bool(plan.planar)}: "
+            + " or ".join(str(list(v)) for v in allowed_layouts),
+        )
     if not isinstance(plan.segments, (list, tuple)) or not plan.segments:
         check.bad("segments", plan.segments, "a list of at least one segment")
     if len(plan.segments) > MAX_SEGMENTS:
@@ -396,25 +439,37 @@ def _validate(plan: NavigationPlan, check: _Checker) -> dict:
     for i, s in enumerate(plan.segments):
         points += _check_segment(i, s, sail, tuple(layout), t, check)
         if points > MAX_CONTROL_POINTS:
-            check.bad(f"segments[{i}].controls", f"{points} control points so far",
-                      f"at most MAX_CONTROL_POINTS = {MAX_CONTROL_POINTS} in a plan")
+            check.bad(
+                f"segments[{i}].controls",
+                f"{points} control points so far",
+                f"at most MAX_CONTROL_POINTS = {MAX_CONTROL_POINTS} in a plan",
+            )
         t = float(s.t_end_s)
     x0 = check.vector("departure_state", plan.departure_state, "six finite numbers (m, m/s)", max_size=6)
     if x0.size != 6:
         check.bad("departure_state", plan.departure_state, "six finite numbers (m, m/s)")
     r0, v0 = float(np.linalg.norm(x0[:3])), float(np.linalg.norm(x0[3:]))
     if not MIN_RADIUS_M <= r0 <= MAX_RADIUS_M:
-        check.bad("departure_state", list(x0[:3]), f"a Sun distance |r| = {r0:g} m outside [{MIN_RADIUS_M:g}, "
-                  f"{MAX_RADIUS_M:g}] m (0.01 au to 10 000 au)")
+        check.bad(
+            "departure_state",
+            list(x0[:3]),
+            f"a Sun distance |r| = {r0:g} m outside [{MIN_RADIUS_M:g}, {MAX_RADIUS_M:g}] m (0.01 au to 10 000 au)",
+        )
     if v0 > MAX_SPEED_M_S:
-        check.bad("departure_state", list(x0[3:]), f"a speed |v| = {v0:g} m/s above MAX_SPEED_M_S = {MAX_SPEED_M_S:g} m/s")
+        check.bad(
+            "departure_state", list(x0[3:]), f"a speed |v| = {v0:g} m/s above MAX_SPEED_M_S = {MAX_SPEED_M_S:g} m/s"
+        )
     nt = check.vector("nominal_times_s", plan.nominal_times_s, "non-decreasing finite times within the plan")
     if nt.size == 0 or np.any(np.diff(nt) < 0) or nt[0] < -1e-6 or nt[-1] > t * (1 + 1e-9) + 1e-6:
-        check.bad("nominal_times_s", f"{nt.size} times in [{nt.min() if nt.size else None}, {nt.max() if nt.size else None}]",
-                  f"1 to {MAX_NODES} non-decreasing times within the plan [0, {t}] s")
+        check.bad(
+            "nominal_times_s",
+            f"{nt.size} times in [{nt.min() if nt.size else None}, {nt.max() if nt.size else None}]",
+            f"1 to {MAX_NODES} non-decreasing times within the plan [0, {t}] s",
+        )
     check.matrix("nominal_states", plan.nominal_states, 6, nt.size, "six rows (m, m/s) at the nominal times")
     _check_target(plan.target, epoch, check)
     return sail
+
 
 def _sail_parameters(law) -> dict:
     out: dict[str, Any] = {"law": info_of(law).name}
@@ -445,10 +500,18 @@ def plan_from_solution(solution) -> NavigationPlan:
         u = np.asarray(p.controls, dtype=float)
         if model.has_throttle_control and u.shape[0] == n_att:  # a full-throttle phase: throttle = 1
             u = np.vstack([u, np.ones((1, u.shape[1]))])
-        segments.append(PlanSegment(
-            "thrust", t0, t1, solution.transcription, int(solution.radau_degree),
-            tuple(float(m) for m in p.mesh), tuple(float(c) for c in p.control_tau), tuple(tuple(row) for row in u.tolist()),
-        ))
+        segments.append(
+            PlanSegment(
+                "thrust",
+                t0,
+                t1,
+                solution.transcription,
+                int(solution.radau_degree),
+                tuple(float(m) for m in p.mesh),
+                tuple(float(c) for c in p.control_tau),
+                tuple(tuple(row) for row in u.tolist()),
+            )
+        )
     times, states = _nominal_cartesian(solution)
     return NavigationPlan(
         problem=problem.name,
@@ -461,8 +524,12 @@ def plan_from_solution(solution) -> NavigationPlan:
         target=target_from_problem(problem, offset_s),
         nominal_times_s=tuple(float(t) for t in times),
         nominal_states=tuple(tuple(float(v) for v in row) for row in states),
-        metadata={"tf_days": solution.tf_days, "transcription": solution.transcription, "nodes": solution.nodes,
-                  "max_constraint_violation": solution.max_violation},
+        metadata={
+            "tf_days": solution.tf_days,
+            "transcription": solution.transcription,
+            "nodes": solution.nodes,
+            "max_constraint_violation": solution.max_violation,
+        },
     )
 
 

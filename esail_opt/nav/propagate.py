@@ -16,10 +16,9 @@ asking for a time beyond the plan's end raises PlanError.
 
 from __future__ import annotations
 
-from typing import Any
-
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -57,9 +56,20 @@ def _build_integrators(plan: NavigationPlan) -> _Integrators:
     s = ca.SX.sym("s")
     h = ca.SX.sym("h")
     span = ca.SX.sym("span")
-    opts: dict[str, Any] = {"abstol": CVODES_TOL, "reltol": CVODES_TOL, "max_num_steps": 200000, "linear_multistep_method": "adams"}
-    coast = ca.integrator("coast", "cvodes", {"x": x, "p": ca.vertcat(h, span), "t": s,
-                                              "ode": span * h * cartesian_rhs(x, ca.DM.zeros(3))}, 0.0, DENSE_GRID, opts)
+    opts: dict[str, Any] = {
+        "abstol": CVODES_TOL,
+        "reltol": CVODES_TOL,
+        "max_num_steps": 200000,
+        "linear_multistep_method": "adams",
+    }
+    coast = ca.integrator(
+        "coast",
+        "cvodes",
+        {"x": x, "p": ca.vertcat(h, span), "t": s, "ode": span * h * cartesian_rhs(x, ca.DM.zeros(3))},
+        0.0,
+        DENSE_GRID,
+        opts,
+    )
     thrust = {}
     nu = len(plan.control_layout)
     for seg in plan.segments:
@@ -120,8 +130,12 @@ def _to_si(x: np.ndarray) -> np.ndarray:
     return np.concatenate([x[:3] * CANONICAL.length_m, x[3:] * CANONICAL.speed_m_s])
 
 
-def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | None = None,
-           initial_state: np.ndarray | None = None) -> ReplayResult:
+def replay(
+    plan: NavigationPlan,
+    integrator: str = "cvodes",
+    until_s: float | None = None,
+    initial_state: np.ndarray | None = None,
+) -> ReplayResult:
     """Fly ``plan`` from its departure state (or ``initial_state``) to its end (or ``until_s``).
 
     Returns the states at every switching time and mesh boundary (and, with CVODES, at a few points
@@ -156,11 +170,15 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
             try:
                 grid = _step(thrust, integ, integrator, seg, k, x, h, frac)
             except RuntimeError as exc:  # CVODES: too much work, error test failures, a bad right-hand side
-                raise PlanError(f"plan: the {integrator} replay failed in segments[{i_seg}] (mesh segment {k}, "
-                                f"t = {a:g} s to {b:g} s): {_first_line(exc)}") from exc
+                raise PlanError(
+                    f"plan: the {integrator} replay failed in segments[{i_seg}] (mesh segment {k}, "
+                    f"t = {a:g} s to {b:g} s): {_first_line(exc)}"
+                ) from exc
             if not np.all(np.isfinite(grid)):
-                raise PlanError(f"plan: the {integrator} replay of segments[{i_seg}] (mesh segment {k}, t = {a:g} s "
-                                f"to {b:g} s) gave a state that is not finite; the plan cannot be flown")
+                raise PlanError(
+                    f"plan: the {integrator} replay of segments[{i_seg}] (mesh segment {k}, t = {a:g} s "
+                    f"to {b:g} s) gave a state that is not finite; the plan cannot be flown"
+                )
             x = grid[:, -1]
             dense_t.extend(a + (b - a) * np.asarray(DENSE_GRID if grid.shape[1] > 1 else [1.0]))
             dense_x.extend(grid.T)
@@ -172,8 +190,19 @@ def replay(plan: NavigationPlan, integrator: str = "cvodes", until_s: float | No
     states_si = np.column_stack([_to_si(s) for s in states])
     miss = measure_miss(plan.target, plan.epoch_jd, times_s[-1], states_si[:, -1])
     dense = np.column_stack([_to_si(v) for v in dense_x])
-    return ReplayResult(times_s, states_si, miss.position_m / 1e3, miss.velocity_m_s, _deviation_km(plan, times_s, states_si),
-                        time.perf_counter() - t_wall, integrator, np.array(dense_t), dense, miss.time_days, miss)
+    return ReplayResult(
+        times_s,
+        states_si,
+        miss.position_m / 1e3,
+        miss.velocity_m_s,
+        _deviation_km(plan, times_s, states_si),
+        time.perf_counter() - t_wall,
+        integrator,
+        np.array(dense_t),
+        dense,
+        miss.time_days,
+        miss,
+    )
 
 
 def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
@@ -183,16 +212,20 @@ def _step(thrust: SailThrust, integ, integrator, seg, k, x, h, frac):
         if c is None:
             out = integ.coast(x0=x, p=[h, frac])
         else:
-            out = integ.thrust[(seg.interpolation, seg.radau_degree)](x0=x, p=np.concatenate([[h, frac], c.ravel(order="F")]))
+            out = integ.thrust[(seg.interpolation, seg.radau_degree)](
+                x0=x, p=np.concatenate([[h, frac], c.ravel(order="F")])
+            )
         return np.array(out["xf"])
     if c is None:
         rhs = lambda s, y: h * cartesian_rhs(y, np.zeros(3))
     else:
+
         def rhs(s, y):
             u = thrust.admissible(c @ np.array(interpolation_weights(seg, s)))
             return h * sail_rhs(thrust, y, u)[0]
 
     from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
+
     sol = solve_ivp(rhs, (0.0, frac), x, method="DOP853", rtol=TOL, atol=TOL)
     if not sol.success:
         raise RuntimeError(f"DOP853: {sol.message}")
@@ -211,12 +244,18 @@ def _check_replay_inputs(plan, integrator, until_s, initial_state) -> np.ndarray
     if integrator not in ("cvodes", "dop853"):
         raise PlanError(f"plan: integrator = {integrator!r} is invalid; allowed: cvodes, dop853")
     if until_s is not None:
-        if isinstance(until_s, bool) or not isinstance(until_s, (int, float, np.integer, np.floating)) \
-                or not np.isfinite(until_s) or until_s < 0:
+        if (
+            isinstance(until_s, bool)
+            or not isinstance(until_s, (int, float, np.integer, np.floating))
+            or not np.isfinite(until_s)
+            or until_s < 0
+        ):
             raise PlanError(f"plan: until_s = {until_s!r} is invalid; a finite time >= 0 s within the plan")
         if until_s > plan.t_end_s * (1 + 1e-12):
-            raise PlanError(f"plan: replay until t = {until_s:g} s is beyond the plan's end {plan.t_end_s:g} s; "
-                            "a plan's controls are never extrapolated")
+            raise PlanError(
+                f"plan: replay until t = {until_s:g} s is beyond the plan's end {plan.t_end_s:g} s; "
+                "a plan's controls are never extrapolated"
+            )
     if initial_state is None:
         return np.asarray(plan.departure_state, dtype=float)
     try:
@@ -224,8 +263,10 @@ def _check_replay_inputs(plan, integrator, until_s, initial_state) -> np.ndarray
     except (TypeError, ValueError) as exc:
         raise PlanError(f"plan: initial_state = {initial_state!r:.80} is invalid; six finite numbers (m, m/s)") from exc
     if x0.shape != (6,) or not np.all(np.isfinite(x0)) or np.linalg.norm(x0[:3]) < MIN_RADIUS_M:
-        raise PlanError(f"plan: initial_state = {x0.tolist()!r:.120} is invalid; six finite numbers (m, m/s) "
-                        f"at least {MIN_RADIUS_M:g} m (0.01 au) from the Sun")
+        raise PlanError(
+            f"plan: initial_state = {x0.tolist()!r:.120} is invalid; six finite numbers (m, m/s) "
+            f"at least {MIN_RADIUS_M:g} m (0.01 au) from the Sun"
+        )
     return x0
 
 

@@ -128,8 +128,9 @@ class Search:
                 self.offer(there, own)
             segments = max(self.problem.solver.segments, there.rounds[-1]["segments"])
             here = self.problem.with_overrides([f"solver.segments={segments}"])
-            self.offer(self.refine(here, solve(here, warm_start=there.solution, warm_mode="plain", cache=self.cache)),
-                       start)
+            self.offer(
+                self.refine(here, solve(here, warm_start=there.solution, warm_mode="plain", cache=self.cache)), start
+            )
         except EsailError as exc:
             start.error = str(exc)
 
@@ -139,15 +140,20 @@ class Search:
         if warm_started:
             self.probe("cold start", self.problem)
             return
-        self.probe(f"other transcription ({other_transcription(self.problem)})",
-                   self.problem.with_overrides([f'solver.transcription="{other_transcription(self.problem)}"']), across=True)
+        self.probe(
+            f"other transcription ({other_transcription(self.problem)})",
+            self.problem.with_overrides([f'solver.transcription="{other_transcription(self.problem)}"']),
+            across=True,
+        )
 
     def continuation(self) -> None:
         """From twice the acceleration (an easier, shorter transfer): its trajectory as the relaxed solve's start."""
         p = self.problem
         if p.sail.characteristic_acceleration_mm_s2 is None:
             return
-        easier = p.with_overrides([f"sail.characteristic_acceleration_mm_s2={2 * p.sail.characteristic_acceleration_mm_s2!r}"])
+        easier = p.with_overrides(
+            [f"sail.characteristic_acceleration_mm_s2={2 * p.sail.characteristic_acceleration_mm_s2!r}"]
+        )
         self._probe_from("continuation from 2 a_c", easier)
 
     def uncut(self) -> None:
@@ -178,8 +184,9 @@ class Search:
             t = free_end + (cut.time_tu - free_end) * k / CUTOFF_STEPS
             date = asked if last else iso_from_jd(self.problem.epoch_jd + t * tu_days)[:10]
             try:
-                previous = solve(self.problem.with_overrides([f'sail.cutoff_date="{date}"']), warm_start=previous,
-                                 cache=self.cache)
+                previous = solve(
+                    self.problem.with_overrides([f'sail.cutoff_date="{date}"']), warm_start=previous, cache=self.cache
+                )
             except SolveError as exc:
                 if last:
                     self.starts.append(Start(family, error=str(exc)))
@@ -195,7 +202,9 @@ class Search:
         p = self.problem
         wider = min(89.0, p.sail.max_cone_angle_deg + CONE_WIDENING_DEG)
         if wider > p.sail.max_cone_angle_deg:
-            self._probe_from(f"continuation from a {wider:g} deg cone", p.with_overrides([f"sail.max_cone_angle_deg={wider!r}"]))
+            self._probe_from(
+                f"continuation from a {wider:g} deg cone", p.with_overrides([f"sail.max_cone_angle_deg={wider!r}"])
+            )
 
     def _probe_from(self, family: str, easier: Problem) -> None:
         from esail_opt.ocp.model import build_model
@@ -229,7 +238,9 @@ class Search:
         perturbations = [("best, throttle reset", None)] + [(f"best, flight time x{f:g}", f) for f in STRETCH]
         while without_gain < HOPS_WITHOUT_GAIN and perturbations and self.best is not None and self.best.verified:
             if time.perf_counter() - self.t0 > THOROUGH_BUDGET_S:
-                self.starts.append(Start("basin hopping", error=f"stopped: the budget of {THOROUGH_BUDGET_S:g} s is spent"))
+                self.starts.append(
+                    Start("basin hopping", error=f"stopped: the budget of {THOROUGH_BUDGET_S:g} s is spent")
+                )
                 return
             name, factor = perturbations.pop(0)
             before = self.best_tf
@@ -248,8 +259,12 @@ class Search:
         other = [s for s in self.starts if s.family.startswith("other transcription") and s.relaxed_tf_days is not None]
         relaxed = [s.relaxed_tf_days for s in other if s.relaxed_tf_days is not None]
         best = self.best_tf
-        out = {"search": self.problem.solver.search, "starts_tried": len(self.starts),
-               "verified_optima": len(verified), "search_seconds": time.perf_counter() - self.t0}
+        out = {
+            "search": self.problem.solver.search,
+            "starts_tried": len(self.starts),
+            "verified_optima": len(verified),
+            "search_seconds": time.perf_counter() - self.t0,
+        }
         if verified:
             out["verified_tf_spread_days"] = max(verified) - min(verified)
         if other:
@@ -257,9 +272,13 @@ class Search:
             followed = [s.other_tf_days for s in other if s.other_tf_days is not None]
             if followed:
                 out["other_transcription_tf_days"] = min(followed)
-            out["other_transcription_agrees"] = bool(all(
-                (s.other_tf_days if s.other_tf_days is not None else float(s.relaxed_tf_days or 0.0)) >= best * (1.0 - (
-                    AGREEMENT_FRACTION if s.other_tf_days is not None else FOLLOW_FRACTION)) for s in other))
+            out["other_transcription_agrees"] = bool(
+                all(
+                    (s.other_tf_days if s.other_tf_days is not None else float(s.relaxed_tf_days or 0.0))
+                    >= best * (1.0 - (AGREEMENT_FRACTION if s.other_tf_days is not None else FOLLOW_FRACTION))
+                    for s in other
+                )
+            )
         return out
 
 
@@ -271,16 +290,26 @@ def perturbed(guess, factor: float | None, thrust_vector: bool):
         u = guess.controls.copy()
         if thrust_vector:  # w: full length in its direction (a coast, w = 0, thrusts sunward)
             size = np.linalg.norm(u, axis=0)
-            u = np.where(size > 1e-9, u / np.maximum(size, 1e-12), np.vstack([np.ones(u.shape[1]), np.zeros((u.shape[0] - 1,
-                                                                                                            u.shape[1]))]))
+            u = np.where(
+                size > 1e-9,
+                u / np.maximum(size, 1e-12),
+                np.vstack([np.ones(u.shape[1]), np.zeros((u.shape[0] - 1, u.shape[1]))]),
+            )
         else:  # a sail normal followed by its throttle
             u[-1] = 1.0
         return Guess(guess.tf, guess.t_dep, guess.times, guess.states, u)
     return Guess(guess.tf * factor, guess.t_dep, guess.times * factor, guess.states, guess.controls)
 
 
-def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | None, warm_started: bool,
-               failure: SolveError | None = None):
+def run_search(
+    problem: Problem,
+    outcome,
+    tolerance,
+    refine,
+    cache: NlpCache | None,
+    warm_started: bool,
+    failure: SolveError | None = None,
+):
     """The search after the primary solve (``outcome``, or ``failure`` when it raised); the best verified outcome.
 
     Raises SolveError naming what was tried when no start converged at all.
@@ -290,15 +319,20 @@ def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | N
     earlier = [dict(s) for s in (outcome.starts or []) if s.get("start") != outcome.kept] if outcome is not None else []
     if outcome is not None:
         search.best = outcome
-        search.starts.append(Start(outcome.kept or "primary", tf_days=outcome.solution.tf_days, verified=outcome.verified))
+        search.starts.append(
+            Start(outcome.kept or "primary", tf_days=outcome.solution.tf_days, verified=outcome.verified)
+        )
     else:
         search.starts.append(Start("primary", error=str(failure)))
     if level == "single" and failure is None:
         return outcome
     objective = OBJECTIVES[problem.objective.kind]
     if not objective.searchable and failure is None:  # the starts are ranked by t_f, which this objective fixes
-        outcome.search = {"search": "single", "reason": f"objective.kind = '{objective.kind}' fixes the flight time; "
-                          "the multi-start search ranks optima by it, so one descent was made"}
+        outcome.search = {
+            "search": "single",
+            "reason": f"objective.kind = '{objective.kind}' fixes the flight time; "
+            "the multi-start search ranks optima by it, so one descent was made",
+        }
         return outcome
     search.quick(warm_started)
     if level == "thorough" or (search.best is None or not search.best.verified):
@@ -315,8 +349,11 @@ def run_search(problem: Problem, outcome, tolerance, refine, cache: NlpCache | N
         raise SolveError(f"{failure}; also tried, none converging: {tried}") from None
     best = search.best
     best.starts = earlier + [s.record() for s in search.starts]
-    best.kept = next(s.family for s in search.starts if s.tf_days == best.solution.tf_days and s.verified) \
-        if best.verified else (best.kept or "primary")
+    best.kept = (
+        next(s.family for s in search.starts if s.tf_days == best.solution.tf_days and s.verified)
+        if best.verified
+        else (best.kept or "primary")
+    )
     best.search = search.evidence()
     return best
 

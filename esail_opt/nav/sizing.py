@@ -37,13 +37,18 @@ MARGIN_RANGE = (0.0, 5.0)
 PAYLOAD_FRACTION_RANGE = (0.0, 0.99)
 
 
-def _record_mean_at_v0(max_voltage_v: float, density_m3: np.ndarray, speed_m_s: np.ndarray,
-                       payload_fraction: float = 0.0) -> float:
+def _record_mean_at_v0(
+    max_voltage_v: float, density_m3: np.ndarray, speed_m_s: np.ndarray, payload_fraction: float = 0.0
+) -> float:
     """The mean acceleration (m/s^2) at V0 (power-limited, Eq. 7) over the record's hours, for a payload fraction."""
-    design = SailDesign(max_voltage_v=max_voltage_v, reference_density_m3=DESIGN_WIND.density_m3,
-                        payload_fraction=payload_fraction)
-    return float(np.mean(design.acceleration_m_s2(np.asarray(density_m3), np.asarray(speed_m_s),
-                                                  DESIGN_WIND.electron_temperature_ev)))
+    design = SailDesign(
+        max_voltage_v=max_voltage_v, reference_density_m3=DESIGN_WIND.density_m3, payload_fraction=payload_fraction
+    )
+    return float(
+        np.mean(
+            design.acceleration_m_s2(np.asarray(density_m3), np.asarray(speed_m_s), DESIGN_WIND.electron_temperature_ev)
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -76,8 +81,14 @@ class Sizing:
     def label(self) -> str:
         return self.kind if self.value is None else f"{self.kind} {self.value:g}"
 
-    def payload_fraction(self, a_c_m_s2: float, max_voltage_v: float, density_m3: np.ndarray | None = None,
-                         speed_m_s: np.ndarray | None = None, active: bool = True) -> float:
+    def payload_fraction(
+        self,
+        a_c_m_s2: float,
+        max_voltage_v: float,
+        density_m3: np.ndarray | None = None,
+        speed_m_s: np.ndarray | None = None,
+        active: bool = True,
+    ) -> float:
         """The payload fraction eta for a plan's a_c at V0, over the wind record flown (needed by mean sizing)."""
         if self.kind == "payload-fraction":
             return self.number
@@ -95,11 +106,18 @@ class Sizing:
             raise PhysicalRangeError(
                 f"sizing {self.label}: a sail at V0 = {max_voltage_v / 1e3:g} kV cannot give {1 + margin:.3g} x a_c = "
                 f"{a_c_m_s2 * (1 + margin) * 1e3:.3g} mm/s^2 even without payload (at most {bare * 1e3:.3g} mm/s^2); "
-                "allowed: a smaller margin or a larger voltage")
+                "allowed: a smaller margin or a larger voltage"
+            )
         return float(eta)
 
-    def sail(self, a_c_m_s2: float, max_voltage_v: float, density_m3: np.ndarray | None = None,
-             speed_m_s: np.ndarray | None = None, active: bool = True) -> SailInWind:
+    def sail(
+        self,
+        a_c_m_s2: float,
+        max_voltage_v: float,
+        density_m3: np.ndarray | None = None,
+        speed_m_s: np.ndarray | None = None,
+        active: bool = True,
+    ) -> SailInWind:
         """The sail (:class:`SailInWind`) that flies a plan of characteristic acceleration ``a_c_m_s2``."""
         eta = self.payload_fraction(a_c_m_s2, max_voltage_v, density_m3, speed_m_s, active)
         return SailInWind.for_payload_fraction(a_c_m_s2, max_voltage_v, eta)
@@ -117,11 +135,21 @@ def sizing_summary(sail: SailInWind, density_m3: np.ndarray, speed_m_s: np.ndarr
     """What a sail is, in all three measures: its eta, its margin over the design wind and over the record's mean."""
     design = sail.thrust_ratio(sail.max_voltage_v, DESIGN_WIND.density_m3, DESIGN_WIND.speed_m_s)
     mean = float(np.mean(sail.thrust_ratio(sail.max_voltage_v, np.asarray(density_m3), np.asarray(speed_m_s))))
-    return {"payload_fraction": float(sail.design.payload_fraction), "design_margin": float(design) - 1.0,
-            "record_mean_margin": mean - 1.0}
+    return {
+        "payload_fraction": float(sail.design.payload_fraction),
+        "design_margin": float(design) - 1.0,
+        "record_mean_margin": mean - 1.0,
+    }
 
 
 DEFAULT_SIZING = Sizing("design-margin", 0.4)
 """The sizing of the navigation modes unless told: 40 % over the design wind (T&J 2009's 40 kV active sail)."""
 
-__all__ = ["DEFAULT_SIZING", "PAPER_ACTIVE_PAYLOAD_FRACTION", "SIZING_KINDS", "Sizing", "paper_mean_margin", "sizing_summary"]
+__all__ = [
+    "DEFAULT_SIZING",
+    "PAPER_ACTIVE_PAYLOAD_FRACTION",
+    "SIZING_KINDS",
+    "Sizing",
+    "paper_mean_margin",
+    "sizing_summary",
+]

@@ -49,4 +49,12 @@ def target_body(plan) -> TargetBody | None:
     return target_class(plan.target).body(plan.target)
 
 
-__all__ = ["arrival_miss", "measure_miss", "target_class", "target_body", "target_from_problem", "target_state", "target_track"]
+__all__ = [
+    "arrival_miss",
+    "measure_miss",
+    "target_class",
+    "target_body",
+    "target_from_problem",
+    "target_state",
+    "target_track",
+]

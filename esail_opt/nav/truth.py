@@ -49,8 +49,12 @@ class TruthModel:
     coned_force_ratio_k: float = 0.1
 
     def __post_init__(self) -> None:
-        for name, lo, hi in (("pointing_bias_deg", 0.0, 30.0), ("pointing_noise_deg", 0.0, 30.0),
-                             ("thrust_error_fraction", -0.5, 0.5), ("coned_force_ratio_k", 0.0, 1.0)):
+        for name, lo, hi in (
+            ("pointing_bias_deg", 0.0, 30.0),
+            ("pointing_noise_deg", 0.0, 30.0),
+            ("thrust_error_fraction", -0.5, 0.5),
+            ("coned_force_ratio_k", 0.0, 1.0),
+        ):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or not lo <= v <= hi:
                 raise PhysicalRangeError(f"truth model: {name} = {v!r} is out of range; allowed: [{lo}, {hi}]")

@@ -23,10 +23,9 @@ segments.
 
 from __future__ import annotations
 
-from typing import Any
-
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError, SolveError
@@ -59,11 +58,16 @@ class ReplayTolerance:
     target: Any = None  # the endpoint kind (a class) of the arrival, which judges a miss
 
     @classmethod
-    def of(cls, problem: Problem, position_km: float | None = None, velocity_m_s: float | None = None) -> "ReplayTolerance":
+    def of(
+        cls, problem: Problem, position_km: float | None = None, velocity_m_s: float | None = None
+    ) -> "ReplayTolerance":
         s = problem.solver
-        return cls(s.replay_tol_km if position_km is None else position_km,
-                   s.replay_tol_m_s if velocity_m_s is None else velocity_m_s, s.replay_tol_days,
-                   problem.endpoint_class("arrival"))
+        return cls(
+            s.replay_tol_km if position_km is None else position_km,
+            s.replay_tol_m_s if velocity_m_s is None else velocity_m_s,
+            s.replay_tol_days,
+            problem.endpoint_class("arrival"),
+        )
 
     def met_by(self, result: ReplayResult) -> bool:
         return bool(self.target.meets(result.miss, self))
@@ -92,24 +96,31 @@ class VerifiedSolve:
         miss = self.tolerance.target.miss_text(r.miss)
         segs = self.rounds[-1]["segments"]
         verdict = "within" if self.verified else "NOT within"
-        return (f"replayed miss {miss}, {verdict} {self.tolerance.describe(r)}, with {segs} segments "
-                f"({len(self.rounds)} round{'s' if len(self.rounds) > 1 else ''})")
+        return (
+            f"replayed miss {miss}, {verdict} {self.tolerance.describe(r)}, with {segs} segments "
+            f"({len(self.rounds)} round{'s' if len(self.rounds) > 1 else ''})"
+        )
 
     def summary(self) -> dict:
         """The solution's summary with the verification: ``verified`` and the replayed misses."""
         out = self.solution.summary()
         if not self.verified:
             out["status"] = "unverified"
-        out.update({
-            "verified": self.verified,
-            "replay_miss_position_km": self.replay.miss_position_km,
-            "replay_miss_velocity_m_s": self.replay.miss_velocity_m_s,
-            "replay_tolerance": {"position_km": self.tolerance.position_km, "velocity_m_s": self.tolerance.velocity_m_s,
-                                 "arrival_days": self.tolerance.arrival_days},
-            "verification": self.message(),
-            "verification_rounds": self.rounds,
-            "verified_solve_seconds": self.seconds,
-        })
+        out.update(
+            {
+                "verified": self.verified,
+                "replay_miss_position_km": self.replay.miss_position_km,
+                "replay_miss_velocity_m_s": self.replay.miss_velocity_m_s,
+                "replay_tolerance": {
+                    "position_km": self.tolerance.position_km,
+                    "velocity_m_s": self.tolerance.velocity_m_s,
+                    "arrival_days": self.tolerance.arrival_days,
+                },
+                "verification": self.message(),
+                "verification_rounds": self.rounds,
+                "verified_solve_seconds": self.seconds,
+            }
+        )
         if self.replay.arrival_time_error_days is not None:
             out["replay_arrival_time_error_days"] = self.replay.arrival_time_error_days
         out.update({f"replay_{k}": v for k, v in self.replay.miss.extra.items()})
@@ -121,10 +132,17 @@ class VerifiedSolve:
         return out
 
 
-def solve_verified(problem: Problem, tolerance_km: float | None = None, tolerance_m_s: float | None = None,
-                   warm_start: Solution | None = None, require: bool = True,
-                   first_max_iter: int | None = None, warm_mode: str = "warm",
-                   cache: NlpCache | None = None, guess=None) -> VerifiedSolve:
+def solve_verified(
+    problem: Problem,
+    tolerance_km: float | None = None,
+    tolerance_m_s: float | None = None,
+    warm_start: Solution | None = None,
+    require: bool = True,
+    first_max_iter: int | None = None,
+    warm_mode: str = "warm",
+    cache: NlpCache | None = None,
+    guess=None,
+) -> VerifiedSolve:
     """Solve ``problem`` and refine its mesh until the replayed plan meets the tolerance.
 
     A solve by continuation (``solver.continuation_steps`` > 0) is checked against a direct solve
@@ -168,8 +186,12 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     drive = OBJECTIVES[problem.objective.kind](problem.objective.values()).driver()
     if drive is not None:  # an objective solved as a sequence of problems (sizing)
         t_start = time.perf_counter()
-        outcome = drive(problem, lambda step, warm: solve_verified(step, tolerance_km, tolerance_m_s, warm_start=warm,
-                                                                   require=True, cache=cache))
+        outcome = drive(
+            problem,
+            lambda step, warm: solve_verified(
+                step, tolerance_km, tolerance_m_s, warm_start=warm, require=True, cache=cache
+            ),
+        )
         outcome.seconds = time.perf_counter() - t_start
         return outcome
     t_start = time.perf_counter()
@@ -183,35 +205,55 @@ def solve_verified(problem: Problem, tolerance_km: float | None = None, toleranc
     outcome = run_search(problem, outcome, tolerance, refine, cache, warm_start is not None, failure)
     outcome.seconds = time.perf_counter() - t_start
     if not outcome.verified and require:
-        raise SolveError(f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
-                         "solver.segments, the radau transcription, or a looser solver.replay_tol_km; "
-                         "--unverified (API: require=False) returns the solution marked unverified")
+        raise SolveError(
+            f"{problem.source}: {problem.name}: not verified: {outcome.message()}. Try more "
+            "solver.segments, the radau transcription, or a looser solver.replay_tol_km; "
+            "--unverified (API: require=False) returns the solution marked unverified"
+        )
     return outcome
 
 
-def _primary(problem: Problem, tolerance: ReplayTolerance, warm_start, first_max_iter, warm_mode, cache,
-             guess=None) -> VerifiedSolve:
+def _primary(
+    problem: Problem, tolerance: ReplayTolerance, warm_start, first_max_iter, warm_mode, cache, guess=None
+) -> VerifiedSolve:
     """The first start and its fallbacks: a cold final mesh after a hopeless first one, local refinement, a
     direct solve beside a continuation."""
-    outcome = _refined(problem, tolerance, solve(problem, warm_start=warm_start, guess=guess, max_iter=first_max_iter,
-                                                  warm_mode=warm_mode, cache=cache), cache)
+    outcome = _refined(
+        problem,
+        tolerance,
+        solve(problem, warm_start=warm_start, guess=guess, max_iter=first_max_iter, warm_mode=warm_mode, cache=cache),
+        cache,
+    )
     if warm_start is None and guess is None and _first_mesh_was_hopeless(outcome):
         # the structure found on a mesh far too coarse can be a worse local optimum: solve the final
         # mesh from a cold start too, and keep the better verified optimum
         final = outcome.rounds[-1]["segments"]
-        outcome = _also_try(outcome, f"refined from {problem.solver.segments} segments", f"cold on {final} segments",
-                            problem.with_overrides([f"solver.segments={final}"]), tolerance, cache)
+        outcome = _also_try(
+            outcome,
+            f"refined from {problem.solver.segments} segments",
+            f"cold on {final} segments",
+            problem.with_overrides([f"solver.segments={final}"]),
+            tolerance,
+            cache,
+        )
     local_tol = LOCAL_ERROR_SHARE * tolerance.position_km * 1e3 / CANONICAL.length_m
     if not outcome.verified and problem.solver.mesh_tol == 0.0 and local_tol >= MIN_LOCAL_TOL:
         # uniform refinement converges slowly where a control jumps inside a segment (a flat sail
         # whose pitch flips from one bound to the other): refine where the local error is, instead
         earlier, name = outcome.starts, outcome.kept or "uniform refinement"
-        outcome = _also_try(outcome, name, f"local refinement (solver.mesh_tol = {local_tol:.3g})",
-                            problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]), tolerance, cache)
+        outcome = _also_try(
+            outcome,
+            name,
+            f"local refinement (solver.mesh_tol = {local_tol:.3g})",
+            problem.with_overrides([f"solver.mesh_tol={local_tol!r}"]),
+            tolerance,
+            cache,
+        )
         outcome.starts = [s for s in earlier if s["start"] != name] + outcome.starts  # the uniform starts too
     if problem.solver.continuation_steps > 0 and warm_start is None and guess is None:
-        outcome = _also_try(outcome, "continuation", "direct", problem.with_overrides(["solver.continuation_steps=0"]),
-                            tolerance, cache)
+        outcome = _also_try(
+            outcome, "continuation", "direct", problem.with_overrides(["solver.continuation_steps=0"]), tolerance, cache
+        )
     return outcome
 
 
@@ -246,8 +288,14 @@ def _first_mesh_was_hopeless(outcome: VerifiedSolve) -> bool:
     return len(outcome.rounds) > 1 and first["miss_position_km"] > HOPELESS * outcome.tolerance.position_km
 
 
-def _also_try(outcome: VerifiedSolve, name: str, other: str, problem: Problem, tolerance: ReplayTolerance,
-              cache: NlpCache | None = None) -> VerifiedSolve:
+def _also_try(
+    outcome: VerifiedSolve,
+    name: str,
+    other: str,
+    problem: Problem,
+    tolerance: ReplayTolerance,
+    cache: NlpCache | None = None,
+) -> VerifiedSolve:
     """``outcome`` (called ``name``) against a cold solve of ``problem`` (called ``other``), refined
     until verified: the better verified optimum, with both in ``starts``."""
     starts: list[tuple[str, VerifiedSolve | str]] = [(name, outcome)]
@@ -262,13 +310,19 @@ def _keep_best(starts: list) -> VerifiedSolve:
     """The better verified optimum of several starts, with what each gave recorded in ``starts``."""
     done = [(name, o) for name, o in starts if isinstance(o, VerifiedSolve)]
     name, outcome = min(done, key=lambda item: (not item[1].verified, item[1].solution.tf_days))
-    outcome.starts = [{"start": n, "tf_days": o.solution.tf_days, "verified": o.verified} if isinstance(o, VerifiedSolve)
-                      else {"start": n, "error": o} for n, o in starts]
+    outcome.starts = [
+        {"start": n, "tf_days": o.solution.tf_days, "verified": o.verified}
+        if isinstance(o, VerifiedSolve)
+        else {"start": n, "error": o}
+        for n, o in starts
+    ]
     outcome.kept = name
     return outcome
 
 
-def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution, cache: NlpCache | None = None) -> VerifiedSolve:
+def _refined(
+    problem: Problem, tolerance: ReplayTolerance, solution: Solution, cache: NlpCache | None = None
+) -> VerifiedSolve:
     """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
     rounds: list[dict[str, Any]] = []
     while True:
@@ -276,21 +330,34 @@ def _refined(problem: Problem, tolerance: ReplayTolerance, solution: Solution, c
         plan = plan_from_solution(solution)
         result = replay(plan)
         segments = problem.solver.segments
-        rounds.append({"segments": segments, "miss_position_km": result.miss_position_km,
-                       "miss_velocity_m_s": result.miss_velocity_m_s, "tf_days": solution.tf_days,
-                       "solve_seconds": solution.wall_seconds, "replay_seconds": time.perf_counter() - t0})
+        rounds.append(
+            {
+                "segments": segments,
+                "miss_position_km": result.miss_position_km,
+                "miss_velocity_m_s": result.miss_velocity_m_s,
+                "tf_days": solution.tf_days,
+                "solve_seconds": solution.wall_seconds,
+                "replay_seconds": time.perf_counter() - t0,
+            }
+        )
         ok = tolerance.met_by(result)
         if ok or len(rounds) >= MAX_ROUNDS or segments >= MAX_SEGMENTS:
             break
-        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"])
+        problem = problem.with_overrides(
+            [
+                f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"
+            ]
+        )
         try:
             finer = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
             if finer.tf_days > solution.tf_days * (1.0 + BASIN_LOSS):
                 # the re-solve left the coarser mesh's basin (short thrust pulses collapsed): from a small
                 # barrier, and from a cold start on this mesh, too; the better is kept
                 rounds[-1]["basin_lost_days"] = finer.tf_days - solution.tf_days
-                for again in (lambda: solve(problem, warm_start=solution, warm_mode="warm", cache=cache),
-                              lambda: solve(problem, cache=cache)):
+                for again in (
+                    lambda p=problem, s=solution: solve(p, warm_start=s, warm_mode="warm", cache=cache),
+                    lambda p=problem: solve(p, cache=cache),
+                ):
                     try:
                         other = again()
                     except SolveError:

@@ -55,8 +55,7 @@ class ProblemBuilder:
         return self._data.get("frame", "planar")
 
     def _section(self, section: str, values: dict[str, Any]):
-        spec = problem_module._build_section(section, {k: v for k, v in values.items() if v is not None},
-                                             self._source)
+        spec = problem_module._build_section(section, {k: v for k, v in values.items() if v is not None}, self._source)
         self._data[section] = dict(spec.values())
         return spec
 

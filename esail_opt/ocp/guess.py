@@ -9,9 +9,8 @@ thrust. An outbound ("distance") arrival is guessed by integrating that control 
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +52,7 @@ def guess_from_arcs(arcs, nu: int, tf: float, t_dep: float) -> Guess:
     sail) are padded with a throttle of 1. Controls are interpolated onto the state times.
     """
     xs_t, xs, us_t, us = [], [], [], []
-    for kind, st, x, ct, c in arcs:
+    for _kind, st, x, ct, c in arcs:
         xs_t.append(st)
         xs.append(x)
         if c.shape[0] == 0:
@@ -95,16 +94,23 @@ def _cyl(state6: np.ndarray) -> tuple[float, float, float]:
     return math.hypot(state6[0], state6[1]), math.atan2(state6[1], state6[0]), state6[2]
 
 
-def initial_guess(model: TransferModel, departure: EndpointKind, arrival: EndpointKind, coasting_relaxed: bool,
-                  t_dep: float = 0.0, n: int = 200) -> Guess:
+def initial_guess(
+    model: TransferModel,
+    departure: EndpointKind,
+    arrival: EndpointKind,
+    coasting_relaxed: bool,
+    t_dep: float = 0.0,
+    n: int = 200,
+) -> Guess:
     """A guess for the whole transfer (see the module docstring)."""
     planar = model.planar
     x0 = departure.guess_state(t_dep, 1.0)
     r0 = x0[0] if planar else float(np.linalg.norm(x0[:3]))
     a_c = model.law.characteristic_acceleration_m_s2 / CANONICAL.acceleration_m_s2
     if arrival.guess == OUTBOUND:
-        return outbound_guesses(model, departure, arrival.mean_radius_au(), coasting_relaxed,
-                                reached=arrival.guess_reached())[0]
+        return outbound_guesses(
+            model, departure, arrival.mean_radius_au(), coasting_relaxed, reached=arrival.guess_reached()
+        )[0]
     xt = arrival.guess_state(t_dep, r0)
     r1 = xt[0] if planar else float(np.linalg.norm(xt[:3]))
     sign = 1.0 if r1 >= r0 else -1.0
@@ -132,7 +138,9 @@ def initial_guess(model: TransferModel, departure: EndpointKind, arrival: Endpoi
         vt = 1.0 / np.sqrt(r)
         vr = (r1 - r0) / tf
         c, sn = np.cos(theta), np.sin(theta)
-        states = model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, np.full(n, (z1 - z0) / tf)]))
+        states = model.from_cartesian(
+            np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, np.full(n, (z1 - z0) / tf)])
+        )
     u = _control_vector(model, attitude, coasting_relaxed)
     return Guess(tf, t_dep, s * tf, states, np.repeat(u[:, None], n, axis=1))
 
@@ -142,8 +150,9 @@ def _inclination(x6: np.ndarray) -> float:
     return math.acos(max(-1.0, min(1.0, h[2] / np.linalg.norm(h))))
 
 
-def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: float, coasting_relaxed: bool,
-                     n: int = 400, reached=None) -> list[Guess]:
+def outbound_guesses(
+    model: TransferModel, departure: EndpointKind, radius: float, coasting_relaxed: bool, n: int = 400, reached=None
+) -> list[Guess]:
     """Guesses for reaching a Sun distance, by forward integration of simple steering laws.
 
     The first spirals straight out with the largest transverse thrust; the others first brake
@@ -169,13 +178,26 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
     for r_dive in dives:
         legs: list[tuple[np.ndarray, Callable]] = [(brake, lambda t, x, rd=r_dive: dist(x) - rd)] if r_dive else []
         cart = lambda x: model.to_cartesian(np.asarray(x)[:, None])[:, 0]  # noqa: E731
-        legs.append((out, (lambda t, x: reached(cart(x))) if reached is not None else (lambda t, x: dist(x) - radius)))
+        legs.append(
+            (
+                out,
+                (lambda t, x, cart=cart: reached(cart(x))) if reached is not None else (lambda t, x: dist(x) - radius),
+            )
+        )
         t0, x, ts, xs, us = 0.0, x0, [], [], []
         for u, event in legs:
             event.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads the event attribute
             from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
-            sol = solve_ivp(lambda t, y, u=u: np.array(f(y, u)).ravel(), (t0, t0 + 3000.0), x, events=event,
-                            rtol=1e-8, atol=1e-10, dense_output=True)
+
+            sol = solve_ivp(
+                lambda t, y, u=u: np.array(f(y, u)).ravel(),
+                (t0, t0 + 3000.0),
+                x,
+                events=event,
+                rtol=1e-8,
+                atol=1e-10,
+                dense_output=True,
+            )
             tt = np.linspace(t0, sol.t[-1], n // len(legs))
             ts.append(tt)
             xs.append(sol.sol(tt))
@@ -189,18 +211,24 @@ def outbound_guesses(model: TransferModel, departure: EndpointKind, radius: floa
 
 # --- 3-D guesses from a planar template --------------------------------------------------------
 
+
 def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
     """The planar minimum-time problem between the endpoint radii (same sail, same settings): circle to circle,
     or to the arrival kind's ``template_kind`` (a flyby: the Sun distance, any velocity)."""
     from esail_opt.ocp.problem import EndpointSpec, ObjectiveSpec, Problem
 
     return Problem(
-        name=f"{problem.name}_planar_template", frame="planar",
+        name=f"{problem.name}_planar_template",
+        frame="planar",
         departure=EndpointSpec(kind="circular", radius_au=r_dep_au),
         arrival=EndpointSpec(kind=problem.endpoint_class("arrival").template_kind, radius_au=r_arr_au),
         sail=problem.sail.replace(cutoff_date=None),  # the template has no calendar: no cut-off date
-        path=problem.path, coasting=problem.coasting, objective=ObjectiveSpec(kind="minimum_time"),
-        solver=dataclasses_replace(problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)),
+        path=problem.path,
+        coasting=problem.coasting,
+        objective=ObjectiveSpec(kind="minimum_time"),
+        solver=dataclasses_replace(
+            problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)
+        ),
         source=problem.source,
     )
 
@@ -222,8 +250,9 @@ def template_radii(model: TransferModel, departure: EndpointKind, arrival: Endpo
     return r_dep, arrival.mean_radius_au()
 
 
-def template_guesses(model: TransferModel, departure: EndpointKind, arrival: EndpointKind, window: float,
-                     count: int, template) -> list[Guess]:
+def template_guesses(
+    model: TransferModel, departure: EndpointKind, arrival: EndpointKind, window: float, count: int, template
+) -> list[Guess]:
     """3-D guesses built on ``template``, the solved planar minimum-time transfer between the radii.
 
     The template (a :class:`~esail_opt.ocp.solution.Solution` of :func:`planar_template_problem`

@@ -89,8 +89,11 @@ def validate_ipopt_options(options: dict, source: str) -> dict:
         key = f"solver.ipopt.{name}"
         rule = ALLOWED.get(name)
         if rule is None:
-            why = ("writes files or prints, which a problem may not ask for"
-                   if any(w in name for w in ("file", "print", "output")) else "is not among the options a problem may set")
+            why = (
+                "writes files or prints, which a problem may not ask for"
+                if any(w in name for w in ("file", "print", "output"))
+                else "is not among the options a problem may set"
+            )
             raise ProblemError(f"{source}: {key} {why}; allowed: {', '.join(sorted(ALLOWED))}")
         checked[name] = rule.check(key, value, source)
     return checked

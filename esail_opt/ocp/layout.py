@@ -100,7 +100,9 @@ class NlpLayout:
             if arr.size == 1 and block.size != 1:
                 arr = np.full(block.shape, float(arr.ravel()[0]))
             if arr.size != block.size:
-                raise ValueError(f"{self.prefix} block {name!r} has {block.size} entries {block.shape}, got {arr.shape}")
+                raise ValueError(
+                    f"{self.prefix} block {name!r} has {block.size} entries {block.shape}, got {arr.shape}"
+                )
             out[block.slice] = np.reshape(arr, block.shape, order="F").ravel(order="F")
         return out
 

@@ -9,12 +9,11 @@ at least as h^4) and the problem is re-solved warm, up to ``solver.mesh_iteratio
 
 from __future__ import annotations
 
-from esail_opt.ocp.cutoff import COAST_KINDS
-
 import math
 
 import numpy as np
 
+from esail_opt.ocp.cutoff import COAST_KINDS
 
 
 def segment_errors(model, transcription, phase) -> np.ndarray:
@@ -32,6 +31,7 @@ def segment_errors(model, transcription, phase) -> np.ndarray:
             return phase.duration * np.array(f(x, u)).ravel()
 
         from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
+
         sol = solve_ivp(rhs, (grid.nodes[k], grid.nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
         errors[k] = float(np.max(np.abs(sol.y[:, -1] - x1)))
     return errors

@@ -13,11 +13,10 @@ planar frame, 3 in 3-D; components in R, T(, N)):
 
 from __future__ import annotations
 
-from typing import Any
-
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -32,10 +31,18 @@ from esail_opt.physics.sail_thrust import SailThrust
 
 def build_law(spec: SailSpec):
     """The thrust-vector law of a validated [sail] section (its registered law, with a physical design's a_c)."""
-    a_c = design_characteristic_acceleration(spec) if spec.max_voltage_kv is not None else spec.characteristic_acceleration_mm_s2 * 1e-3
+    a_c = (
+        design_characteristic_acceleration(spec)
+        if spec.max_voltage_kv is not None
+        else spec.characteristic_acceleration_mm_s2 * 1e-3
+    )
     info = law_info(spec.law)
-    return info.build(a_c, spec.radial_exponent, math.radians(spec.max_cone_angle_deg),
-                      {p.key: spec.get(p.key, p.default) for p in info.parameters})
+    return info.build(
+        a_c,
+        spec.radial_exponent,
+        math.radians(spec.max_cone_angle_deg),
+        {p.key: spec.get(p.key, p.default) for p in info.parameters},
+    )
 
 
 def design_characteristic_acceleration(spec: SailSpec) -> float:
@@ -171,12 +178,12 @@ class TransferModel:
             ub.append(1.0)
         return lb, ub
 
-
     def cache_key(self) -> tuple:
         """What of the model shapes a built NLP: coordinates, layout, the law and its fields that are not parameters."""
         parameters = ("characteristic_acceleration_m_s2", "max_cone_angle_rad")  # parameters of the NLP, not structure
-        law = (self.law_info.name,) + tuple((f.name, getattr(self.law, f.name)) for f in dataclasses.fields(self.law)
-                                            if f.name not in parameters)
+        law = (self.law_info.name,) + tuple(
+            (f.name, getattr(self.law, f.name)) for f in dataclasses.fields(self.law) if f.name not in parameters
+        )
         return (self.coordinates, self.nx, self.n_attitude, repr(law))
 
 

@@ -17,26 +17,24 @@ refinement rounds, continuation, re-planning and sweeps re-solve a built solver 
 
 from __future__ import annotations
 
-from typing import Any
-
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
+from esail_opt.astro.equinoctial import MEE_ECCENTRICITY_LIMIT, MEE_NODE_LIMIT
 from esail_opt.errors import SolveError
+from esail_opt.ocp.cutoff import BALLISTIC, COAST_KINDS, Cutoff, with_ballistic_tail
 from esail_opt.ocp.endpoints.base import BoundaryContext, EndpointKind
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
-from esail_opt.astro.equinoctial import MEE_ECCENTRICITY_LIMIT, MEE_NODE_LIMIT
-from esail_opt.ocp.cutoff import BALLISTIC, COAST_KINDS, Cutoff, with_ballistic_tail
 from esail_opt.ocp.layout import NlpLayout
 from esail_opt.ocp.model import TransferModel
 from esail_opt.ocp.nlp_cache import PROCESS_CACHE, NlpCache
-from esail_opt.ocp.objectives import ObjectiveContext, OBJECTIVES
-
+from esail_opt.ocp.objectives import OBJECTIVES, ObjectiveContext
 
 TAIL_SEGMENTS = 10  # segments of a ballistic arc appended after a sail cut-off (a Kepler arc: few are enough)
 
@@ -149,7 +147,8 @@ def solve_phases(
         phases = with_ballistic_tail(phases, cutoff, guess, model, TAIL_SEGMENTS)
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
     built = (PROCESS_CACHE if cache is None else cache).get(
-        shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window))
+        shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window)
+    )
     w0, lbw, ubw, grids = _initial_values(model, transcription, phases, guess, free_departure_window, built.w)
     lbg, ubg = built.lbg.copy(), built.ubg.copy()
     lbg[built.g.rows("sun_distance.")] = model.problem.path.min_sun_distance_au
@@ -169,8 +168,12 @@ def solve_phases(
     solver = built.solvers.get(solver_key)
     if solver is None:
         # no evaluation warnings: where a trial point gives NaN, IPOPT steps back from it by itself
-        solver = ca.nlpsol("transfer", "ipopt", {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr},
-                           {"ipopt": options, "print_time": False, "show_eval_warnings": False})
+        solver = ca.nlpsol(
+            "transfer",
+            "ipopt",
+            {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr},
+            {"ipopt": options, "print_time": False, "show_eval_warnings": False},
+        )
         built.solvers[solver_key] = solver
     p_value = _parameter_values(model, phases, departure, arrival, guess, built)
     build_seconds = time.perf_counter() - t_build
@@ -212,6 +215,7 @@ def solve_phases(
 
 # --- the built NLPs: one per structure ----------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class Reference:
     """What a built NLP's parameters are measured against: the law's a_c and the epoch of its ephemeris."""
@@ -252,8 +256,14 @@ class _SymbolicNlp:
         return self.g.bounds()[1]
 
 
-def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], departure: EndpointKind,
-                  arrival: EndpointKind, free_departure_window: float) -> tuple:
+def structure_key(
+    model: TransferModel,
+    transcription,
+    phases: list[PhaseSpec],
+    departure: EndpointKind,
+    arrival: EndpointKind,
+    free_departure_window: float,
+) -> tuple:
     """Everything that shapes the NLP's expressions and options, and nothing that is a parameter: each part's own key."""
     problem = model.problem
     objective = OBJECTIVES[problem.objective.kind](problem.objective.values())
@@ -285,11 +295,20 @@ def structure_key(model: TransferModel, transcription, phases: list[PhaseSpec], 
 # earth_jupiter 229 -> 154, earth_mercury_3d 290 -> 225; asteroid_rendezvous 150 -> 152).
 WARM_OPTIONS = {
     "structure": {"mu_strategy": "monotone", "mu_init": 1e-2},
-    "warm": {"mu_init": 1e-6, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-             "warm_start_mult_bound_push": 1e-9},
+    "warm": {
+        "mu_init": 1e-6,
+        "warm_start_init_point": "yes",
+        "warm_start_bound_push": 1e-9,
+        "warm_start_mult_bound_push": 1e-9,
+    },
     "plain": {},
-    "dual": {"mu_strategy": "monotone", "mu_init": 1e-9, "warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-             "warm_start_mult_bound_push": 1e-9},
+    "dual": {
+        "mu_strategy": "monotone",
+        "mu_init": 1e-9,
+        "warm_start_init_point": "yes",
+        "warm_start_bound_push": 1e-9,
+        "warm_start_mult_bound_push": 1e-9,
+    },
 }
 
 
@@ -304,7 +323,9 @@ def _parameter_values(model, phases, departure, arrival, guess, built: _Symbolic
         "thrust_scale": model.law.characteristic_acceleration_m_s2 / ref.characteristic_acceleration_m_s2,
         "t_dep0": guess.t_dep,
         "epoch_shift": (model.problem.epoch_jd - ref.epoch_jd) / CANONICAL.time_days,
-        "departure": departure.data(), "arrival": arrival.data(), "cone": model.cone_constants(),
+        "departure": departure.data(),
+        "arrival": arrival.data(),
+        "cone": model.cone_constants(),
     }
     cutoff = Cutoff.of(model.problem)
     if cutoff is not None:
@@ -355,10 +376,12 @@ def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departu
         prev_end = pv.states[:, -1]
     tf = ca.sum1(durations)
     contexts = {
-        "departure": BoundaryContext(first_state, model.to_cartesian(first_state), t_dep_expr, t_dep_expr + shift, p_dep,
-                                     model.planar),
-        "arrival": BoundaryContext(prev_end, model.to_cartesian(prev_end), t_dep_expr + tf, t_dep_expr + shift + tf, p_arr,
-                                   model.planar),
+        "departure": BoundaryContext(
+            first_state, model.to_cartesian(first_state), t_dep_expr, t_dep_expr + shift, p_dep, model.planar
+        ),
+        "arrival": BoundaryContext(
+            prev_end, model.to_cartesian(prev_end), t_dep_expr + tf, t_dep_expr + shift + tf, p_arr, model.planar
+        ),
     }
     for name, ep in (("departure", departure), ("arrival", arrival)):
         b = ep.constraint(contexts[name])

@@ -90,12 +90,16 @@ class MaximumVInf(ObjectiveKind):
         arrival = problem.endpoint_class("arrival")
         if "v_inf_squared" not in arrival.quantity_names:
             with_it = [k for k, c in endpoint_kinds().items() if "v_inf_squared" in c.quantity_names]
-            raise ProblemError(f"{source}: objective.kind = 'maximum_v_inf' needs an arrival with a v_inf; "
-                               f"arrival.kind = '{problem.arrival.kind}' has none (allowed: {', '.join(with_it)})")
+            raise ProblemError(
+                f"{source}: objective.kind = 'maximum_v_inf' needs an arrival with a v_inf; "
+                f"arrival.kind = '{problem.arrival.kind}' has none (allowed: {', '.join(with_it)})"
+            )
         fixed_date = bool(problem.arrival.get("date"))
         if fixed_date == (values.get("tf_days") is not None):
-            raise ProblemError(f"{source}: objective.kind = 'maximum_v_inf' needs a fixed time: give arrival.date or "
-                               f"objective.tf_days, one of them (got {'both' if fixed_date else 'neither'})")
+            raise ProblemError(
+                f"{source}: objective.kind = 'maximum_v_inf' needs a fixed time: give arrival.date or "
+                f"objective.tf_days, one of them (got {'both' if fixed_date else 'neither'})"
+            )
 
         _check_within_max_tf(values, problem, source, cls.kind)
 
@@ -125,9 +129,11 @@ class MinimumAcceleration(ObjectiveKind):
     @classmethod
     def check(cls, values, problem, source):
         if problem.sail.get("characteristic_acceleration_mm_s2") is None:
-            raise ProblemError(f"{source}: objective.kind = 'minimum_acceleration' sizes "
-                               "sail.characteristic_acceleration_mm_s2; a physical design (sail.max_voltage_kv = "
-                               f"{problem.sail.get('max_voltage_kv')!r}) is not sized here: give the acceleration")
+            raise ProblemError(
+                f"{source}: objective.kind = 'minimum_acceleration' sizes "
+                "sail.characteristic_acceleration_mm_s2; a physical design (sail.max_voltage_kv = "
+                f"{problem.sail.get('max_voltage_kv')!r}) is not sized here: give the acceleration"
+            )
         _check_within_max_tf(values, problem, source, cls.kind)
 
     def cost(self, ctx):
@@ -142,8 +148,10 @@ class MinimumAcceleration(ObjectiveKind):
 def _check_within_max_tf(values, problem, source: str, kind: str) -> None:
     tf = values.get("tf_days")
     if tf is not None and tf > problem.solver.max_tf_days:
-        raise ProblemError(f"{source}: objective.tf_days = {tf!r} exceeds solver.max_tf_days = "
-                           f"{problem.solver.max_tf_days!r} (objective.kind = '{kind}'); raise solver.max_tf_days")
+        raise ProblemError(
+            f"{source}: objective.tf_days = {tf!r} exceeds solver.max_tf_days = "
+            f"{problem.solver.max_tf_days!r} (objective.kind = '{kind}'); raise solver.max_tf_days"
+        )
 
 
 def endpoint_kinds() -> dict:
@@ -167,7 +175,9 @@ def register_objective(cls: type[ObjectiveKind]) -> type[ObjectiveKind]:
 def objective_kind(kind, source: str) -> type[ObjectiveKind]:
     cls = OBJECTIVES.get(kind) if isinstance(kind, str) else None
     if cls is None:
-        raise ProblemError(f"{source}: objective.kind = {kind!r} is not allowed; choose one of: {', '.join(OBJECTIVES)}")
+        raise ProblemError(
+            f"{source}: objective.kind = {kind!r} is not allowed; choose one of: {', '.join(OBJECTIVES)}"
+        )
     return cls
 
 

@@ -8,10 +8,9 @@ spaced in dt/r, "sundman", for transfers that dive towards the Sun).
 
 from __future__ import annotations
 
-from esail_opt.ocp.cutoff import COAST_KINDS
-
 import numpy as np
 
+from esail_opt.ocp.cutoff import COAST_KINDS
 from esail_opt.ocp.guess import Guess
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec
 
@@ -35,8 +34,13 @@ def throttle_of(model, phase) -> np.ndarray:
     return np.ones(phase.controls.shape[1])
 
 
-def detect_arcs(model, relaxed: NlpResult, min_fraction: float = 0.01, pulse_spacing_tu: float | None = None,
-                max_pulses: int | None = None) -> list[tuple[str, float, float]]:
+def detect_arcs(
+    model,
+    relaxed: NlpResult,
+    min_fraction: float = 0.01,
+    pulse_spacing_tu: float | None = None,
+    max_pulses: int | None = None,
+) -> list[tuple[str, float, float]]:
     """Thrust/coast arcs [(kind, start, end)] in TU from the relaxed solution's throttle.
 
     A control point thrusts at a throttle of at least :data:`FULL_THROTTLE` and coasts at most
@@ -66,11 +70,11 @@ def detect_arcs(model, relaxed: NlpResult, min_fraction: float = 0.01, pulse_spa
     for lab, i0, i1 in runs:
         a, b = edges[i0], edges[i1 + 1]
         if lab == "partial" and i1 - i0 + 1 < MIN_PARTIAL_POINTS:
-            lab = "thrust" if np.mean(thr[i0:i1 + 1]) >= COAST_THRESHOLD else "coast"
+            lab = "thrust" if np.mean(thr[i0 : i1 + 1]) >= COAST_THRESHOLD else "coast"
         if lab != "partial":
             pieces = [(lab, a, b)]
         else:
-            pieces = _pulses(t[i0:i1 + 1], thr[i0:i1 + 1], edges[i0:i1 + 2], spacing, most)
+            pieces = _pulses(t[i0 : i1 + 1], thr[i0 : i1 + 1], edges[i0 : i1 + 2], spacing, most)
         for kind, x, y in pieces:
             if y <= x:
                 continue
@@ -91,7 +95,9 @@ def detect_arcs(model, relaxed: NlpResult, min_fraction: float = 0.01, pulse_spa
     return [tuple(a) for a in merged]
 
 
-def _pulses(t: np.ndarray, thr: np.ndarray, edges: np.ndarray, spacing: float, most: int) -> list[tuple[str, float, float]]:
+def _pulses(
+    t: np.ndarray, thr: np.ndarray, edges: np.ndarray, spacing: float, most: int
+) -> list[tuple[str, float, float]]:
     """A partial-throttle run as thrust pulses between coasts: one pulse per ``spacing`` TU of the run (at
     least one, at most ``most``), each of the impulse of its share of the run, centred where its throttle is."""
     a, b = edges[0], edges[-1]

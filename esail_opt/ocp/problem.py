@@ -54,62 +54,190 @@ def _ephemerides() -> tuple:
 TOP_KEYS = (
     Key("name", TEXT, "a short name (at most 100 printable characters)", default="unnamed"),
     Key("description", TEXT, "one line on what the problem is (at most 1000 printable characters)", default=""),
-    Key("frame", TEXT, "planar: polar coordinates in the ecliptic; 3d: heliocentric ecliptic J2000", default="planar",
-        choices=FRAMES),
-    Key("ephemeris", TEXT, "where planet states come from: standish (embedded mean elements), de421 (JPL, optional "
-        "packages) or spk (an SPK kernel of your own: ephemeris_kernel)", default="standish", choices=_ephemerides),
-    Key("ephemeris_kernel", TEXT, "ephemeris = 'spk': the SPK kernel's path (a JPL planetary kernel such as de440s.bsp); "
-        "a relative path is looked for beside the problem file, then in the current folder", default=""),
+    Key(
+        "frame",
+        TEXT,
+        "planar: polar coordinates in the ecliptic; 3d: heliocentric ecliptic J2000",
+        default="planar",
+        choices=FRAMES,
+    ),
+    Key(
+        "ephemeris",
+        TEXT,
+        "where planet states come from: standish (embedded mean elements), de421 (JPL, optional "
+        "packages) or spk (an SPK kernel of your own: ephemeris_kernel)",
+        default="standish",
+        choices=_ephemerides,
+    ),
+    Key(
+        "ephemeris_kernel",
+        TEXT,
+        "ephemeris = 'spk': the SPK kernel's path (a JPL planetary kernel such as de440s.bsp); "
+        "a relative path is looked for beside the problem file, then in the current folder",
+        default="",
+    ),
 )
 SAIL_KEYS = (
-    Key("law", TEXT, "the thrust-vector law (esail_opt.physics.laws)", default="cone", choices=lambda: tuple(law_registry.LAWS)),
-    Key("characteristic_acceleration_mm_s2", FLOAT, "acceleration of the Sun-facing sail at full voltage at 1 au "
-        "(or give max_voltage_kv)", low=1e-3, high=100.0, low_open=True),
-    Key("radial_exponent", FLOAT, "the acceleration falls as (1 au / r)^radial_exponent", default=7.0 / 6.0, low=0.0,
-        high=3.0),
-    Key("max_cone_angle_deg", FLOAT, "cone model: largest angle of the thrust from the Sun line; sails: largest pitch "
-        "of the sail normal", default=35.0, low=0.0, high=89.0, low_open=True),
-    Key("max_voltage_kv", FLOAT, "a physical design instead of an acceleration: the tether voltage V0 (T&J 2009 "
-        "Eqs. 2-7 in the design wind)", low=1.0, high=100.0),
+    Key(
+        "law",
+        TEXT,
+        "the thrust-vector law (esail_opt.physics.laws)",
+        default="cone",
+        choices=lambda: tuple(law_registry.LAWS),
+    ),
+    Key(
+        "characteristic_acceleration_mm_s2",
+        FLOAT,
+        "acceleration of the Sun-facing sail at full voltage at 1 au (or give max_voltage_kv)",
+        low=1e-3,
+        high=100.0,
+        low_open=True,
+    ),
+    Key(
+        "radial_exponent",
+        FLOAT,
+        "the acceleration falls as (1 au / r)^radial_exponent",
+        default=7.0 / 6.0,
+        low=0.0,
+        high=3.0,
+    ),
+    Key(
+        "max_cone_angle_deg",
+        FLOAT,
+        "cone model: largest angle of the thrust from the Sun line; sails: largest pitch of the sail normal",
+        default=35.0,
+        low=0.0,
+        high=89.0,
+        low_open=True,
+    ),
+    Key(
+        "max_voltage_kv",
+        FLOAT,
+        "a physical design instead of an acceleration: the tether voltage V0 (T&J 2009 Eqs. 2-7 in the design wind)",
+        low=1.0,
+        high=100.0,
+    ),
     Key("payload_fraction", FLOAT, "with max_voltage_kv: the payload's share of the mass", low=0.0, high=0.99),
-    Key("cutoff_sun_distance_au", FLOAT, "the sail is jettisoned (or switched off) where the flight first reaches this "
-        "Sun distance: the rest is ballistic (absent: no cut-off)", low=0.05, high=1000.0),
+    Key(
+        "cutoff_sun_distance_au",
+        FLOAT,
+        "the sail is jettisoned (or switched off) where the flight first reaches this "
+        "Sun distance: the rest is ballistic (absent: no cut-off)",
+        low=0.05,
+        high=1000.0,
+    ),
     Key("cutoff_date", DATE, "the sail is jettisoned on this date (ISO): the rest is ballistic (absent: no cut-off)"),
 )
-PATH_KEYS = (Key("min_sun_distance_au", FLOAT, "the flight stays at least this far from the Sun (0: no limit)",
-                 default=0.0, low=0.0, high=10.0),)
+PATH_KEYS = (
+    Key(
+        "min_sun_distance_au",
+        FLOAT,
+        "the flight stays at least this far from the Sun (0: no limit)",
+        default=0.0,
+        low=0.0,
+        high=10.0,
+    ),
+)
 COASTING_KEYS = (Key("allowed", BOOL, "whether the sail may be switched off (coast arcs)", default=True),)
 SOLVER_KEYS = (
-    Key("transcription", TEXT, "the collocation: hermite_simpson or radau (Legendre-Gauss-Radau)",
-        default="hermite_simpson", choices=lambda: tuple(transcription_registry.TRANSCRIPTIONS)),
-    Key("segments", INT, "collocation segments of the relaxed solve (the phases share them by duration)", default=40,
-        low=4, high=2000),
+    Key(
+        "transcription",
+        TEXT,
+        "the collocation: hermite_simpson or radau (Legendre-Gauss-Radau)",
+        default="hermite_simpson",
+        choices=lambda: tuple(transcription_registry.TRANSCRIPTIONS),
+    ),
+    Key(
+        "segments",
+        INT,
+        "collocation segments of the relaxed solve (the phases share them by duration)",
+        default=40,
+        low=4,
+        high=2000,
+    ),
     Key("radau_degree", INT, "Radau collocation points per segment", default=3, low=1, high=9),
     Key("tol", FLOAT, "IPOPT's convergence tolerance", default=1e-8, low=1e-14, high=1e-2),
     Key("max_iter", INT, "IPOPT's iteration limit of each NLP", default=3000, low=1, high=100000),
-    Key("linear_solver", TEXT, "IPOPT's linear solver (mumps ships with CasADi)", default="mumps", choices=LINEAR_SOLVERS),
-    Key("max_tf_days", FLOAT, "upper bound of the flight time (a problem that needs more is infeasible)",
-        default=5000.0, low=1.0, high=1e6),
-    Key("mesh_tol", FLOAT, "largest local state error (canonical) of mesh refinement; 0: off", default=0.0, low=0.0,
-        high=1.0),
+    Key(
+        "linear_solver",
+        TEXT,
+        "IPOPT's linear solver (mumps ships with CasADi)",
+        default="mumps",
+        choices=LINEAR_SOLVERS,
+    ),
+    Key(
+        "max_tf_days",
+        FLOAT,
+        "upper bound of the flight time (a problem that needs more is infeasible)",
+        default=5000.0,
+        low=1.0,
+        high=1e6,
+    ),
+    Key(
+        "mesh_tol",
+        FLOAT,
+        "largest local state error (canonical) of mesh refinement; 0: off",
+        default=0.0,
+        low=0.0,
+        high=1.0,
+    ),
     Key("mesh_iterations", INT, "rounds of mesh refinement by the local error", default=3, low=0, high=20),
-    Key("multistart", INT, "departure dates tried when the date is free (and dive depths of outbound problems)",
-        default=1, low=1, high=50),
+    Key(
+        "multistart",
+        INT,
+        "departure dates tried when the date is free (and dive depths of outbound problems)",
+        default=1,
+        low=1,
+        high=50,
+    ),
     Key("print_level", INT, "IPOPT's printing (to standard error)", default=0, low=0, high=12),
-    Key("coordinates", TEXT, "the state collocated in 3-D: auto (modified equinoctial) or cartesian", default="auto",
-        choices=("auto", "cartesian", "mee")),
-    Key("mesh_spacing", TEXT, "uniform in time, or sundman: evenly spaced in dt / r (dives toward the Sun)",
-        default="uniform", choices=("uniform", "sundman")),
-    Key("continuation_steps", INT, "n > 0: solve with 2^n, ..., 2 times the acceleration first, each warm-starting the "
-        "next", default=0, low=0, high=6),
-    Key("replay_tol_km", FLOAT, "position miss the replayed plan may have at a body, state or orbit", default=100.0,
-        low=1e-3, high=1e7),
+    Key(
+        "coordinates",
+        TEXT,
+        "the state collocated in 3-D: auto (modified equinoctial) or cartesian",
+        default="auto",
+        choices=("auto", "cartesian", "mee"),
+    ),
+    Key(
+        "mesh_spacing",
+        TEXT,
+        "uniform in time, or sundman: evenly spaced in dt / r (dives toward the Sun)",
+        default="uniform",
+        choices=("uniform", "sundman"),
+    ),
+    Key(
+        "continuation_steps",
+        INT,
+        "n > 0: solve with 2^n, ..., 2 times the acceleration first, each warm-starting the next",
+        default=0,
+        low=0,
+        high=6,
+    ),
+    Key(
+        "replay_tol_km",
+        FLOAT,
+        "position miss the replayed plan may have at a body, state or orbit",
+        default=100.0,
+        low=1e-3,
+        high=1e7,
+    ),
     Key("replay_tol_m_s", FLOAT, "velocity miss the replayed plan may have", default=0.1, low=1e-6, high=1e4),
-    Key("replay_tol_days", FLOAT, "arrival-time error the replayed plan may have at a Sun distance", default=5.0,
-        low=1e-3, high=1e3),
-    Key("search", TEXT, "how far a verified solve searches for the minimum: single (one descent), quick (probes in "
+    Key(
+        "replay_tol_days",
+        FLOAT,
+        "arrival-time error the replayed plan may have at a Sun distance",
+        default=5.0,
+        low=1e-3,
+        high=1e3,
+    ),
+    Key(
+        "search",
+        TEXT,
+        "how far a verified solve searches for the minimum: single (one descent), quick (probes in "
         "both transcriptions) or thorough (also continuation, a wider cone, more dates, basin hopping)",
-        default="quick", choices=("single", "quick", "thorough")),
+        default="quick",
+        choices=("single", "quick", "thorough"),
+    ),
     Key("ipopt", TABLE, "further IPOPT options, among those esail_opt.ocp.ipopt_options allows", default=FrozenDict()),
 )
 
@@ -121,8 +249,9 @@ class EndpointSpec(Section):
 
     @staticmethod
     def known():
-        return ("kind",) + tuple(_union(k for c in endpoint_registry.ENDPOINTS.values() for role in c.roles
-                                        for k in c.keys(role)))
+        return ("kind",) + tuple(
+            _union(k for c in endpoint_registry.ENDPOINTS.values() for role in c.roles for k in c.keys(role))
+        )
 
 
 class SailSpec(Section):
@@ -132,7 +261,9 @@ class SailSpec(Section):
 
     @staticmethod
     def known():
-        return tuple(k.name for k in SAIL_KEYS) + tuple(_union(k for i in law_registry.LAWS.values() for k in _law_keys(i)))
+        return tuple(k.name for k in SAIL_KEYS) + tuple(
+            _union(k for i in law_registry.LAWS.values() for k in _law_keys(i))
+        )
 
 
 class ObjectiveSpec(Section):
@@ -204,15 +335,18 @@ class SolverSpec:
             object.__setattr__(self, "ipopt", frozen(self.ipopt) if isinstance(self.ipopt, dict) else self.ipopt)
 
 
-_DATACLASS_SECTIONS = {"path": (PathSpec, PATH_KEYS), "coasting": (CoastingSpec, COASTING_KEYS),
-                       "solver": (SolverSpec, SOLVER_KEYS)}
+_DATACLASS_SECTIONS = {
+    "path": (PathSpec, PATH_KEYS),
+    "coasting": (CoastingSpec, COASTING_KEYS),
+    "solver": (SolverSpec, SOLVER_KEYS),
+}
 _GENERIC_SECTIONS = {"departure": EndpointSpec, "arrival": EndpointSpec, "sail": SailSpec, "objective": ObjectiveSpec}
 SECTIONS = ("departure", "arrival", "sail", "path", "coasting", "objective", "solver")
 REQUIRED_SECTIONS = ("departure", "arrival", "sail")
 _REQUIRED_TEXT = {
-    "departure": "where the transfer starts, e.g. [departure] kind = \"circular\", radius_au = 1.0",
-    "arrival": "where it ends, e.g. [arrival] kind = \"circular\", radius_au = 1.524",
-    "sail": "the sail, e.g. [sail] law = \"cone\", characteristic_acceleration_mm_s2 = 0.5",
+    "departure": 'where the transfer starts, e.g. [departure] kind = "circular", radius_au = 1.0',
+    "arrival": 'where it ends, e.g. [arrival] kind = "circular", radius_au = 1.524',
+    "sail": 'the sail, e.g. [sail] law = "cone", characteristic_acceleration_mm_s2 = 0.5',
 }
 
 
@@ -254,8 +388,9 @@ class Problem:
         except FileNotFoundError as exc:
             raise ProblemError(f"{path}: problem file not found") from exc
         except UnicodeDecodeError as exc:
-            raise ProblemError(f"{path}: not a text file in UTF-8 (byte {exc.start}: {exc.reason}); "
-                               "a problem is a TOML file") from exc
+            raise ProblemError(
+                f"{path}: not a text file in UTF-8 (byte {exc.start}: {exc.reason}); a problem is a TOML file"
+            ) from exc
         except tomllib.TOMLDecodeError as exc:
             raise ProblemError(f"{path}: not valid TOML: {exc}") from exc
         except RecursionError as exc:
@@ -328,8 +463,10 @@ class Problem:
         for name, limit in (("name", 100), ("description", 1000)):
             text = getattr(self, name)
             if len(text) > limit or any(not c.isprintable() for c in text):
-                raise ProblemError(f"{src}: {name} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
-                                   f"of at most {limit} characters (no newlines or control characters)")
+                raise ProblemError(
+                    f"{src}: {name} = {text[:60]!r}{'...' if len(text) > 60 else ''} must be printable text "
+                    f"of at most {limit} characters (no newlines or control characters)"
+                )
         for section, (cls, keys) in _DATACLASS_SECTIONS.items():
             spec = getattr(self, section)
             if not isinstance(spec, cls):
@@ -347,14 +484,20 @@ class Problem:
                 raise ProblemError(f"{src}: [{section}] is required: {_REQUIRED_TEXT[section]}")
         object.__setattr__(self, "objective", self._validated_objective())
         if self.sail.cutoff_date is not None and not self.departure_date:
-            raise ProblemError(f"{src}: sail.cutoff_date = {self.sail.cutoff_date!r} needs a dated departure "
-                               "(departure.date); without one, cut off by sail.cutoff_sun_distance_au")
+            raise ProblemError(
+                f"{src}: sail.cutoff_date = {self.sail.cutoff_date!r} needs a dated departure "
+                "(departure.date); without one, cut off by sail.cutoff_sun_distance_au"
+            )
         if self.frame == "planar" and self.solver.coordinates != "auto":
-            raise ProblemError(f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar "
-                               "problems use polar coordinates ('auto')")
+            raise ProblemError(
+                f"{src}: solver.coordinates = '{self.solver.coordinates}' needs frame = '3d'; planar "
+                "problems use polar coordinates ('auto')"
+            )
         if self.solver.continuation_steps and self.sail.max_voltage_kv is not None:
-            raise ProblemError(f"{src}: solver.continuation_steps = {self.solver.continuation_steps} needs a sail given by "
-                               "characteristic_acceleration_mm_s2, not by a physical design (max_voltage_kv)")
+            raise ProblemError(
+                f"{src}: solver.continuation_steps = {self.solver.continuation_steps} needs a sail given by "
+                "characteristic_acceleration_mm_s2, not by a physical design (max_voltage_kv)"
+            )
         self._validate_ephemeris()
 
     def _validated_endpoint(self, role: str) -> EndpointSpec:
@@ -373,22 +516,31 @@ class Problem:
     def _validate_ephemeris(self) -> None:
         src = self.source
         if self.ephemeris_kernel and self.ephemeris != "spk":
-            raise ProblemError(f"{src}: ephemeris_kernel = {self.ephemeris_kernel!r} applies to ephemeris = 'spk' only "
-                               f"(ephemeris = {self.ephemeris!r})")
+            raise ProblemError(
+                f"{src}: ephemeris_kernel = {self.ephemeris_kernel!r} applies to ephemeris = 'spk' only "
+                f"(ephemeris = {self.ephemeris!r})"
+            )
         if self.ephemeris == "standish":
             return
         from esail_opt.astro import jpl
 
         if self.ephemeris == "de421" and not jpl.available():
-            raise ProblemError(f"{src}: ephemeris = 'de421' needs the optional packages jplephem and de421: {jpl.INSTALL_HINT}")
+            raise ProblemError(
+                f"{src}: ephemeris = 'de421' needs the optional packages jplephem and de421: {jpl.INSTALL_HINT}"
+            )
         if self.ephemeris == "spk":
             if not self.ephemeris_kernel:
-                raise ProblemError(f"{src}: ephemeris = 'spk' needs ephemeris_kernel, the path of an SPK kernel of the "
-                                   "planets (a JPL planetary kernel such as de440s.bsp)")
+                raise ProblemError(
+                    f"{src}: ephemeris = 'spk' needs ephemeris_kernel, the path of an SPK kernel of the "
+                    "planets (a JPL planetary kernel such as de440s.bsp)"
+                )
             if not jpl.reader_available():
                 raise ProblemError(f"{src}: ephemeris = 'spk' needs the optional package jplephem: {jpl.INSTALL_HINT}")
-        planets = [self.endpoint(role).name for role in ("departure", "arrival")
-                   if self.endpoint_class(role).uses_planet_ephemeris and self.endpoint(role).small_body is None]
+        planets = [
+            self.endpoint(role).name
+            for role in ("departure", "arrival")
+            if self.endpoint_class(role).uses_planet_ephemeris and self.endpoint(role).small_body is None
+        ]
         if not planets:
             return
         from esail_opt.astro.ephemeris import iso_from_jd
@@ -405,7 +557,8 @@ class Problem:
                 raise ProblemError(
                     f"{src}: ephemeris = {self.ephemeris!r} covers {first} .. {last} for {planet}, but this problem's dates "
                     f"reach {iso_from_jd(start)[:10]} .. {iso_from_jd(end)[:10]} (departure.date + departure.window_days + "
-                    "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'")
+                    "solver.max_tf_days); lower solver.max_tf_days, move the date, or use ephemeris = 'standish'"
+                )
 
     @property
     def ephemeris_source(self) -> str:
@@ -500,18 +653,26 @@ def sail_section(sail, src: str) -> SailSpec:
         values[key.name] = value
     a_c, volts = values["characteristic_acceleration_mm_s2"], values["max_voltage_kv"]
     if a_c is not None and volts is not None:
-        raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 = {a_c!r} and sail.max_voltage_kv = "
-                           f"{volts!r}: give the acceleration or the physical design, not both")
+        raise ProblemError(
+            f"{src}: sail.characteristic_acceleration_mm_s2 = {a_c!r} and sail.max_voltage_kv = "
+            f"{volts!r}: give the acceleration or the physical design, not both"
+        )
     if a_c is None and volts is None:
-        raise ProblemError(f"{src}: sail.characteristic_acceleration_mm_s2 is required (the acceleration at 1 au, "
-                           "mm/s^2; allowed: (0.001, 100.0]), or a physical design: sail.max_voltage_kv with "
-                           "sail.payload_fraction")
+        raise ProblemError(
+            f"{src}: sail.characteristic_acceleration_mm_s2 is required (the acceleration at 1 au, "
+            "mm/s^2; allowed: (0.001, 100.0]), or a physical design: sail.max_voltage_kv with "
+            "sail.payload_fraction"
+        )
     if volts is None and values["payload_fraction"] is not None:
-        raise ProblemError(f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
-                           "(a physical design); with characteristic_acceleration_mm_s2 leave it out")
+        raise ProblemError(
+            f"{src}: sail.payload_fraction = {values['payload_fraction']!r} needs sail.max_voltage_kv "
+            "(a physical design); with characteristic_acceleration_mm_s2 leave it out"
+        )
     if values["cutoff_sun_distance_au"] is not None and values["cutoff_date"] is not None:
-        raise ProblemError(f"{src}: sail.cutoff_sun_distance_au = {values['cutoff_sun_distance_au']!r} and "
-                           f"sail.cutoff_date = {values['cutoff_date']!r}: give one cut-off, not both")
+        raise ProblemError(
+            f"{src}: sail.cutoff_sun_distance_au = {values['cutoff_sun_distance_au']!r} and "
+            f"sail.cutoff_date = {values['cutoff_date']!r}: give one cut-off, not both"
+        )
     if volts is not None and values["payload_fraction"] is None:
         values["payload_fraction"] = 0.0
     return SailSpec(**values)
@@ -537,8 +698,10 @@ def _refuse_keys_that_do_not_apply(source: str, section: str, spec: Section, key
     names = [k.name for k in keys]
     for key, value in spec.values().items():
         if key not in names and key != "kind" and not (section == "sail" and key == "law"):
-            raise ProblemError(f"{source}: {section}.{key} = {value!r:.60} does not apply to {owner}; its keys: "
-                               f"{', '.join(names) or '(none)'}")
+            raise ProblemError(
+                f"{source}: {section}.{key} = {value!r:.60} does not apply to {owner}; its keys: "
+                f"{', '.join(names) or '(none)'}"
+            )
 
 
 def section_keys(section: str) -> dict[str, Key]:
@@ -550,7 +713,9 @@ def section_keys(section: str) -> dict[str, Key]:
     kind = Key("kind", TEXT, "the kind of this section")
     if section == "objective":
         return _union([kind] + [k for c in objective_registry.OBJECTIVES.values() for k in c.keys()])
-    return _union([kind] + [k for c in endpoint_registry.ENDPOINTS.values() if section in c.roles for k in c.keys(section)])
+    return _union(
+        [kind] + [k for c in endpoint_registry.ENDPOINTS.values() if section in c.roles for k in c.keys(section)]
+    )
 
 
 def problem_keys() -> dict[str, dict[str, Key]]:
@@ -565,7 +730,9 @@ def _build_section(section: str, values: dict, source: str):
     kwargs = {}
     for key, value in values.items():
         if key not in known:
-            raise ProblemError(f"{source}: unknown key '{section}.{key}'; allowed keys in [{section}]: {', '.join(known)}")
+            raise ProblemError(
+                f"{source}: unknown key '{section}.{key}'; allowed keys in [{section}]: {', '.join(known)}"
+            )
         kwargs[key] = known[key].coerce(value, f"{section}.{key}", source)
     if section in _GENERIC_SECTIONS:
         return _GENERIC_SECTIONS[section](**kwargs)
@@ -594,7 +761,9 @@ def apply_override(data: dict, item: str, source: str) -> None:
     top = [k.name for k in TOP_KEYS]
     if len(parts) == 1:
         if key not in top:
-            raise ProblemError(f"{source}: override key '{key}' unknown; use section.key (sections: {', '.join(SECTIONS)})")
+            raise ProblemError(
+                f"{source}: override key '{key}' unknown; use section.key (sections: {', '.join(SECTIONS)})"
+            )
         data[key] = value
         return
     if len(parts) != 2 or parts[0] not in SECTIONS:
@@ -626,5 +795,18 @@ def _keys_of_new_kind(section: str, kind) -> tuple[str, ...]:
         return tuple(section_keys(section))
 
 
-__all__ = ["CoastingSpec", "EndpointSpec", "ObjectiveSpec", "PathSpec", "Problem", "SailSpec", "SolverSpec",
-           "apply_override", "endpoint_section", "objective_section", "problem_keys", "sail_section", "section_keys"]
+__all__ = [
+    "CoastingSpec",
+    "EndpointSpec",
+    "ObjectiveSpec",
+    "PathSpec",
+    "Problem",
+    "SailSpec",
+    "SolverSpec",
+    "apply_override",
+    "endpoint_section",
+    "objective_section",
+    "problem_keys",
+    "sail_section",
+    "section_keys",
+]

@@ -94,8 +94,10 @@ class Key:
         if t in (TEXT, DATE):
             if isinstance(value, str):
                 return value
-            raise ProblemError(f"{source}: {where} = {_show(value)} must be a string"
-                               + (" (an ISO date such as '2030-01-15')" if t == DATE else ""))
+            raise ProblemError(
+                f"{source}: {where} = {_show(value)} must be a string"
+                + (" (an ISO date such as '2030-01-15')" if t == DATE else "")
+            )
         if t == VECTOR3:
             if isinstance(value, (list, tuple)):
                 return tuple(value)
@@ -118,7 +120,7 @@ class Key:
             if below or above:
                 raise ProblemError(f"{source}: {where} = {value!r} is out of range; allowed: {self.range_text()}")
         elif self.type == VECTOR3:
-            if (len(value) != 3 or not all(_is_number(c) and math.isfinite(c) for c in value)):
+            if len(value) != 3 or not all(_is_number(c) and math.isfinite(c) for c in value):
                 raise ProblemError(f"{source}: {where} = {_show(list(value))} must be three finite numbers")
         elif self.type == DATE:
             from esail_opt.astro.ephemeris import jd_from_iso
@@ -178,7 +180,9 @@ class Section:
         except KeyError:
             if name in self.known_keys():
                 return None
-            raise AttributeError(f"{type(self).__name__} has no key {name!r}; keys: {', '.join(self.known_keys())}") from None
+            raise AttributeError(
+                f"{type(self).__name__} has no key {name!r}; keys: {', '.join(self.known_keys())}"
+            ) from None
 
     def __setattr__(self, name, value):
         raise TypeError(f"{type(self).__name__} is frozen; use .replace({name}=...)")

@@ -69,11 +69,15 @@ def size_sail(problem, tf_days: float, solve_verified):
         if below is not None and above is not None and not below[0] < nxt < above[0]:
             nxt = math.sqrt(below[0] * above[0])
         if not A_C_RANGE_MM_S2[0] <= nxt <= A_C_RANGE_MM_S2[1]:
-            raise SolveError(f"{problem.source}: objective.tf_days = {tf_days!r}: the sail would need a_c = {nxt:.4g} "
-                             f"mm/s^2, outside {A_C_RANGE_MM_S2} mm/s^2 ({_steps_text(steps)})")
+            raise SolveError(
+                f"{problem.source}: objective.tf_days = {tf_days!r}: the sail would need a_c = {nxt:.4g} "
+                f"mm/s^2, outside {A_C_RANGE_MM_S2} mm/s^2 ({_steps_text(steps)})"
+            )
         a_c, warm = nxt, outcome.solution
-    raise SolveError(f"{problem.source}: sizing for objective.tf_days = {tf_days!r} did not converge in "
-                     f"{MAX_SIZING_STEPS} steps ({_steps_text(steps)})")
+    raise SolveError(
+        f"{problem.source}: sizing for objective.tf_days = {tf_days!r} did not converge in "
+        f"{MAX_SIZING_STEPS} steps ({_steps_text(steps)})"
+    )
 
 
 def _steps_text(steps) -> str:
@@ -81,11 +85,13 @@ def _steps_text(steps) -> str:
 
 
 def _sized(outcome, a_c: float, tf_days: float, steps):
-    outcome.solution.extra.update({
-        "characteristic_acceleration_mm_s2": a_c,
-        "sizing_tf_days": tf_days,
-        "sizing_steps": [{"characteristic_acceleration_mm_s2": a, "tf_days": t} for a, t in steps],
-    })
+    outcome.solution.extra.update(
+        {
+            "characteristic_acceleration_mm_s2": a_c,
+            "sizing_tf_days": tf_days,
+            "sizing_steps": [{"characteristic_acceleration_mm_s2": a, "tf_days": t} for a, t in steps],
+        }
+    )
     return outcome
 
 

@@ -48,8 +48,11 @@ def _cutoff_report(model, departure_jd: float, day: float, state) -> dict:
     from esail_opt.astro.ephemeris import iso_from_jd
 
     r = float(np.linalg.norm(model.to_cartesian(np.asarray(state, dtype=float)[:, None])[:3, 0]))
-    return {"sail_cutoff_day": day, "sail_cutoff_date": iso_from_jd(departure_jd + day)[:10],
-            "sail_cutoff_sun_distance_au": r}
+    return {
+        "sail_cutoff_day": day,
+        "sail_cutoff_date": iso_from_jd(departure_jd + day)[:10],
+        "sail_cutoff_sun_distance_au": r,
+    }
 
 
 @dataclass
@@ -77,7 +80,9 @@ class Solution:
     multipliers: tuple | None = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def from_result(cls, problem, model, result, transcription, epoch_jd, iterations, build_seconds, solve_seconds, wall_seconds):
+    def from_result(
+        cls, problem, model, result, transcription, epoch_jd, iterations, build_seconds, solve_seconds, wall_seconds
+    ):
         tu = CANONICAL.time_days
         total = sum(p.duration for p in result.phases)
         kept = [p for p in result.phases if p.duration > 1e-9 * total]  # drop phases that collapsed to an instant
@@ -86,15 +91,37 @@ class Solution:
         for p in kept:
             if p.kind == BALLISTIC:  # the sail cut-off: flown, planned and replayed as a coast
                 extra.update(_cutoff_report(model, epoch_jd + result.t_dep * tu, t * tu, p.states[:, 0]))
-            phases.append(SolvedPhase("coast" if p.kind == BALLISTIC else p.kind, t * tu, (t + p.duration) * tu, p.mesh, p.state_tau, p.control_tau, p.states, p.controls))
+            phases.append(
+                SolvedPhase(
+                    "coast" if p.kind == BALLISTIC else p.kind,
+                    t * tu,
+                    (t + p.duration) * tu,
+                    p.mesh,
+                    p.state_tau,
+                    p.control_tau,
+                    p.states,
+                    p.controls,
+                )
+            )
             t += p.duration
         return cls(
-            problem=problem, frame=problem.frame, law=problem.sail.law, transcription=transcription.name,
-            radau_degree=getattr(transcription, "degree", 0), epoch_jd=epoch_jd,
-            departure_offset_days=result.t_dep * tu, phases=phases, iterations=iterations,
-            build_seconds=build_seconds, solve_seconds=solve_seconds, wall_seconds=wall_seconds,
-            max_violation=result.max_violation, ipopt_status=result.status, coordinates=model.coordinates,
-            multipliers=result.multipliers if len(kept) == len(result.phases) else None, extra=extra,
+            problem=problem,
+            frame=problem.frame,
+            law=problem.sail.law,
+            transcription=transcription.name,
+            radau_degree=getattr(transcription, "degree", 0),
+            epoch_jd=epoch_jd,
+            departure_offset_days=result.t_dep * tu,
+            phases=phases,
+            iterations=iterations,
+            build_seconds=build_seconds,
+            solve_seconds=solve_seconds,
+            wall_seconds=wall_seconds,
+            max_violation=result.max_violation,
+            ipopt_status=result.status,
+            coordinates=model.coordinates,
+            multipliers=result.multipliers if len(kept) == len(result.phases) else None,
+            extra=extra,
         )
 
     # --- derived quantities -------------------------------------------------------------------------
@@ -173,15 +200,19 @@ class Solution:
             return {}
         from esail_opt.astro.ephemeris import iso_from_jd
 
-        return {"departure_date": iso_from_jd(self.departure_jd)[:16],
-                "arrival_date": iso_from_jd(self.departure_jd + self.tf_days)[:16]}
+        return {
+            "departure_date": iso_from_jd(self.departure_jd)[:16],
+            "arrival_date": iso_from_jd(self.departure_jd + self.tf_days)[:16],
+        }
 
     def endpoint_report(self) -> dict:
         """What the departure and arrival kinds report of this transfer (a flyby: ``arrival_v_inf_km_s``)."""
         tu = CANONICAL.time_days
         first, last = self.phases[0], self.phases[-1]
-        ends = {"departure": (first.states[:, :1], self.departure_offset_days / tu),
-                "arrival": (last.states[:, -1:], (self.departure_offset_days + self.tf_days) / tu)}
+        ends = {
+            "departure": (first.states[:, :1], self.departure_offset_days / tu),
+            "arrival": (last.states[:, -1:], (self.departure_offset_days + self.tf_days) / tu),
+        }
         out = {}
         for role, (state, t_tu) in ends.items():
             if self.problem.endpoint_class(role).report is EndpointKind.report:
@@ -198,8 +229,12 @@ class Solution:
         from esail_opt.ocp.guess import guess_from_arcs
 
         tu = CANONICAL.time_days
-        return guess_from_arcs(self._arcs_tu(), model.nu(model.problem.coasting.allowed), self.tf_days / tu,
-                               self.departure_offset_days / tu)
+        return guess_from_arcs(
+            self._arcs_tu(),
+            model.nu(model.problem.coasting.allowed),
+            self.tf_days / tu,
+            self.departure_offset_days / tu,
+        )
 
     def as_guess_planar(self):
         """States and controls of a planar solution against time (TU), for 3-D guesses built on it."""
@@ -217,24 +252,35 @@ class Solution:
             "epoch_jd": self.epoch_jd,
             "departure_offset_days": self.departure_offset_days,
             "radau_degree": self.radau_degree,
-            "phases": [{"kind": p.kind, "t_start_days": p.t_start_days, "t_end_days": p.t_end_days} for p in self.phases],
+            "phases": [
+                {"kind": p.kind, "t_start_days": p.t_start_days, "t_end_days": p.t_end_days} for p in self.phases
+            ],
         }
 
     def _arrays(self) -> dict:
-        return {f"p{i}_{name}": getattr(p, name) for i, p in enumerate(self.phases)
-                for name in ("mesh", "state_tau", "control_tau", "states", "controls")}
+        return {
+            f"p{i}_{name}": getattr(p, name)
+            for i, p in enumerate(self.phases)
+            for name in ("mesh", "state_tau", "control_tau", "states", "controls")
+        }
 
     def to_dict(self) -> dict:
         """The solution as plain JSON values (every number exact: floats round-trip through their repr)."""
-        return {"meta": json.loads(json.dumps(self._meta(), default=_json_default)),
-                "arrays": {k: {"shape": list(np.shape(v)), "data": np.ravel(v).tolist()} for k, v in self._arrays().items()}}
+        return {
+            "meta": json.loads(json.dumps(self._meta(), default=_json_default)),
+            "arrays": {
+                k: {"shape": list(np.shape(v)), "data": np.ravel(v).tolist()} for k, v in self._arrays().items()
+            },
+        }
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "<dict>") -> "Solution":
         """The solution of :meth:`to_dict` (EsailError naming ``source`` when it is not one)."""
         try:
-            arrays = {k: np.asarray(v["data"], dtype=float).reshape([int(n) for n in v["shape"]])
-                      for k, v in data["arrays"].items()}
+            arrays = {
+                k: np.asarray(v["data"], dtype=float).reshape([int(n) for n in v["shape"]])
+                for k, v in data["arrays"].items()
+            }
             return cls._from_saved(Path(source), data["meta"], arrays)
         except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
             raise EsailError(f"{source}: not a saved solution ({type(exc).__name__}: {exc})") from None
@@ -263,12 +309,16 @@ class Solution:
         d = Path(directory)
         if not d.is_dir():
             what = "is a file" if d.exists() else "does not exist"
-            raise EsailError(f"{d}: {what}; a warm start is the folder an earlier `esail-opt solve --out` wrote "
-                             "(solution.json and solution.npz)")
+            raise EsailError(
+                f"{d}: {what}; a warm start is the folder an earlier `esail-opt solve --out` wrote "
+                "(solution.json and solution.npz)"
+            )
         for name in ("solution.json", "solution.npz"):
             if not (d / name).is_file():
-                raise EsailError(f"{d}: {name} is missing; a saved solution is solution.json and solution.npz "
-                                 "(written by esail-opt solve --out)")
+                raise EsailError(
+                    f"{d}: {name} is missing; a saved solution is solution.json and solution.npz "
+                    "(written by esail-opt solve --out)"
+                )
         try:
             meta = json.loads((d / "solution.json").read_text(encoding="utf-8"))
         except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
@@ -277,19 +327,25 @@ class Solution:
             with np.load(d / "solution.npz", allow_pickle=False) as npz:
                 arrays = {k: npz[k] for k in npz.files}
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-            raise EsailError(f"{d / 'solution.npz'}: damaged or not a saved solution's arrays ({type(exc).__name__}: "
-                             f"{exc or 'empty or truncated'}); save it again with esail-opt solve --out") from None
+            raise EsailError(
+                f"{d / 'solution.npz'}: damaged or not a saved solution's arrays ({type(exc).__name__}: "
+                f"{exc or 'empty or truncated'}); save it again with esail-opt solve --out"
+            ) from None
         if not isinstance(meta, dict) or meta.get("schema") != SOLUTION_SCHEMA:
             schema = meta.get("schema") if isinstance(meta, dict) else None
             raise EsailError(f"{d / 'solution.json'}: schema = {schema!r}; this version reads {SOLUTION_SCHEMA}")
         try:
             return cls._from_saved(d, meta, arrays)
         except KeyError as exc:
-            raise EsailError(f"{d}: the saved solution lacks {exc.args[0]!r} (solution.json or solution.npz); "
-                             "save it again with esail-opt solve --out") from None
+            raise EsailError(
+                f"{d}: the saved solution lacks {exc.args[0]!r} (solution.json or solution.npz); "
+                "save it again with esail-opt solve --out"
+            ) from None
         except (TypeError, ValueError, IndexError, AttributeError) as exc:
-            raise EsailError(f"{d}: the saved solution is malformed ({type(exc).__name__}: {exc}); "
-                             "save it again with esail-opt solve --out") from None
+            raise EsailError(
+                f"{d}: the saved solution is malformed ({type(exc).__name__}: {exc}); "
+                "save it again with esail-opt solve --out"
+            ) from None
         except EsailError as exc:
             raise EsailError(f"{d}: the saved solution's problem is not valid here: {exc}") from None
 
@@ -298,30 +354,57 @@ class Solution:
         s = meta["summary"]
         if not isinstance(meta["phases"], list) or not meta["phases"]:
             raise ValueError(f"phases = {meta['phases']!r:.60}: a solution has at least one phase")
-        if any(not isinstance(ph, dict) or ph.get("kind") not in ("thrust", "coast", "relaxed") for ph in meta["phases"]):
+        if any(
+            not isinstance(ph, dict) or ph.get("kind") not in ("thrust", "coast", "relaxed") for ph in meta["phases"]
+        ):
             raise ValueError("a phase is not an object of kind thrust, coast or relaxed")
         phases = [
-            SolvedPhase(ph["kind"], ph["t_start_days"], ph["t_end_days"],
-                        *(arrays[f"p{i}_{n}"] for n in ("mesh", "state_tau", "control_tau", "states", "controls")))
+            SolvedPhase(
+                ph["kind"],
+                ph["t_start_days"],
+                ph["t_end_days"],
+                *(arrays[f"p{i}_{n}"] for n in ("mesh", "state_tau", "control_tau", "states", "controls")),
+            )
             for i, ph in enumerate(meta["phases"])
         ]
         problem = Problem.from_dict(meta["problem"], source=str(d / "solution.json"))
         nx = 4 if s["frame"] == "planar" else 6
         t_prev = 0.0
         for i, ph in enumerate(phases):
-            arrays_ok = all(np.issubdtype(np.asarray(a).dtype, np.number) and np.all(np.isfinite(a))
-                            for a in (ph.mesh, ph.state_tau, ph.control_tau, ph.states, ph.controls))
-            shapes_ok = (ph.states.ndim == 2 and ph.states.shape == (nx, ph.state_tau.size) and ph.controls.ndim == 2
-                         and ph.controls.shape[1] == ph.control_tau.size)
+            arrays_ok = all(
+                np.issubdtype(np.asarray(a).dtype, np.number) and np.all(np.isfinite(a))
+                for a in (ph.mesh, ph.state_tau, ph.control_tau, ph.states, ph.controls)
+            )
+            shapes_ok = (
+                ph.states.ndim == 2
+                and ph.states.shape == (nx, ph.state_tau.size)
+                and ph.controls.ndim == 2
+                and ph.controls.shape[1] == ph.control_tau.size
+            )
             times_ok = abs(ph.t_start_days - t_prev) < 1e-6 and ph.t_end_days > ph.t_start_days
             if not (arrays_ok and shapes_ok and times_ok):
-                raise ValueError(f"phase {i} ({ph.kind}) has arrays of shapes {ph.states.shape} (states), "
-                                 f"{ph.controls.shape} (controls) or times that do not fit a {s['frame']} solution")
+                raise ValueError(
+                    f"phase {i} ({ph.kind}) has arrays of shapes {ph.states.shape} (states), "
+                    f"{ph.controls.shape} (controls) or times that do not fit a {s['frame']} solution"
+                )
             t_prev = ph.t_end_days
-        return cls(problem, s["frame"], s["law"], s["transcription"], meta["radau_degree"], meta["epoch_jd"],
-                   meta["departure_offset_days"], phases, s["iterations"], s["build_seconds"], s["solve_seconds"],
-                   s["wall_seconds"], s["max_constraint_violation"], s["ipopt_status"],
-                   coordinates=s.get("coordinates", "polar" if s["frame"] == "planar" else "cartesian"))
+        return cls(
+            problem,
+            s["frame"],
+            s["law"],
+            s["transcription"],
+            meta["radau_degree"],
+            meta["epoch_jd"],
+            meta["departure_offset_days"],
+            phases,
+            s["iterations"],
+            s["build_seconds"],
+            s["solve_seconds"],
+            s["wall_seconds"],
+            s["max_constraint_violation"],
+            s["ipopt_status"],
+            coordinates=s.get("coordinates", "polar" if s["frame"] == "planar" else "cartesian"),
+        )
 
 
 def _json_default(o):

@@ -18,10 +18,18 @@ import numpy as np
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import EsailError, ProblemError, SolveError
-from esail_opt.ocp.guess import (OUTBOUND, Guess, guess_from_result, initial_guess, outbound_guesses,
-                                 planar_template_problem, template_guesses, template_radii)
-from esail_opt.ocp.mesh import refined_mesh, segment_errors
 from esail_opt.ocp.endpoints.base import EndpointKind
+from esail_opt.ocp.guess import (
+    OUTBOUND,
+    Guess,
+    guess_from_result,
+    initial_guess,
+    outbound_guesses,
+    planar_template_problem,
+    template_guesses,
+    template_radii,
+)
+from esail_opt.ocp.mesh import refined_mesh, segment_errors
 from esail_opt.ocp.model import TransferModel, build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
 from esail_opt.ocp.nlp_cache import NlpCache
@@ -30,12 +38,16 @@ from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.transcription import Transcription, make_transcription
 
+
 def _same_layout_within_one(specs: list[PhaseSpec], warm_start: Solution, settings) -> bool:
     """Whether the warm start's phases differ from ``specs`` by at most one segment each (same kinds,
     same transcription): then its meshes are kept, so that the NLP built for them is re-solved."""
     phases = warm_start.phases
-    return (warm_start.transcription == settings.transcription and len(phases) == len(specs)
-            and all(p.kind == q.kind and abs(len(p.mesh) - len(q.mesh)) <= 1 for p, q in zip(phases, specs)))
+    return (
+        warm_start.transcription == settings.transcription
+        and len(phases) == len(specs)
+        and all(p.kind == q.kind and abs(len(p.mesh) - len(q.mesh)) <= 1 for p, q in zip(phases, specs))
+    )
 
 
 def _check_warm_start(problem: Problem, model, warm_start: Solution) -> None:
@@ -44,15 +56,17 @@ def _check_warm_start(problem: Problem, model, warm_start: Solution) -> None:
         raise ProblemError(
             f"{warm_start.problem.source}: a warm start of frame '{warm_start.frame}' ({warm_start.coordinates} "
             f"coordinates) cannot start {problem.source}, a '{problem.frame}' problem ({model.coordinates} "
-            "coordinates); warm-start from a solution of the same frame and solver.coordinates")
+            "coordinates); warm-start from a solution of the same frame and solver.coordinates"
+        )
 
 
 RESPACE_BASIN_LOSS = 0.002  # a Sundman re-spacing whose t_f rises by more than this share left its basin
 MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
 
 
-def refine_phases(model, transcription, result: NlpResult, departure, arrival, window: float,
-                  cache: NlpCache | None = None):
+def refine_phases(
+    model, transcription, result: NlpResult, departure, arrival, window: float, cache: NlpCache | None = None
+):
     """Re-solve on refined meshes until every segment error is below ``solver.mesh_tol``; (result, totals)."""
     tol = model.problem.solver.mesh_tol
     totals: dict[str, Any] = {"iterations": 0, "build_seconds": 0.0, "solve_seconds": 0.0, "max_segment_error": None}
@@ -65,8 +79,9 @@ def refine_phases(model, transcription, result: NlpResult, departure, arrival, w
         specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
         if sum(len(p.mesh) for p in specs) > MAX_REFINED_SEGMENTS:
             break  # the finest mesh allowed: keep this solution
-        result = solve_phases(model, transcription, specs, departure, arrival, guess_from_result(result), window,
-                              cache=cache)
+        result = solve_phases(
+            model, transcription, specs, departure, arrival, guess_from_result(result), window, cache=cache
+        )
         totals["iterations"] += result.iterations
         totals["build_seconds"] += result.build_seconds
         totals["solve_seconds"] += result.solve_seconds
@@ -80,7 +95,9 @@ def _solve_by_continuation(problem: Problem, cache: NlpCache | None) -> Solution
     previous: Solution | None = None
     iterations = 0
     for k in range(n, -1, -1):
-        step = problem.with_overrides([f"sail.characteristic_acceleration_mm_s2={a_c * 2**k!r}", "solver.continuation_steps=0"])
+        step = problem.with_overrides(
+            [f"sail.characteristic_acceleration_mm_s2={a_c * 2**k!r}", "solver.continuation_steps=0"]
+        )
         previous = solve(step, warm_start=previous, cache=cache)
         iterations += previous.iterations
     assert previous is not None  # continuation_steps >= 1: the loop ran
@@ -128,9 +145,16 @@ class Structure:
         return out
 
 
-def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | None = None,
-          warm_duals: bool = False, max_iter: int | None = None, warm_mode: str = "warm",
-          cache: NlpCache | None = None, structure: Structure | None = None) -> Solution:
+def solve(
+    problem: Problem,
+    warm_start: Solution | None = None,
+    guess: Guess | None = None,
+    warm_duals: bool = False,
+    max_iter: int | None = None,
+    warm_mode: str = "warm",
+    cache: NlpCache | None = None,
+    structure: Structure | None = None,
+) -> Solution:
     """Solve a minimum-time transfer; raise SolveError when no converged solution is found.
 
     Parameters
@@ -189,8 +213,14 @@ def solve(problem: Problem, warm_start: Solution | None = None, guess: Guess | N
         errors = [t["error"] for t in tried]
         raise SolveError(errors[-1] if len(errors) == 1 else f"all {len(errors)} starts failed; last: {errors[-1]}")
     solution = Solution.from_result(
-        problem, run.model, best, run.transcription, problem.epoch_jd,
-        iterations=run.iterations, build_seconds=run.build_seconds, solve_seconds=run.solve_seconds,
+        problem,
+        run.model,
+        best,
+        run.transcription,
+        problem.epoch_jd,
+        iterations=run.iterations,
+        build_seconds=run.build_seconds,
+        solve_seconds=run.solve_seconds,
         wall_seconds=time.perf_counter() - t_all,
     )
     if len(tried) > 1:
@@ -251,34 +281,64 @@ class _Run:
         n = settings.segments
         # the relaxed solve only has to find the thrust/coast structure: half the mesh is enough
         n_relaxed = max(8, n // 2) if relax else n
-        return cls(model, make_transcription(settings.transcription, settings.radau_degree), problem.endpoint("departure"),
-                   problem.endpoint("arrival"), problem.departure_window_days / CANONICAL.time_days, relax, n, n_relaxed,
-                   warm_start, warm_duals, max_iter, warm_mode, cache)
+        return cls(
+            model,
+            make_transcription(settings.transcription, settings.radau_degree),
+            problem.endpoint("departure"),
+            problem.endpoint("arrival"),
+            problem.departure_window_days / CANONICAL.time_days,
+            relax,
+            n,
+            n_relaxed,
+            warm_start,
+            warm_duals,
+            max_iter,
+            warm_mode,
+            cache,
+        )
 
     def automatic_starts(self) -> list[Guess]:
         """The automatic guesses: a spiral, outbound steering laws, or (3-D) the planar template phased to the target."""
         model, problem = self.model, self.model.problem
         if self.arrival.guess == OUTBOUND:
-            return outbound_guesses(model, self.departure, self.arrival.mean_radius_au(), self.relax,
-                                    reached=self.arrival.guess_reached())
+            return outbound_guesses(
+                model, self.departure, self.arrival.mean_radius_au(), self.relax, reached=self.arrival.guess_reached()
+            )
         if not model.planar:
-            template = solve(planar_template_problem(problem, *template_radii(model, self.departure, self.arrival)),
-                             cache=self.cache)
-            return template_guesses(model, self.departure, self.arrival, self.window, problem.solver.multistart, template)
+            template = solve(
+                planar_template_problem(problem, *template_radii(model, self.departure, self.arrival)), cache=self.cache
+            )
+            return template_guesses(
+                model, self.departure, self.arrival, self.window, problem.solver.multistart, template
+            )
         return [initial_guess(model, self.departure, self.arrival, self.relax, 0.0)]
 
     def structure(self, guess: Guess) -> Structure:
         """The relaxed solve from ``guess``: the thrust/coast structure it finds."""
         mesh = phase_mesh(self.model, guess, 0.0, guess.tf, self.relaxed_segments)
         result = self.nlp([PhaseSpec("relaxed" if self.relax else "thrust", mesh, guess.tf)], guess, warm=False)
-        arcs = detect_arcs(self.model, result) if self.relax else [("thrust", 0.0, sum(p.duration for p in result.phases))]
+        arcs = (
+            detect_arcs(self.model, result) if self.relax else [("thrust", 0.0, sum(p.duration for p in result.phases))]
+        )
         return Structure(arcs, result, guess, self.transcription.name)
 
-    def nlp(self, specs, guess, warm: bool, multipliers=None, warm_mode: str | None = None,
-            capped: bool = True) -> NlpResult:
-        result = solve_phases(self.model, self.transcription, specs, self.departure, self.arrival, guess, self.window,
-                              warm=warm, multipliers=multipliers, max_iter=self.max_iter if capped else None,
-                              warm_mode=warm_mode or self.warm_mode, cache=self.cache)
+    def nlp(
+        self, specs, guess, warm: bool, multipliers=None, warm_mode: str | None = None, capped: bool = True
+    ) -> NlpResult:
+        result = solve_phases(
+            self.model,
+            self.transcription,
+            specs,
+            self.departure,
+            self.arrival,
+            guess,
+            self.window,
+            warm=warm,
+            multipliers=multipliers,
+            max_iter=self.max_iter if capped else None,
+            warm_mode=warm_mode or self.warm_mode,
+            cache=self.cache,
+        )
         self.iterations += result.iterations
         self.build_seconds += result.build_seconds
         self.solve_seconds += result.solve_seconds
@@ -296,23 +356,36 @@ class _Run:
         elif warm_start is not None and self.relax:
             # the warm solution already knows the thrust/coast structure: go to the phased solve
             result = None
-            arcs = [(p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days)
-                    for p in warm_start.phases]
+            arcs = [
+                (p.kind, p.t_start_days / CANONICAL.time_days, p.t_end_days / CANONICAL.time_days)
+                for p in warm_start.phases
+            ]
         else:
             mesh = phase_mesh(model, guess, 0.0, guess.tf, self.relaxed_segments)
-            result = self.nlp([PhaseSpec("relaxed" if self.relax else "thrust", mesh, guess.tf)], guess,
-                              warm=warm_start is not None,
-                              multipliers=warm_start.multipliers if (self.warm_duals and warm_start) else None)
+            result = self.nlp(
+                [PhaseSpec("relaxed" if self.relax else "thrust", mesh, guess.tf)],
+                guess,
+                warm=warm_start is not None,
+                multipliers=warm_start.multipliers if (self.warm_duals and warm_start) else None,
+            )
             arcs = detect_arcs(model, result) if self.relax else None
         if self.relax:
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
-                duals = warm_start.multipliers if (self.warm_duals and warm_start is not None and result is None) else None
+                duals = (
+                    warm_start.multipliers if (self.warm_duals and warm_start is not None and result is None) else None
+                )
                 specs = phases_from_arcs(arcs, self.segments, model, seed)
                 if result is None and warm_start is not None and _same_layout_within_one(specs, warm_start, settings):
                     # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
-                    specs = [PhaseSpec(p.kind, np.asarray(p.mesh, dtype=float),
-                                       (p.t_end_days - p.t_start_days) / CANONICAL.time_days) for p in warm_start.phases]
+                    specs = [
+                        PhaseSpec(
+                            p.kind,
+                            np.asarray(p.mesh, dtype=float),
+                            (p.t_end_days - p.t_start_days) / CANONICAL.time_days,
+                        )
+                        for p in warm_start.phases
+                    ]
                 result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals)
                 simplified = simplify_arcs(result)
                 if len(simplified) == len(result.phases):
@@ -321,18 +394,21 @@ class _Run:
         assert result is not None  # a relaxed or phased solve ran
         if settings.mesh_spacing == "sundman":  # re-space the mesh on the solved trajectory, once
             seed = guess_from_result(result)
-            specs = [PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
-                     for p in result.phases]
+            specs = [
+                PhaseSpec(p.kind, phase_mesh(model, seed, p.t_start, p.t_start + p.duration, len(p.mesh)), p.duration)
+                for p in result.phases
+            ]
             spaced = self.nlp(specs, seed, warm=True, warm_mode="warm", capped=False)
             before, after = (sum(p.duration for p in r.phases) for r in (result, spaced))
-            if after <= before * (1.0 + RESPACE_BASIN_LOSS):  # else the re-spaced solve left the basin: keep it unspaced
+            if after <= before * (
+                1.0 + RESPACE_BASIN_LOSS
+            ):  # else the re-spaced solve left the basin: keep it unspaced
                 result = spaced
         if settings.mesh_tol > 0:
-            result, extra = refine_phases(model, self.transcription, result, self.departure, self.arrival, self.window,
-                                          self.cache)
+            result, extra = refine_phases(
+                model, self.transcription, result, self.departure, self.arrival, self.window, self.cache
+            )
             self.iterations += extra["iterations"]
             self.build_seconds += extra["build_seconds"]
             self.solve_seconds += extra["solve_seconds"]
         return result
-
-

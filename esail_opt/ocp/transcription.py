@@ -112,7 +112,9 @@ class Transcription:
     name: ClassVar[str] = ""
     title: ClassVar[str] = ""  # the name a figure or table prints
     states_per_segment: ClassVar[int] = 1  # state columns a segment adds
-    node_side: ClassVar[Literal["left", "right"]] = "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
+    node_side: ClassVar[Literal["left", "right"]] = (
+        "right"  # "right": a node belongs to the segment it starts; "left": the one it ends
+    )
 
     def __init__(self, degree: int = 3):
         """``degree``: the collocation points per segment, for the transcriptions that take one."""
@@ -140,8 +142,9 @@ class Transcription:
         """Weights of one segment's control points at local time s in [0, 1] (numbers, arrays or CasADi symbols)."""
         raise NotImplementedError
 
-    def transcribe(self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str,
-                   mesh_symbols=None, extra=()) -> PhaseVariables:
+    def transcribe(
+        self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str, mesh_symbols=None, extra=()
+    ) -> PhaseVariables:
         """Variables and defects of one phase; ``mesh_symbols`` (n,) stand for the fractions in the defects when
         given (the numeric ``mesh`` still places the points), ``extra`` are further inputs of ``f`` shared by every point."""
         raise NotImplementedError
@@ -153,7 +156,9 @@ class HermiteSimpson(Transcription):
     name = "hermite_simpson"
     title = "Hermite-Simpson"
     states_per_segment = 1
-    node_side: ClassVar[Literal["left", "right"]] = "right"  # the interpolant is continuous at a node: either segment gives the same control
+    node_side: ClassVar[Literal["left", "right"]] = (
+        "right"  # the interpolant is continuous at a node: either segment gives the same control
+    )
 
     @property
     def order(self) -> float:
@@ -190,7 +195,9 @@ class Radau(Transcription):
 
     name = "radau"
     title = "Radau"
-    node_side: ClassVar[Literal["left", "right"]] = "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
+    node_side: ClassVar[Literal["left", "right"]] = (
+        "left"  # a segment's last Radau point is its end node: the node belongs to the segment it ends
+    )
 
     def __init__(self, degree: int = 3):
         self.degree = degree
@@ -238,8 +245,8 @@ class Radau(Transcription):
         fractions = mesh if mesh_symbols is None else mesh_symbols
         defects = []
         for k in range(n):
-            xk = x[:, k * d: k * d + d + 1]
-            defects.append(ca.mtimes(xk, dmat) - duration * fractions[k] * f_col[:, k * d: (k + 1) * d])
+            xk = x[:, k * d : k * d + d + 1]
+            defects.append(ca.mtimes(xk, dmat) - duration * fractions[k] * f_col[:, k * d : (k + 1) * d])
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(ca.horzcat(*defects)))
 
 
@@ -255,6 +262,8 @@ def make_transcription(name: str, radau_degree: int = 3) -> Transcription:
     return cls(radau_degree)
 
 
-def interpolate_controls(transcription: Transcription, mesh: np.ndarray, controls: np.ndarray, tau: np.ndarray) -> np.ndarray:
+def interpolate_controls(
+    transcription: Transcription, mesh: np.ndarray, controls: np.ndarray, tau: np.ndarray
+) -> np.ndarray:
     """Controls (nu, len(tau)) at normalized times ``tau``, by the transcription's own interpolant."""
     return transcription.grid(mesh).interpolate_controls(controls, tau)

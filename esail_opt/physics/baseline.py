@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from esail_opt.physics import coned_sail as cs
+from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor
 from esail_opt.physics.thrust_law import SailDesign, sigma_design_kg_m_s
 from esail_opt.units import AU_M
-from esail_opt.physics.solar_wind import SolarWind, physical_acceleration_factor
 
 DESIGN_WIND = SolarWind(density_m3=3.4e6, speed_m_s=421.0e3, electron_temperature_ev=12.15)
 DESIGN_ACCELERATION_M_S2 = 0.5e-3
@@ -47,15 +47,17 @@ def baseline_rows() -> list[BaselineRow]:
         d = baseline_design(v0)
         f = d.thrust_per_length_n_m(w.density_m3, w.speed_m_s, w.electron_temperature_ev)
         factor = physical_acceleration_factor(1.5 * AU_M, d, w)
-        rows.append(BaselineRow(
-            max_voltage_kv=v0 / 1e3,
-            payload_fraction=d.payload_fraction,
-            thrust_per_length_mn_km=f * 1e6,
-            tether_mass_g_km=d.tether_mass_per_length_kg_m * 1e6,
-            power_unit_mass_g_km=d.power_mass_per_length_kg_m * 1e6,
-            acceleration_mm_s2=d.acceleration_m_s2(w.density_m3, w.speed_m_s, w.electron_temperature_ev) * 1e3,
-            radial_exponent_1p5au=float(-np.log(factor) / np.log(1.5)),
-        ))
+        rows.append(
+            BaselineRow(
+                max_voltage_kv=v0 / 1e3,
+                payload_fraction=d.payload_fraction,
+                thrust_per_length_mn_km=f * 1e6,
+                tether_mass_g_km=d.tether_mass_per_length_kg_m * 1e6,
+                power_unit_mass_g_km=d.power_mass_per_length_kg_m * 1e6,
+                acceleration_mm_s2=d.acceleration_m_s2(w.density_m3, w.speed_m_s, w.electron_temperature_ev) * 1e3,
+                radial_exponent_1p5au=float(-np.log(factor) / np.log(1.5)),
+            )
+        )
     return rows
 
 

@@ -49,6 +49,7 @@ def wind_in_sail_frame(alpha_rad, speed=1.0, branch: int = 1):
 
 # --- Eqs. (33) and (36): angular densities to second order in u_s --------------------------------
 
+
 def modulation(phi, amplitude, branch: int = 1):
     """Tether voltage modulation g(phi) = 1 - a (1 + s cos phi), Eq. (37)."""
     return 1.0 - amplitude * (1.0 + branch * bk.cos(phi))
@@ -79,6 +80,7 @@ def angular_torque_density(phi, g, v_x, v_z, u_s, xi=1.0, length=1.0):
 
 
 # --- closed-form azimuthal integrals of Eqs. (33), (36) with the modulation of Eq. (37) ------------
+
 
 def torque_free_amplitude_over_sin(cos_alpha, sin_alpha, u_s):
     """a / sin(alpha) of the torque-free modulation, smooth at alpha = 0 (see below)."""
@@ -154,6 +156,7 @@ def planar_thrust_angle_rad(alpha_rad):
 
 
 # --- numerical model without the small-u_s expansion ---------------------------------------------
+
 
 def tip_distance_for_root_tangent(u_s: float, length: float = 1.0) -> float:
     """rho_L of the shape u = u_s (1 - rho/rho_L) (Eq. 17) with exact arc length L (Eq. 14)."""

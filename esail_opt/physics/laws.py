@@ -70,18 +70,27 @@ class LawInfo:
             raise ValueError(f"law {self.name!r}: {self.law_class.__name__} lacks the fields {sorted(needed - fields)}")
         unknown = set(self.navigation) - set(NAVIGATION_MODES)
         if unknown:
-            raise ValueError(f"law {self.name!r}: navigation modes {sorted(unknown)}; allowed: {', '.join(NAVIGATION_MODES)}")
+            raise ValueError(
+                f"law {self.name!r}: navigation modes {sorted(unknown)}; allowed: {', '.join(NAVIGATION_MODES)}"
+            )
 
     @property
     def is_thrust_vector(self) -> bool:
         return self.control == THRUST_VECTOR
 
-    def build(self, characteristic_acceleration_m_s2: float, radial_exponent: float, max_cone_angle_rad: float,
-              parameters: dict | None = None):
+    def build(
+        self,
+        characteristic_acceleration_m_s2: float,
+        radial_exponent: float,
+        max_cone_angle_rad: float,
+        parameters: dict | None = None,
+    ):
         """The law with these values (``parameters``: its own, by key; absent ones take their defaults)."""
         kwargs = {p.key: p.default for p in self.parameters}
         kwargs.update(parameters or {})
-        kwargs.update(characteristic_acceleration_m_s2=characteristic_acceleration_m_s2, radial_exponent=radial_exponent)
+        kwargs.update(
+            characteristic_acceleration_m_s2=characteristic_acceleration_m_s2, radial_exponent=radial_exponent
+        )
         if self.is_thrust_vector:
             kwargs["max_cone_angle_rad"] = max_cone_angle_rad
         return self.law_class(**kwargs)
@@ -120,21 +129,61 @@ def info_of(law) -> LawInfo:
     raise KeyError(f"{type(law).__name__} is not a registered thrust law; registered: {', '.join(LAWS)}")
 
 
-register_law(LawInfo(
-    "cone", ConeModel, THRUST_VECTOR, "thrust of magnitude a_c (r0/r)^k along any direction within max_cone_angle "
-    "of the Sun line", "Mengali, Quarta & Janhunen (2008), as used by Toivanen & Janhunen (2009)", guidance=True))
-register_law(LawInfo(
-    "flat", FlatSail, SAIL_NORMAL, "flat sail, F = 1/2 N L sigma u [r + (r . n) n] (attitude: the sail normal)",
-    "Bassetto, Mengali & Quarta (2019), Eq. (7)", guidance=True))
-register_law(LawInfo(
-    "shaped", ShapedSail, SAIL_NORMAL, "axisymmetric shaped sail with shape coefficients P and M",
-    "Bassetto, Mengali & Quarta (2019), Eqs. (2)-(3)",
-    (LawParameter("p_coefficient", "shape coefficient P of the thrust (1: flat)", 1.0, 0.0, 1.0),
-     LawParameter("m_coefficient", "shape coefficient M of the torque (0: flat)", 0.0, 0.0, 1.0)), guidance=True))
-register_law(LawInfo(
-    "coned", ConedSail, SAIL_NORMAL, "coned sail with torque-free voltage modulation",
-    "Toivanen & Janhunen (2017), Eqs. (22)-(24), (33), (37)-(38)",
-    (LawParameter("force_ratio_k", "force ratio k of Eq. (22) at 1 au and full voltage", 0.1, 0.0, 1.0),), guidance=True))
+register_law(
+    LawInfo(
+        "cone",
+        ConeModel,
+        THRUST_VECTOR,
+        "thrust of magnitude a_c (r0/r)^k along any direction within max_cone_angle of the Sun line",
+        "Mengali, Quarta & Janhunen (2008), as used by Toivanen & Janhunen (2009)",
+        guidance=True,
+    )
+)
+register_law(
+    LawInfo(
+        "flat",
+        FlatSail,
+        SAIL_NORMAL,
+        "flat sail, F = 1/2 N L sigma u [r + (r . n) n] (attitude: the sail normal)",
+        "Bassetto, Mengali & Quarta (2019), Eq. (7)",
+        guidance=True,
+    )
+)
+register_law(
+    LawInfo(
+        "shaped",
+        ShapedSail,
+        SAIL_NORMAL,
+        "axisymmetric shaped sail with shape coefficients P and M",
+        "Bassetto, Mengali & Quarta (2019), Eqs. (2)-(3)",
+        (
+            LawParameter("p_coefficient", "shape coefficient P of the thrust (1: flat)", 1.0, 0.0, 1.0),
+            LawParameter("m_coefficient", "shape coefficient M of the torque (0: flat)", 0.0, 0.0, 1.0),
+        ),
+        guidance=True,
+    )
+)
+register_law(
+    LawInfo(
+        "coned",
+        ConedSail,
+        SAIL_NORMAL,
+        "coned sail with torque-free voltage modulation",
+        "Toivanen & Janhunen (2017), Eqs. (22)-(24), (33), (37)-(38)",
+        (LawParameter("force_ratio_k", "force ratio k of Eq. (22) at 1 au and full voltage", 0.1, 0.0, 1.0),),
+        guidance=True,
+    )
+)
 
-__all__ = ["CONTROLS", "LAWS", "NAVIGATION_MODES", "SAIL_NORMAL", "THRUST_VECTOR", "LawInfo", "LawParameter",
-           "info_of", "law_info", "register_law"]
+__all__ = [
+    "CONTROLS",
+    "LAWS",
+    "NAVIGATION_MODES",
+    "SAIL_NORMAL",
+    "THRUST_VECTOR",
+    "LawInfo",
+    "LawParameter",
+    "info_of",
+    "law_info",
+    "register_law",
+]

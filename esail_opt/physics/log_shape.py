@@ -17,7 +17,13 @@ from scipy.optimize import brentq
 from esail_opt.backend import check_range
 from esail_opt.errors import PhysicalRangeError
 
-__all__ = ["log_shape_reference_length", "log_shape", "shape_coefficients", "tip_distance_for_length", "spin_rate_window"]
+__all__ = [
+    "log_shape_reference_length",
+    "log_shape",
+    "shape_coefficients",
+    "tip_distance_for_length",
+    "spin_rate_window",
+]
 
 
 def _check_log_inputs(sigma, wind_speed, linear_density, spin_rate=None) -> None:
@@ -28,8 +34,7 @@ def _check_log_inputs(sigma, wind_speed, linear_density, spin_rate=None) -> None
         check_range("spin_rate", spin_rate, 0.0, low_inclusive=False, unit="rad/s")
 
 
-def log_shape_reference_length(sigma: float, wind_speed: float, linear_density: float,
-                               spin_rate: float) -> float:
+def log_shape_reference_length(sigma: float, wind_speed: float, linear_density: float, spin_rate: float) -> float:
     """Reference length ``b = 2 sigma u / (rho omega^2)`` of the log shape, m (Eq. 11)."""
     _check_log_inputs(sigma, wind_speed, linear_density, spin_rate)
     return 2.0 * sigma * wind_speed / (linear_density * spin_rate**2)
@@ -95,8 +100,9 @@ def shape_coefficients(x_t: float, b: float) -> tuple[float, float, float]:
     return length, p, m
 
 
-def tip_distance_for_length(length_m: float, sigma: float, wind_speed: float,
-                            linear_density: float, spin_rate: float) -> float:
+def tip_distance_for_length(
+    length_m: float, sigma: float, wind_speed: float, linear_density: float, spin_rate: float
+) -> float:
     """Tip distance x_t of a log-shaped tether of arc length L, solving Eq. (1) for x_t.
 
     Raises
@@ -114,12 +120,20 @@ def tip_distance_for_length(length_m: float, sigma: float, wind_speed: float,
             f"spin_rate = {spin_rate:g} rad/s: needs length_m > b ln 2 = {b * math.log(2.0):g} m"
         )
     # L(x_t) increases from b ln 2 (x_t -> 0) and L(L) >= L, so the root is in (0, L].
-    return brentq(lambda xt: _log_arc_length(xt, b) - length_m, 1e-12 * length_m, length_m,
-                  xtol=1e-12 * length_m, rtol=1e-14)
+    return brentq(
+        lambda xt: _log_arc_length(xt, b) - length_m, 1e-12 * length_m, length_m, xtol=1e-12 * length_m, rtol=1e-14
+    )
 
 
-def spin_rate_window(length_m: float, sigma: float, wind_speed: float, linear_density: float,
-                     max_tension_n: float, *, tip_from_shape: bool = True) -> tuple[float, float]:
+def spin_rate_window(
+    length_m: float,
+    sigma: float,
+    wind_speed: float,
+    linear_density: float,
+    max_tension_n: float,
+    *,
+    tip_from_shape: bool = True,
+) -> tuple[float, float]:
     """Allowed spin-rate interval (omega_min, omega_max), rad/s, of Eqs. (9) and (12).
 
     ``omega_min = sqrt(5 sigma u / (rho x_t))`` (Eq. 9) and

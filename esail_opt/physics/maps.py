@@ -120,8 +120,10 @@ def spin_window_vs_tip(
         For inputs out of range, or where the window is empty (omega_min >= omega_max).
     """
     x_t = np.asarray(tip_distance_m, dtype=float)
-    bounds = [ls.spin_rate_window(float(x), sigma, wind_speed, linear_density, max_tension_n,
-                                  tip_from_shape=False) for x in x_t.ravel()]
+    bounds = [
+        ls.spin_rate_window(float(x), sigma, wind_speed, linear_density, max_tension_n, tip_from_shape=False)
+        for x in x_t.ravel()
+    ]
     w = np.array(bounds, dtype=float).reshape(x_t.shape + (2,))
     return w[..., 0], w[..., 1]
 

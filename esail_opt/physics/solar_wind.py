@@ -34,7 +34,9 @@ class SolarWind:
     def __post_init__(self) -> None:
         bk.check_range("density_m3", self.density_m3, 0.0, None, low_inclusive=False, unit="m^-3")
         bk.check_range("speed_m_s", self.speed_m_s, 0.0, None, low_inclusive=False, unit="m/s")
-        bk.check_range("electron_temperature_ev", self.electron_temperature_ev, 0.0, None, low_inclusive=False, unit="eV")
+        bk.check_range(
+            "electron_temperature_ev", self.electron_temperature_ev, 0.0, None, low_inclusive=False, unit="eV"
+        )
 
     def at_distance(self, r_m, r0_m: float = AU_M) -> tuple:
         """The wind at Sun distance ``r_m`` when ``self`` holds at ``r0_m``: (n, v, T_e).
@@ -79,6 +81,9 @@ def physical_acceleration_factor(r_m, design, wind: SolarWind = SolarWind(), r0_
     f = thrust_per_length_n_m(power_limited_voltage_v(design.max_voltage_v, n0, n), n, v, te, design.radius_m)
     f0 = thrust_per_length_n_m(
         power_limited_voltage_v(design.max_voltage_v, design.reference_density_m3, wind.density_m3),
-        wind.density_m3, wind.speed_m_s, wind.electron_temperature_ev, design.radius_m,
+        wind.density_m3,
+        wind.speed_m_s,
+        wind.electron_temperature_ev,
+        design.radius_m,
     )
     return f / f0

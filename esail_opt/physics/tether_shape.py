@@ -40,8 +40,28 @@ _HALF_PI = 0.5 * math.pi
 # spin, light remote unit): there the tether direction relaxes on a short length scale.
 _ODE_METHOD = "LSODA"
 # Trial tip distances rho_L / L, scanned downward to bracket the shooting root.
-_RHO_TIP_SCAN = (0.999, 0.99, 0.97, 0.94, 0.9, 0.85, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.1,
-                 0.05, 0.02, 0.01, 0.005, 0.002, 0.001)
+_RHO_TIP_SCAN = (
+    0.999,
+    0.99,
+    0.97,
+    0.94,
+    0.9,
+    0.85,
+    0.8,
+    0.7,
+    0.6,
+    0.5,
+    0.4,
+    0.3,
+    0.2,
+    0.1,
+    0.05,
+    0.02,
+    0.01,
+    0.005,
+    0.002,
+    0.001,
+)
 
 
 @dataclass(frozen=True)
@@ -79,12 +99,14 @@ class TetherShape:
     root_tangent: float
 
 
-def _check_tether_inputs(length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m,
-                         remote_unit_mass_kg, spin_rate_rad_s) -> None:
+def _check_tether_inputs(
+    length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m, remote_unit_mass_kg, spin_rate_rad_s
+) -> None:
     check_range("length_m", length_m, 0.0, low_inclusive=False, unit="m")
     check_range("force_per_length_n_m", force_per_length_n_m, 0.0, unit="N/m")
-    check_range("sail_angle_rad", sail_angle_rad, -_HALF_PI, _HALF_PI,
-                low_inclusive=False, high_inclusive=False, unit="rad")
+    check_range(
+        "sail_angle_rad", sail_angle_rad, -_HALF_PI, _HALF_PI, low_inclusive=False, high_inclusive=False, unit="rad"
+    )
     check_range("linear_density_kg_m", linear_density_kg_m, 0.0, low_inclusive=False, unit="kg/m")
     check_range("remote_unit_mass_kg", remote_unit_mass_kg, 0.0, unit="kg")
     check_range("spin_rate_rad_s", spin_rate_rad_s, 0.0, low_inclusive=False, unit="rad/s")
@@ -145,9 +167,17 @@ class _TipToRootModel:
 
         crosses_axis.terminal = folds.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event attributes
         crosses_axis.direction = folds.direction = -1.0  # type: ignore[attr-defined]
-        return solve_ivp(self.rhs, (0.0, self.length), y0, method=_ODE_METHOD, t_eval=s_eval,
-                         rtol=1e-11, atol=atol, args=(gamma_tip,),
-                         events=(crosses_axis, folds) if stop_events else None)
+        return solve_ivp(
+            self.rhs,
+            (0.0, self.length),
+            y0,
+            method=_ODE_METHOD,
+            t_eval=s_eval,
+            rtol=1e-11,
+            atol=atol,
+            args=(gamma_tip,),
+            events=(crosses_axis, folds) if stop_events else None,
+        )
 
     def root_residual(self, rho_tip: float) -> float:
         """Signed miss of the root (zero when Eq. 14 holds).
@@ -215,12 +245,18 @@ def solve_tether_shape(
         For inputs out of range, or when no stretched solution exists: the spin is too slow for
         the wind, so that no rho_L brings the root onto the axis without the tether folding.
     """
-    _check_tether_inputs(length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m,
-                         remote_unit_mass_kg, spin_rate_rad_s)
+    _check_tether_inputs(
+        length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m, remote_unit_mass_kg, spin_rate_rad_s
+    )
     check_range("n_points", n_points, 2)
-    model = _TipToRootModel(float(length_m), float(force_per_length_n_m), float(sail_angle_rad),
-                            float(linear_density_kg_m), float(remote_unit_mass_kg),
-                            float(spin_rate_rad_s))
+    model = _TipToRootModel(
+        float(length_m),
+        float(force_per_length_n_m),
+        float(sail_angle_rad),
+        float(linear_density_kg_m),
+        float(remote_unit_mass_kg),
+        float(spin_rate_rad_s),
+    )
     L = model.length
     folded_msg = (
         f"no stretched tether shape for spin_rate_rad_s = {spin_rate_rad_s:g} rad/s "
@@ -253,9 +289,16 @@ def solve_tether_shape(
     with np.errstate(invalid="ignore"):
         tangent = f_z / t_rho  # Eq. (4)
     tangent[tension == 0.0] = math.tan(model.gamma_at_zero_tension(rho_tip))  # tip, m_ru = 0
-    return TetherShape(rho_m=rho, z_m=z, tangent=tangent, tension_n=tension,
-                       arc_length_m=L - s[::-1], rho_tip_m=float(rho[-1]),
-                       root_tension_n=float(tension[0]), root_tangent=float(tangent[0]))
+    return TetherShape(
+        rho_m=rho,
+        z_m=z,
+        tangent=tangent,
+        tension_n=tension,
+        arc_length_m=L - s[::-1],
+        rho_tip_m=float(rho[-1]),
+        root_tension_n=float(tension[0]),
+        root_tangent=float(tangent[0]),
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -274,8 +317,7 @@ def force_ratio(
 
     ``k = 2 xi v / ((m_mt + 2 m_ru) omega^2)`` with the main tether mass ``m_mt = mu L``.
     """
-    _check_tether_inputs(length_m, force_per_length_n_m, 0.0, linear_density_kg_m,
-                         remote_unit_mass_kg, spin_rate_rad_s)
+    _check_tether_inputs(length_m, force_per_length_n_m, 0.0, linear_density_kg_m, remote_unit_mass_kg, spin_rate_rad_s)
     m_mt = linear_density_kg_m * length_m
     return 2.0 * force_per_length_n_m / ((m_mt + 2.0 * remote_unit_mass_kg) * spin_rate_rad_s**2)
 
@@ -300,11 +342,11 @@ def analytic_tether_shape(
 
     Parameters and return value as for :func:`solve_tether_shape`; samples are uniform in rho.
     """
-    _check_tether_inputs(length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m,
-                         remote_unit_mass_kg, spin_rate_rad_s)
+    _check_tether_inputs(
+        length_m, force_per_length_n_m, sail_angle_rad, linear_density_kg_m, remote_unit_mass_kg, spin_rate_rad_s
+    )
     check_range("n_points", n_points, 2)
-    k = force_ratio(length_m, force_per_length_n_m, linear_density_kg_m, remote_unit_mass_kg,
-                    spin_rate_rad_s)
+    k = force_ratio(length_m, force_per_length_n_m, linear_density_kg_m, remote_unit_mass_kg, spin_rate_rad_s)
     s_a, c_a = math.sin(sail_angle_rad), math.cos(sail_angle_rad)
     if 2.0 + k * s_a <= 0.0:
         raise PhysicalRangeError(
@@ -322,14 +364,22 @@ def analytic_tether_shape(
 
     arc = rho_l / u0 * (prim(u0) - prim(u)) if u0 > 0.0 else rho.copy()  # Eq. (5) integrated
     omega2 = spin_rate_rad_s**2
-    g = (linear_density_kg_m * omega2 * 0.5 * (rho_l**2 - rho**2)
-         + remote_unit_mass_kg * omega2 * rho_l)  # Eq. (6), sqrt(1+u^2) ~ 1
+    g = (
+        linear_density_kg_m * omega2 * 0.5 * (rho_l**2 - rho**2) + remote_unit_mass_kg * omega2 * rho_l
+    )  # Eq. (6), sqrt(1+u^2) ~ 1
     # Eq. (11) to first order in u: -xi v cos(alpha) int_rho^rho_L u
     f_rho = -force_per_length_n_m * c_a * u0 * (rho_l - rho) ** 2 / (2.0 * rho_l)
     tension = (g + f_rho) * np.sqrt(1.0 + u * u)
-    return TetherShape(rho_m=rho, z_m=z, tangent=u, tension_n=tension, arc_length_m=arc,
-                       rho_tip_m=float(rho_l), root_tension_n=float(tension[0]),
-                       root_tangent=float(u0))
+    return TetherShape(
+        rho_m=rho,
+        z_m=z,
+        tangent=u,
+        tension_n=tension,
+        arc_length_m=arc,
+        rho_tip_m=float(rho_l),
+        root_tension_n=float(tension[0]),
+        root_tangent=float(u0),
+    )
 
 
 def sail_coning_tangent(k: float, alpha_rad: float, method: str = "average") -> float:
@@ -348,14 +398,11 @@ def sail_coning_tangent(k: float, alpha_rad: float, method: str = "average") -> 
         ``u_s = k cos(alpha)`` (Eq. 24).
     """
     check_range("k", k, 0.0)
-    check_range("alpha_rad", alpha_rad, -_HALF_PI, _HALF_PI, low_inclusive=False,
-                high_inclusive=False, unit="rad")
+    check_range("alpha_rad", alpha_rad, -_HALF_PI, _HALF_PI, low_inclusive=False, high_inclusive=False, unit="rad")
     if method == "average":
         s_a = math.sin(alpha_rad)
         if k * abs(s_a) >= 2.0:
-            raise PhysicalRangeError(
-                f"k = {k:g} with alpha_rad = {alpha_rad:g}: Eq. (23) needs k |sin(alpha)| < 2"
-            )
+            raise PhysicalRangeError(f"k = {k:g} with alpha_rad = {alpha_rad:g}: Eq. (23) needs k |sin(alpha)| < 2")
         return 4.0 * k * math.cos(alpha_rad) / (4.0 - (k * s_a) ** 2)
     if method == "effective":
         return k * math.cos(alpha_rad)

@@ -35,9 +35,7 @@ THRUST_COEFFICIENT = 6.18
 def _check_wind(density_m3, speed_m_s, electron_temperature_ev) -> None:
     bk.check_range("density_m3", density_m3, 0.0, None, low_inclusive=False, unit="m^-3")
     bk.check_range("speed_m_s", speed_m_s, 0.0, None, low_inclusive=False, unit="m/s")
-    bk.check_range(
-        "electron_temperature_ev", electron_temperature_ev, 0.0, None, low_inclusive=False, unit="eV"
-    )
+    bk.check_range("electron_temperature_ev", electron_temperature_ev, 0.0, None, low_inclusive=False, unit="eV")
 
 
 def effective_radius_m(wire_radius_m, tether_width_m, kind: EffectiveRadius = "two_line"):
@@ -95,8 +93,8 @@ def thrust_per_length_n_m(
     te_j = electron_temperature_ev * EV_J
     ion_energy_ratio = PROTON_MASS_KG * speed_m_s**2 / (ELEMENTARY_CHARGE_C * voltage_v)
     log_term = bk.log(2.0 * debye_length_m(density_m3, electron_temperature_ev) / effective_radius)
-    numerator = THRUST_COEFFICIENT * PROTON_MASS_KG * speed_m_s**2 * bk.sqrt(
-        density_m3 * VACUUM_PERMITTIVITY_F_M * te_j
+    numerator = (
+        THRUST_COEFFICIENT * PROTON_MASS_KG * speed_m_s**2 * bk.sqrt(density_m3 * VACUUM_PERMITTIVITY_F_M * te_j)
     )
     return numerator / (ELEMENTARY_CHARGE_C * bk.sqrt(bk.exp(ion_energy_ratio * log_term) - 1.0))
 
@@ -121,7 +119,10 @@ def oml_current_per_length_a_m(voltage_v, density_m3, wire_radius_m):
     bk.check_range("density_m3", density_m3, 0.0, None, unit="m^-3")
     bk.check_range("wire_radius_m", wire_radius_m, 0.0, None, low_inclusive=False, unit="m")
     return (
-        2.0 * wire_radius_m * ELEMENTARY_CHARGE_C * density_m3
+        2.0
+        * wire_radius_m
+        * ELEMENTARY_CHARGE_C
+        * density_m3
         * bk.sqrt(2.0 * ELEMENTARY_CHARGE_C * voltage_v / ELECTRON_MASS_KG)
     )
 
@@ -176,11 +177,17 @@ def sigma_design_kg_m_s(voltage_v, density_m3=5.0e6, wind_potential_v=1.0e3):
     bk.check_range("wind_potential_v", wind_potential_v, 0.0, None, unit="V")
     if not bk.is_symbolic(voltage_v, wind_potential_v):
         bk.check_range(
-            "voltage_v - wind_potential_v", voltage_v - wind_potential_v, 0.0, None,
-            low_inclusive=False, unit="V",
+            "voltage_v - wind_potential_v",
+            voltage_v - wind_potential_v,
+            0.0,
+            None,
+            low_inclusive=False,
+            unit="V",
         )
-    return 0.18 * bk.fmax(0.0, voltage_v - wind_potential_v) * bk.sqrt(
-        VACUUM_PERMITTIVITY_F_M * PROTON_MASS_KG * density_m3
+    return (
+        0.18
+        * bk.fmax(0.0, voltage_v - wind_potential_v)
+        * bk.sqrt(VACUUM_PERMITTIVITY_F_M * PROTON_MASS_KG * density_m3)
     )
 
 
@@ -222,8 +229,11 @@ class SailDesign:
     @property
     def power_mass_per_length_kg_m(self) -> float:
         return power_unit_mass_per_length_kg_m(
-            self.max_voltage_v, self.reference_density_m3, self.wire_radius_m,
-            self.mass_to_power_kg_w, self.multiline_factor,
+            self.max_voltage_v,
+            self.reference_density_m3,
+            self.wire_radius_m,
+            self.mass_to_power_kg_w,
+            self.multiline_factor,
         )
 
     def voltage_v(self, density_m3, throttle=1.0):
@@ -240,7 +250,9 @@ class SailDesign:
         """Acceleration at normal incidence (m/s^2), Eq. (2), for a given solar wind."""
         return acceleration_m_s2(
             self.thrust_per_length_n_m(density_m3, speed_m_s, electron_temperature_ev, throttle),
-            self.power_mass_per_length_kg_m, self.tether_mass_per_length_kg_m, self.payload_fraction,
+            self.power_mass_per_length_kg_m,
+            self.tether_mass_per_length_kg_m,
+            self.payload_fraction,
         )
 
     def with_payload_for(
@@ -252,6 +264,7 @@ class SailDesign:
         eta = payload_fraction_for_acceleration(
             target_acceleration_m_s2,
             self.thrust_per_length_n_m(density_m3, speed_m_s, electron_temperature_ev),
-            self.power_mass_per_length_kg_m, self.tether_mass_per_length_kg_m,
+            self.power_mass_per_length_kg_m,
+            self.tether_mass_per_length_kg_m,
         )
         return replace(self, payload_fraction=float(eta))

@@ -27,8 +27,8 @@ from esail_opt import backend as bk
 from esail_opt.physics import coned_sail as cs
 from esail_opt.physics.attitude_frames import radial_unit_rtn
 from esail_opt.physics.shaped_sail import shaped_sail_thrust, shaped_sail_torque
-from esail_opt.units import AU_M
 from esail_opt.physics.solar_wind import power_law_factor
+from esail_opt.units import AU_M
 
 # Smoothing of sqrt(1 - c^2) at the Sun-facing attitude, so that derivatives stay finite.
 _SIN_EPS = 1e-14
@@ -65,7 +65,11 @@ class ConeModel:
     def magnitude_m_s2(self, throttle, r_m):
         """Acceleration magnitude throttle a_c (r0/r)^k (m/s^2)."""
         _check_inputs(throttle, r_m)
-        return throttle * self.characteristic_acceleration_m_s2 * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
+        return (
+            throttle
+            * self.characteristic_acceleration_m_s2
+            * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
+        )
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         return bk.scale(self.magnitude_m_s2(throttle, r_m), attitude_rtn)
@@ -91,14 +95,20 @@ class ShapedSail:
 
     def _scale(self, throttle, r_m):
         _check_inputs(throttle, r_m)
-        return throttle * self.characteristic_acceleration_m_s2 * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
+        return (
+            throttle
+            * self.characteristic_acceleration_m_s2
+            * power_law_factor(r_m, self.radial_exponent, self.reference_distance_m)
+        )
 
     def acceleration_rtn(self, attitude_rtn, throttle, r_m):
         return shaped_sail_thrust(self._scale(throttle, r_m), self.p_coefficient, radial_unit_rtn(), attitude_rtn)
 
     def torque_per_mass_rtn(self, attitude_rtn, throttle, r_m, length_m):
         """Propulsive torque divided by the spacecraft mass (N m / kg = m^2/s^2), Eq. (3)."""
-        return shaped_sail_torque(self._scale(throttle, r_m), length_m, self.m_coefficient, radial_unit_rtn(), attitude_rtn)
+        return shaped_sail_torque(
+            self._scale(throttle, r_m), length_m, self.m_coefficient, radial_unit_rtn(), attitude_rtn
+        )
 
 
 @dataclass(frozen=True)

@@ -10,14 +10,46 @@ Agg itself), so that importing this package in a notebook keeps inline figures w
 """
 
 from esail_opt.plots.attitude import attitude_figures, heliostationary_figure
-from esail_opt.plots.navigation import build_ensemble_figure, build_replay_figure, ensemble_figure, replay_deviation, replay_figure
+from esail_opt.plots.navigation import (
+    build_ensemble_figure,
+    build_replay_figure,
+    ensemble_figure,
+    replay_deviation,
+    replay_figure,
+)
+from esail_opt.plots.physics import (
+    acceleration_profiles,
+    build_acceleration_profiles,
+    build_thrust_vectoring,
+    physics_figures,
+    thrust_vectoring,
+)
 from esail_opt.plots.sweep import build_launch_window_figure, build_sweep_figure, sweep_figures
-from esail_opt.plots.physics import acceleration_profiles, build_acceleration_profiles, build_thrust_vectoring, physics_figures, thrust_vectoring
-from esail_opt.plots.transfer import build_controls_figure, build_sun_distance_figure, build_trajectory_figure, solution_figures
+from esail_opt.plots.transfer import (
+    build_controls_figure,
+    build_sun_distance_figure,
+    build_trajectory_figure,
+    solution_figures,
+)
 
 __all__ = [
-    "attitude_figures", "heliostationary_figure", "build_launch_window_figure", "build_sweep_figure", "sweep_figures",
-    "acceleration_profiles", "build_acceleration_profiles", "build_controls_figure", "build_ensemble_figure",
-    "build_replay_figure", "build_sun_distance_figure", "build_thrust_vectoring", "build_trajectory_figure",
-    "ensemble_figure", "physics_figures", "replay_deviation", "replay_figure", "solution_figures", "thrust_vectoring",
+    "attitude_figures",
+    "heliostationary_figure",
+    "build_launch_window_figure",
+    "build_sweep_figure",
+    "sweep_figures",
+    "acceleration_profiles",
+    "build_acceleration_profiles",
+    "build_controls_figure",
+    "build_ensemble_figure",
+    "build_replay_figure",
+    "build_sun_distance_figure",
+    "build_thrust_vectoring",
+    "build_trajectory_figure",
+    "ensemble_figure",
+    "physics_figures",
+    "replay_deviation",
+    "replay_figure",
+    "solution_figures",
+    "thrust_vectoring",
 ]

@@ -8,8 +8,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from esail_opt.physics.baseline import BASELINE_VOLTAGES_V, DESIGN_ACCELERATION_M_S2, DESIGN_WIND, baseline_design
 from esail_opt.physics import coned_sail as cs
+from esail_opt.physics.baseline import BASELINE_VOLTAGES_V, DESIGN_ACCELERATION_M_S2, DESIGN_WIND, baseline_design
 from esail_opt.plots.style import (
     save_figure,
 )
@@ -32,7 +32,9 @@ def build_acceleration_profiles() -> Figure:
     for v0 in BASELINE_VOLTAGES_V:
         d = baseline_design(v0)
         label = rf"$V_0$ = {v0 / 1e3:.0f} kV ($\eta$ = {d.payload_fraction:.3f})"
-        axes[0].plot(density / 1e6, 1e3 * d.acceleration_m_s2(density, w.speed_m_s, w.electron_temperature_ev), label=label)
+        axes[0].plot(
+            density / 1e6, 1e3 * d.acceleration_m_s2(density, w.speed_m_s, w.electron_temperature_ev), label=label
+        )
         axes[1].plot(speed / 1e3, 1e3 * d.acceleration_m_s2(w.density_m3, speed, w.electron_temperature_ev))
         axes[2].plot(temperature, 1e3 * d.acceleration_m_s2(w.density_m3, w.speed_m_s, temperature))
     refs = (w.density_m3 / 1e6, w.speed_m_s / 1e3, w.electron_temperature_ev)
@@ -45,13 +47,27 @@ def build_acceleration_profiles() -> Figure:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"acceleration (mm/s$^2$)")
     handles, labels = axes[0].get_legend_handles_labels()
-    axes[2].legend(handles, labels, fontsize=8, title="max tether voltage (payload fraction)", title_fontsize=8,
-                   loc="upper left", bbox_to_anchor=(0.0, 0.9))
-    fig.suptitle("E-sail acceleration in the solar wind, one wind parameter varied at a time (Toivanen & Janhunen 2009, Fig. 4)")
-    fig.text(0.5, 0.015,
-             rf"Each sail is sized for {DESIGN_ACCELERATION_M_S2 * 1e3:g} mm/s$^2$ in the design wind (dashed lines). "
-             r"$\eta$ = payload fraction $m_{pay}/m$ of T&J 2009 Eq. (2): the payload that the tether and power-unit "
-             r"mass for $V_0$ leave.", ha="center", fontsize=8.5)
+    axes[2].legend(
+        handles,
+        labels,
+        fontsize=8,
+        title="max tether voltage (payload fraction)",
+        title_fontsize=8,
+        loc="upper left",
+        bbox_to_anchor=(0.0, 0.9),
+    )
+    fig.suptitle(
+        "E-sail acceleration in the solar wind, one wind parameter varied at a time (Toivanen & Janhunen 2009, Fig. 4)"
+    )
+    fig.text(
+        0.5,
+        0.015,
+        rf"Each sail is sized for {DESIGN_ACCELERATION_M_S2 * 1e3:g} mm/s$^2$ in the design wind (dashed lines). "
+        r"$\eta$ = payload fraction $m_{pay}/m$ of T&J 2009 Eq. (2): the payload that the tether and power-unit "
+        r"mass for $V_0$ leave.",
+        ha="center",
+        fontsize=8.5,
+    )
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     return fig
 
@@ -91,12 +107,17 @@ def build_thrust_vectoring(k_values: tuple = (0.0, 0.1, 0.2, 0.3)) -> Figure:
     axes[0].set_title("direction of thrust", fontsize=10)
     axes[1].set_title("transverse (orbit-changing) thrust", fontsize=10)
     fig.suptitle("Thrust vectoring of the torque-free coned E-sail (Toivanen & Janhunen 2017)")
-    fig.text(0.5, 0.015,
-             r"$k = 2\xi v\,/\,((m_{mt} + 2 m_{ru})\,\omega^2)$: coning parameter of T&J 2017 Eq. (22), the ratio of the "
-             r"E-sail force to the centrifugal force ($\xi v$: thrust per unit tether length, $m_{mt}$: main tether mass, "
-             "\n"
-             r"$m_{ru}$: remote unit mass, $\omega$: spin rate). $N$ tethers of length $L$, solar wind speed $v$; "
-             r"root coning tangent $u_s = -k\cos\alpha$.", ha="center", fontsize=8.5)
+    fig.text(
+        0.5,
+        0.015,
+        r"$k = 2\xi v\,/\,((m_{mt} + 2 m_{ru})\,\omega^2)$: coning parameter of T&J 2017 Eq. (22), the ratio of the "
+        r"E-sail force to the centrifugal force ($\xi v$: thrust per unit tether length, $m_{mt}$: main tether mass, "
+        "\n"
+        r"$m_{ru}$: remote unit mass, $\omega$: spin rate). $N$ tethers of length $L$, solar wind speed $v$; "
+        r"root coning tangent $u_s = -k\cos\alpha$.",
+        ha="center",
+        fontsize=8.5,
+    )
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     return fig
 

@@ -109,8 +109,12 @@ def flight_arrows(ax, xy: np.ndarray, kinds: list[str], count: int = 7) -> None:
         while j < xy.shape[1] - 1 and np.linalg.norm(xy[:, j] - xy[:, i]) < 1e-9:
             j += 1
         color = COAST_COLOR if kinds[i] == "coast" else THRUST_COLOR
-        ax.annotate("", xy=xy[:, j], xytext=xy[:, i],
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=0, mutation_scale=16, shrinkA=0, shrinkB=0))
+        ax.annotate(
+            "",
+            xy=xy[:, j],
+            xytext=xy[:, i],
+            arrowprops=dict(arrowstyle="-|>", color=color, lw=0, mutation_scale=16, shrinkA=0, shrinkB=0),
+        )
 
 
 def arrow_handle() -> Line2D:

@@ -41,7 +41,9 @@ def build_sweep_figure(result) -> Figure:
             ax.plot(x[bad], np.full(bad.sum(), y), "x", color="k", ms=7, label="failed point (see the table)")
         ax.set_xlabel(_label(axis.key))
         ax.set_ylabel("minimum transfer time t$_f$ (days)")
-        ax.set_title(f"{result.problem}: t$_f$ against {axis.key} ({int(np.isfinite(tf).sum())} of {len(rows)} verified)")
+        ax.set_title(
+            f"{result.problem}: t$_f$ against {axis.key} ({int(np.isfinite(tf).sum())} of {len(rows)} verified)"
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         if axis.is_date:
@@ -80,8 +82,15 @@ def build_launch_window_figure(result) -> Figure:
         sc = ax.scatter(dep, arr, c=tf, cmap="viridis_r", s=36, edgecolor="k", linewidth=0.4)
         fig.colorbar(sc, ax=ax, label="time of flight t$_f$ (days)")
         best = rows.index(result.summary()["best"])  # the one best the command line prints too
-        ax.plot(dep[best], arr[best], "*", ms=16, color="tab:red", markeredgecolor="k",
-                label=f"best: depart {rows[best]['departure_date']}, t$_f$ = {tf[best]:.1f} d")
+        ax.plot(
+            dep[best],
+            arr[best],
+            "*",
+            ms=16,
+            color="tab:red",
+            markeredgecolor="k",
+            label=f"best: depart {rows[best]['departure_date']}, t$_f$ = {tf[best]:.1f} d",
+        )
         for days in (300, 500, 700):
             ax.plot(dep, dep + np.timedelta64(days, "D"), ":", color="0.6", lw=0.8)
             ax.annotate(f"{days} d", (dep[-1], dep[-1] + np.timedelta64(days, "D")), fontsize=7, color="0.4")

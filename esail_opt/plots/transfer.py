@@ -8,12 +8,25 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from esail_opt.units import DAY_S
 from esail_opt.plots.style import (
-    ARRIVAL_COLOR, COAST_COLOR, COAST_LABEL, COAST_STYLE, DEPARTURE_COLOR, SUN_COLOR, THRUST_LABEL,
-    THRUST_STYLE, arrow_handle, coast_patch, endpoint_orbit, event_label, flight_arrows, save_figure, shade_coasts,
+    ARRIVAL_COLOR,
+    COAST_COLOR,
+    COAST_LABEL,
+    COAST_STYLE,
+    DEPARTURE_COLOR,
+    SUN_COLOR,
+    THRUST_LABEL,
+    THRUST_STYLE,
+    arrow_handle,
+    coast_patch,
+    endpoint_orbit,
+    event_label,
+    flight_arrows,
+    save_figure,
+    shade_coasts,
     unique_legend,
 )
+from esail_opt.units import DAY_S
 
 
 def build_trajectory_figure(solution) -> Figure:
@@ -46,8 +59,12 @@ def build_trajectory_figure(solution) -> Figure:
     xy, kinds = [], []
     for p in solution.phases:
         x = solution.cartesian(p.states)
-        ax.plot(x[0], x[1], **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
-                label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL)
+        ax.plot(
+            x[0],
+            x[1],
+            **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
+            label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL,
+        )
         xy.append(x[:2])
         kinds.extend([p.kind] * x.shape[1])
     path = np.hstack(xy)
@@ -56,18 +73,48 @@ def build_trajectory_figure(solution) -> Figure:
         from esail_opt.astro.dynamics import CANONICAL
 
         pos = target.state_at(solution.departure_offset_days / CANONICAL.time_days)[:3]  # au
-        ax.plot(pos[0], pos[1], "s", mfc="none", mec=ARRIVAL_COLOR, mew=1.5, ms=8, ls="none",
-                label=f"{target.label()} at departure")
+        ax.plot(
+            pos[0],
+            pos[1],
+            "s",
+            mfc="none",
+            mec=ARRIVAL_COLOR,
+            mew=1.5,
+            ms=8,
+            ls="none",
+            label=f"{target.label()} at departure",
+        )
     flight_arrows(ax, path, kinds)
     ax.plot(0, 0, "o", color=SUN_COLOR, mec="darkorange", ms=12, ls="none", label="Sun")
-    ax.plot(*path[:, 0], "o", color=DEPARTURE_COLOR, mec="k", ms=9, ls="none",
-            label=event_label("departure", 0.0, jd0 if dated else None))
-    ax.plot(*path[:, -1], "s", color=ARRIVAL_COLOR, mec="k", ms=9, ls="none",
-            label=event_label("arrival", solution.tf_days, jd1 if dated else None))
+    ax.plot(
+        *path[:, 0],
+        "o",
+        color=DEPARTURE_COLOR,
+        mec="k",
+        ms=9,
+        ls="none",
+        label=event_label("departure", 0.0, jd0 if dated else None),
+    )
+    ax.plot(
+        *path[:, -1],
+        "s",
+        color=ARRIVAL_COLOR,
+        mec="k",
+        ms=9,
+        ls="none",
+        label=event_label("arrival", solution.tf_days, jd1 if dated else None),
+    )
     for a, b in solution.coast_arcs_days:  # the switching dates, written at the path
         for t in (a, b):
             i = int(np.argmin(np.abs(np.concatenate([ph.state_times_days for ph in solution.phases]) - t)))
-            ax.annotate(f"day {t:.0f}", (float(path[0, i]), float(path[1, i])), xytext=(6, -10), textcoords="offset points", fontsize=7.5, color=COAST_COLOR)
+            ax.annotate(
+                f"day {t:.0f}",
+                (float(path[0, i]), float(path[1, i])),
+                xytext=(6, -10),
+                textcoords="offset points",
+                fontsize=7.5,
+                color=COAST_COLOR,
+            )
     unique_legend(ax, [arrow_handle()], loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8.5, borderaxespad=0.0)
     ax.set_aspect("equal", adjustable="datalim")
     plane = solution.frame != "planar"
@@ -85,11 +132,17 @@ def _out_of_plane_view(ax, solution) -> None:
     """The height above the ecliptic (au) against time, thrust and coast arcs, departure and arrival."""
     for p in solution.phases:
         z = solution.cartesian(p.states)[2]
-        ax.plot(p.state_times_days, z, **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
-                label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL)
+        ax.plot(
+            p.state_times_days,
+            z,
+            **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
+            label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL,
+        )
     first, last = solution.phases[0], solution.phases[-1]
     ax.plot(0.0, solution.cartesian(first.states)[2, 0], "o", color=DEPARTURE_COLOR, mec="k", ms=7, ls="none")
-    ax.plot(solution.tf_days, solution.cartesian(last.states)[2, -1], "s", color=ARRIVAL_COLOR, mec="k", ms=7, ls="none")
+    ax.plot(
+        solution.tf_days, solution.cartesian(last.states)[2, -1], "s", color=ARRIVAL_COLOR, mec="k", ms=7, ls="none"
+    )
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_xlabel("time from departure (days)")
     ax.set_ylabel("z (au), above\nthe ecliptic")
@@ -136,8 +189,9 @@ def control_history(solution, points: int = 800) -> dict:
         sign = np.where(att[1] < 0.0, -1.0, 1.0)  # against the direction of flight: negative
         angle = np.where(norm > 1e-6, sign * np.degrees(np.arctan2(off_sun_line, att[0])), np.nan)
         normal = att[2] if n_att == 3 else np.zeros(att.shape[1])
-        out_of_plane = np.where(norm > 1e-6, np.degrees(np.arcsin(np.clip(normal / np.maximum(norm, 1e-300), -1, 1))),
-                                np.nan)
+        out_of_plane = np.where(
+            norm > 1e-6, np.degrees(np.arcsin(np.clip(normal / np.maximum(norm, 1e-300), -1, 1))), np.nan
+        )
         return np.clip(throttle, 0.0, None), angle, out_of_plane
 
     pts_t, pts_thr, pts_ang, pts_oop = [], [], [], []
@@ -171,8 +225,15 @@ def control_history(solution, points: int = 800) -> dict:
         k = 0
         for p in solution.phases:
             if p.kind == "coast":
-                arcs.append(("coast", np.array([p.t_start_days, p.t_end_days]), np.zeros(2), np.full(2, np.nan),
-                             np.full(2, np.nan)))
+                arcs.append(
+                    (
+                        "coast",
+                        np.array([p.t_start_days, p.t_end_days]),
+                        np.zeros(2),
+                        np.full(2, np.nan),
+                        np.full(2, np.nan),
+                    )
+                )
                 continue
             t = np.concatenate([[p.t_start_days], pts_t[k], [p.t_end_days]])
             held = [np.concatenate([a[k][:1], a[k], a[k][-1:]]) for a in (pts_thr, pts_ang, pts_oop)]
@@ -205,7 +266,9 @@ def build_controls_figure(solution) -> Figure:
     bound = float(solution.problem.sail.max_cone_angle_deg)
     spatial = solution.frame != "planar"
     fig, axes = plt.subplots(3 if spatial else 2, 1, figsize=(9.5, 8.4 if spatial else 6.0), sharex=True)
-    curve = "interpolant (as flown)" if hist["source"] == "interpolant" else "control points, first held to the arc start"
+    curve = (
+        "interpolant (as flown)" if hist["source"] == "interpolant" else "control points, first held to the arc start"
+    )
     for kind, t, thr, ang, oop in hist["arcs"]:
         if kind == "coast":
             axes[0].plot(t, thr, **COAST_STYLE, label=COAST_LABEL + ": throttle 0")
@@ -251,8 +314,14 @@ def build_controls_figure(solution) -> Figure:
     for ax in axes:
         ax.grid(alpha=0.3)
         shade_coasts(ax, solution.coast_arcs_days)
-        unique_legend(ax, [coast_patch()] if solution.coast_arcs_days else [], loc="upper left",
-                       bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
+        unique_legend(
+            ax,
+            [coast_patch()] if solution.coast_arcs_days else [],
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            fontsize=8,
+            borderaxespad=0.0,
+        )
     fig.suptitle(f"{solution.problem.name}: controls ({solution.law} law), 0 to $t_f$ = {solution.tf_days:.1f} days")
     fig.tight_layout()
     return fig
@@ -275,22 +344,37 @@ def build_sun_distance_figure(solution) -> Figure:
     fig, ax = plt.subplots(figsize=(9.5, 3.6))
     for p in solution.phases:
         r = np.linalg.norm(solution.cartesian(p.states)[0:3], axis=0)
-        ax.plot(p.state_times_days, r, **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
-                label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL)
+        ax.plot(
+            p.state_times_days,
+            r,
+            **(COAST_STYLE if p.kind == "coast" else THRUST_STYLE),
+            label=COAST_LABEL if p.kind == "coast" else THRUST_LABEL,
+        )
     for role, color, ls in (("departure", DEPARTURE_COLOR, ":"), ("arrival", ARRIVAL_COLOR, "-.")):
         ep = problem.endpoint(role)
         if ep.radius_au() is not None:
             ax.axhline(ep.radius_au(), color=color, ls=ls, lw=1.0, label=f"{role}: {ep.label()}")
     if problem.path.min_sun_distance_au > 0:
-        ax.axhline(problem.path.min_sun_distance_au, color="k", ls="--", lw=1.0,
-                   label=f"minimum Sun distance {problem.path.min_sun_distance_au:g} au")
+        ax.axhline(
+            problem.path.min_sun_distance_au,
+            color="k",
+            ls="--",
+            lw=1.0,
+            label=f"minimum Sun distance {problem.path.min_sun_distance_au:g} au",
+        )
     shade_coasts(ax, solution.coast_arcs_days)
     ax.set_xlabel("time from departure (days)")
     ax.set_ylabel("Sun distance (au)")
     ax.set_title(f"{problem.name}: distance from the Sun")
     ax.grid(alpha=0.3)
-    unique_legend(ax, [coast_patch()] if solution.coast_arcs_days else [], loc="upper left",
-                   bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
+    unique_legend(
+        ax,
+        [coast_patch()] if solution.coast_arcs_days else [],
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        fontsize=8,
+        borderaxespad=0.0,
+    )
     fig.tight_layout()
     return fig
 

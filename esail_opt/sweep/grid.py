@@ -60,7 +60,9 @@ def parse_grid(spec: str) -> GridAxis:
         raise ProblemError(f"--grid {spec!r}: must read KEY=START:STOP:COUNT, KEY=DATE:DATE:COUNT or KEY=a,b,c")
     key, rest = (s.strip() for s in spec.split("=", 1))
     if "." not in key:
-        raise ProblemError(f"--grid {spec!r}: KEY must be section.key (for example sail.characteristic_acceleration_mm_s2)")
+        raise ProblemError(
+            f"--grid {spec!r}: KEY must be section.key (for example sail.characteristic_acceleration_mm_s2)"
+        )
     parts = rest.split(":")
     if len(parts) == 3 and not rest.lstrip().startswith("["):
         start, stop, count = parts
@@ -116,4 +118,6 @@ def check_axes(axes: list[GridAxis]) -> None:
     if len({a.key for a in axes}) != len(axes):
         raise ProblemError(f"--grid keys must differ: {[a.key for a in axes]}")
     if math.prod(len(a.values) for a in axes) > MAX_POINTS:
-        raise ProblemError(f"the grid has {math.prod(len(a.values) for a in axes)} points; allowed: at most {MAX_POINTS}")
+        raise ProblemError(
+            f"the grid has {math.prod(len(a.values) for a in axes)} points; allowed: at most {MAX_POINTS}"
+        )

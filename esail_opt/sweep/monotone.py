@@ -77,7 +77,9 @@ def violations(axes, rows) -> list[tuple[int, int, float]]:
     out = []
     for p in range(len(rows)):
         for q, _ in weaker_neighbours(axes, p):
-            if rows[q]["verified"] and (not rows[p]["verified"] or rows[p]["tf_days"] > rows[q]["tf_days"] + SLACK_DAYS):
+            if rows[q]["verified"] and (
+                not rows[p]["verified"] or rows[p]["tf_days"] > rows[q]["tf_days"] + SLACK_DAYS
+            ):
                 out.append((p, q, (rows[p]["tf_days"] or float("inf")) - rows[q]["tf_days"]))
     return out
 
@@ -95,8 +97,11 @@ def repair(axes, table, point_problem, solve_point) -> int:
     if not any(a.key in EMULATES for a in axes):
         return 0
     improved = 0
-    strength = lambda i: sum(_rank(a)[c] for a, c in zip(axes, np.unravel_index(i, [len(x.values) for x in axes]))  # noqa: E731
-                             if a.key in EMULATES)
+    strength = lambda i: sum(
+        _rank(a)[c]
+        for a, c in zip(axes, np.unravel_index(i, [len(x.values) for x in axes]))  # noqa: E731
+        if a.key in EMULATES
+    )
     for _ in range(MAX_PASSES):
         changed = False
         for p in sorted(range(len(rows)), key=strength):  # weakest first: a repair propagates in one pass
@@ -116,8 +121,12 @@ def repair(axes, table, point_problem, solve_point) -> int:
                 except EsailError as exc:
                     table.note(p, f"monotonicity: re-solved from point {q}, failed: {exc}")
                     continue
-                if table.adopt(p, outcome, f"from point {q} (monotonicity)",
-                               f"monotonicity: re-solved from point {q} ({key} {other[key]} -> {row[key]})"):
+                if table.adopt(
+                    p,
+                    outcome,
+                    f"from point {q} (monotonicity)",
+                    f"monotonicity: re-solved from point {q} ({key} {other[key]} -> {row[key]})",
+                ):
                     improved += 1
                     changed = True
         if not changed:
@@ -132,13 +141,14 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
     from esail_opt.ocp.model import build_model
 
     rows, solutions = table.rows, table.solutions
-    arrival = lambda i: (solutions[i].departure_jd + solutions[i].tf_days) if rows[i]["verified"] and i in solutions \
-        else np.inf  # noqa: E731
+    arrival = lambda i: (
+        (solutions[i].departure_jd + solutions[i].tf_days) if rows[i]["verified"] and i in solutions else np.inf
+    )  # noqa: E731
     order = sorted(range(len(rows)), key=lambda i: axis.values[i])
     improved = 0
     for pos in range(len(order) - 2, -1, -1):  # from the latest departure back, so that waits chain
         i = order[pos]
-        later = [k for k in order[pos + 1:] if np.isfinite(arrival(k))]
+        later = [k for k in order[pos + 1 :] if np.isfinite(arrival(k))]
         if not later:
             continue
         j = min(later, key=arrival)
@@ -157,11 +167,16 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
             continue
         before = rows[i]["arrival_date"]
         sooner = arrival(i) - (outcome.solution.departure_jd + outcome.solution.tf_days) > 1e-6
-        if table.adopt(i, outcome, f"waits for point {j} (causality)",  # arrival dates, not t_f: a wait flies less
-                       f"causality: arrived {before}, later than departing with point {j}; waits", better=sooner):
+        if table.adopt(
+            i,
+            outcome,
+            f"waits for point {j} (causality)",  # arrival dates, not t_f: a wait flies less
+            f"causality: arrived {before}, later than departing with point {j}; waits",
+            better=sooner,
+        ):
             improved += 1
     for pos, i in enumerate(order[:-1]):  # what no repair mended, said
-        later = [k for k in order[pos + 1:] if np.isfinite(arrival(k))]
+        later = [k for k in order[pos + 1 :] if np.isfinite(arrival(k))]
         if later and arrival(i) > min(arrival(k) for k in later) + SLACK_DAYS:
             table.note(i, "causality: a later departure still arrives sooner")
     return improved

@@ -80,9 +80,14 @@ class SweepResult:
         verified = [r for r in self.rows if r["verified"]]
         best = min(verified, key=lambda r: r["tf_days"]) if verified else None
         return {
-            "problem": self.problem, "axes": {a.key: list(a.values) for a in self.axes}, "points": len(self.rows),
-            "verified": len(verified), "failed": len(self.rows) - len(verified), "wall_seconds": self.seconds,
-            "best": best, "esail_opt_version": esail_opt.__version__,
+            "problem": self.problem,
+            "axes": {a.key: list(a.values) for a in self.axes},
+            "points": len(self.rows),
+            "verified": len(verified),
+            "failed": len(self.rows) - len(verified),
+            "wall_seconds": self.seconds,
+            "best": best,
+            "esail_opt_version": esail_opt.__version__,
         }
 
     def to_json(self) -> str:
@@ -94,8 +99,14 @@ class SweepResult:
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(keys)
         for r in self.rows:
-            w.writerow(["" if r.get(k) is None else (";".join(f"{a:.3f}-{b:.3f}" for a, b in r[k])
-                                                     if k == "coast_arcs_days" else r.get(k)) for k in keys])
+            w.writerow(
+                [
+                    ""
+                    if r.get(k) is None
+                    else (";".join(f"{a:.3f}-{b:.3f}" for a, b in r[k]) if k == "coast_arcs_days" else r.get(k))
+                    for k in keys
+                ]
+            )
         return buf.getvalue()
 
     def save(self, directory: str | Path, plans: bool = False) -> list[Path]:
@@ -104,8 +115,11 @@ class SweepResult:
         files = [write_text_atomic(d / "sweep.json", self.to_json()), write_text_atomic(d / "sweep.csv", self.to_csv())]
         if plans:
             for index, plan in sorted(self.plans.items()):
-                files.append(write_text_atomic(d / "plans" / f"plan_{index:04d}.json",
-                                               json.dumps(plan, indent=1, allow_nan=False)))
+                files.append(
+                    write_text_atomic(
+                        d / "plans" / f"plan_{index:04d}.json", json.dumps(plan, indent=1, allow_nan=False)
+                    )
+                )
         return files
 
 
@@ -133,8 +147,16 @@ def grid_points(axes: list[GridAxis]) -> list[tuple[int, tuple]]:
     return out
 
 
-def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = None, workers: int | None = None,
-          checkpoint: str | Path | None = None, progress: bool = False, chain_length: int = CHAIN_LENGTH) -> SweepResult:
+def sweep(
+    problem: Problem,
+    axes: list[GridAxis],
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    checkpoint: str | Path | None = None,
+    progress: bool = False,
+    chain_length: int = CHAIN_LENGTH,
+) -> SweepResult:
     """Solve ``problem`` at every point of the grid ``axes`` (one or two), with continuation along it.
 
     Parameters
@@ -157,9 +179,14 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
     check_grid(problem, axes, lambda _: _point_extras(problem, axes))
     t0 = time.perf_counter()
     order = grid_points(axes)
-    chains = [order[k:k + chain_length] for k in range(0, len(order), chain_length)]
-    inputs = {"kind": "sweep", "problem": problem.to_dict(), "axes": [[a.key, list(a.values)] for a in axes],
-              "chain_length": chain_length, "esail_opt_version": esail_opt.__version__}
+    chains = [order[k : k + chain_length] for k in range(0, len(order), chain_length)]
+    inputs = {
+        "kind": "sweep",
+        "problem": problem.to_dict(),
+        "axes": [[a.key, list(a.values)] for a in axes],
+        "chain_length": chain_length,
+        "esail_opt_version": esail_opt.__version__,
+    }
     inputs = json.loads(json.dumps(inputs))  # as the manifest keeps them (lists, not tuples)
     ckpt = Checkpoint(checkpoint, inputs, check=_check_chain) if checkpoint else None
     try:
@@ -178,14 +205,29 @@ def sweep(problem: Problem, axes: list[GridAxis], *, scheduler: str | None = Non
                 ckpt.save(c, result)
 
         workers = workers or min(len(todo), os.cpu_count() or 1) or 1
-        run_chunks(_solve_chain, todo, finished, workers=workers, scheduler=scheduler, progress=progress,
-                   desc="sweep points", sizes={c: len(chains[c]) for c, _ in todo}, unit="point")
+        run_chunks(
+            _solve_chain,
+            todo,
+            finished,
+            workers=workers,
+            scheduler=scheduler,
+            progress=progress,
+            desc="sweep points",
+            sizes={c: len(chains[c]) for c, _ in todo},
+            unit="point",
+        )
         rows = sorted((r for c in range(len(chains)) for r in done[c]["rows"]), key=lambda r: r["index"])
         post = ckpt.load(len(chains), [r["index"] for r in rows], name=AFTER_CHAINS) if ckpt else None
         if post is None:  # the passes after the chains, from the chains' results alone: a resumed run repeats them
-            table = Table(rows, {i: p for c in range(len(chains)) for i, p in done[c]["plans"].items()},
-                          {int(i): Solution.from_dict(d, f"sweep point {i}") for c in range(len(chains))
-                           for i, d in done[c]["solutions"].items()})
+            table = Table(
+                rows,
+                {i: p for c in range(len(chains)) for i, p in done[c]["plans"].items()},
+                {
+                    int(i): Solution.from_dict(d, f"sweep point {i}")
+                    for c in range(len(chains))
+                    for i, d in done[c]["solutions"].items()
+                },
+            )
             _after_chains(problem, axes, table)
             post = {"rows": table.rows, "plans": table.plans}
             if ckpt:
@@ -247,8 +289,14 @@ def _polish(axes: list[GridAxis], table: Table, point_problem, cache: NlpCache) 
             if warm_from is None:
                 o = solve_verified(point, require=False, cache=cache)
             else:
-                o = solve_verified(point, warm_start=solutions[warm_from], require=False,
-                                   first_max_iter=NEIGHBOUR_MAX_ITER, warm_mode="plain", cache=cache)
+                o = solve_verified(
+                    point,
+                    warm_start=solutions[warm_from],
+                    require=False,
+                    first_max_iter=NEIGHBOUR_MAX_ITER,
+                    warm_mode="plain",
+                    cache=cache,
+                )
         except EsailError as exc:
             table.note(here, f"polish {start} failed: {exc}")
             return
@@ -333,12 +381,20 @@ def _best_verified(point: Problem, previous, warm_first: bool = True, cache: Nlp
         except EsailError:
             if previous is None:
                 raise
-        return solve_verified(point, warm_start=previous.solution, require=False, warm_mode="plain", cache=cache), "warm"
+        return solve_verified(
+            point, warm_start=previous.solution, require=False, warm_mode="plain", cache=cache
+        ), "warm"
     warm = None
     if previous is not None:
         try:
-            warm = solve_verified(point, warm_start=previous.solution, require=False, first_max_iter=NEIGHBOUR_MAX_ITER,
-                                  warm_mode="plain", cache=cache)
+            warm = solve_verified(
+                point,
+                warm_start=previous.solution,
+                require=False,
+                first_max_iter=NEIGHBOUR_MAX_ITER,
+                warm_mode="plain",
+                cache=cache,
+            )
         except EsailError:
             warm = None
         if warm is not None and warm.verified:

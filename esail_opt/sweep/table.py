@@ -10,9 +10,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-ROW_KEYS = ("index", "status", "verified", "tf_days", "departure_date", "arrival_date", "coast_arcs", "coast_arcs_days",
-            "coast_days", "replay_miss_position_km", "replay_miss_velocity_m_s", "iterations", "seconds", "start",
-            "error", "notes")
+ROW_KEYS = (
+    "index",
+    "status",
+    "verified",
+    "tf_days",
+    "departure_date",
+    "arrival_date",
+    "coast_arcs",
+    "coast_arcs_days",
+    "coast_days",
+    "replay_miss_position_km",
+    "replay_miss_velocity_m_s",
+    "iterations",
+    "seconds",
+    "start",
+    "error",
+    "notes",
+)
 
 
 def row_of(outcome) -> dict:
@@ -27,11 +42,17 @@ def row_of(outcome) -> dict:
         dates = {"departure_date": iso_from_jd(dep)[:10], "arrival_date": iso_from_jd(dep + s.tf_days)[:10]}
     r = outcome.replay
     return {
-        "status": "verified" if outcome.verified else "unverified", "verified": outcome.verified, "tf_days": s.tf_days,
-        **dates, "coast_arcs": len(arcs), "coast_arcs_days": arcs, "coast_days": sum(b - a for a, b in arcs),
+        "status": "verified" if outcome.verified else "unverified",
+        "verified": outcome.verified,
+        "tf_days": s.tf_days,
+        **dates,
+        "coast_arcs": len(arcs),
+        "coast_arcs_days": arcs,
+        "coast_days": sum(b - a for a, b in arcs),
         "replay_miss_position_km": r.miss_position_km if math.isfinite(r.miss_position_km) else None,
         "replay_miss_velocity_m_s": r.miss_velocity_m_s if math.isfinite(r.miss_velocity_m_s) else None,
-        "iterations": s.iterations, "error": None if outcome.verified else outcome.message(),
+        "iterations": s.iterations,
+        "error": None if outcome.verified else outcome.message(),
     }
 
 
@@ -60,7 +81,9 @@ class Table:
             return False
         before = row["tf_days"]
         row.update(row_of(outcome), start=start)
-        self.note(index, f"{note}: t_f {'-' if before is None else f'{before:.6f}'} -> {outcome.solution.tf_days:.6f} d")
+        self.note(
+            index, f"{note}: t_f {'-' if before is None else f'{before:.6f}'} -> {outcome.solution.tf_days:.6f} d"
+        )
         self.plans[str(index)] = plan_to_dict(outcome.plan)
         self.solutions[index] = outcome.solution
         return True

@@ -60,8 +60,14 @@ import numpy as np
 from esail_opt.errors import DataError
 
 RECORD_LENGTH = 327
-_FIELDS = {"year": (0, 4), "doy": (4, 8), "hour": (8, 11), "temperature": (114, 123), "density": (123, 129),
-           "speed": (129, 135)}
+_FIELDS = {
+    "year": (0, 4),
+    "doy": (4, 8),
+    "hour": (8, 11),
+    "temperature": (114, 123),
+    "density": (123, 129),
+    "speed": (129, 135),
+}
 # printed decimals of each value field (OMNI2 formats F9.0, F6.1, F6.0) and its fill in those units
 _DECIMALS = {"temperature": 0, "density": 1, "speed": 0}
 _FORMATS = {"year": "I4", "doy": "I4", "hour": "I3", "temperature": "F9.0", "density": "F6.1", "speed": "F6.0"}
@@ -90,8 +96,11 @@ EMBEDDED_FILE = "omni2_1999_2018.npz"
 EMBEDDED_SHA256 = "053549ed486cef6c4bd3b45a8edc8f7ac92c38cfb92764e9b05db67ce509cf98"
 EMBEDDED_SOURCE = "OMNI2 1999-2018 (embedded)"
 # the .npz arrays: name -> (field, dtype); the missing sentinel is the dtype's maximum
-EMBEDDED_ARRAYS = {"speed_km_s": ("speed", np.uint16), "density_0p1_cm3": ("density", np.uint16),
-                   "temperature_k": ("temperature", np.uint32)}
+EMBEDDED_ARRAYS = {
+    "speed_km_s": ("speed", np.uint16),
+    "density_0p1_cm3": ("density", np.uint16),
+    "temperature_k": ("temperature", np.uint32),
+}
 
 
 @dataclass(frozen=True)
@@ -121,11 +130,19 @@ class WindRecord:
         """The hours with both values, concatenated in order (T&J 2009, Sec. 3); hours renumbered."""
         ok = self.complete
         if not ok.any():
-            raise DataError(f"wind record {self.source or '(unnamed)'}: no hour with both density and speed "
-                            f"among its {len(self)} hours; nothing to stack")
+            raise DataError(
+                f"wind record {self.source or '(unnamed)'}: no hour with both density and speed "
+                f"among its {len(self)} hours; nothing to stack"
+            )
         temperature = None if self.temperature_k is None else self.temperature_k[ok]
-        return WindRecord(self.start, np.arange(int(ok.sum()), dtype=float), self.density_m3[ok], self.speed_m_s[ok],
-                          self.source + " (time-stacked)", temperature)
+        return WindRecord(
+            self.start,
+            np.arange(int(ok.sum()), dtype=float),
+            self.density_m3[ok],
+            self.speed_m_s[ok],
+            self.source + " (time-stacked)",
+            temperature,
+        )
 
     def bridged(self) -> "WindRecord":
         """Gaps filled by linear interpolation in time (in log space, so values stay positive)."""
@@ -138,8 +155,9 @@ class WindRecord:
             filled = v.copy()
             filled[~ok] = np.exp(np.interp(self.hours[~ok], self.hours[ok], np.log(v[ok])))
             out[name] = filled
-        return WindRecord(self.start, self.hours, out["density_m3"], out["speed_m_s"], self.source + " (bridged)",
-                          self.temperature_k)
+        return WindRecord(
+            self.start, self.hours, out["density_m3"], out["speed_m_s"], self.source + " (bridged)", self.temperature_k
+        )
 
     def datetime_at(self, hour: float) -> datetime:
         return self.start + timedelta(hours=float(hour))
@@ -199,17 +217,21 @@ def _value_count(path: Path, lineno: int, line: str, field: str) -> int:
     try:
         k = _printed_count(text, d)
     except ValueError:
-        raise DataError(f"{path}: line {lineno} is not an OMNI2 record: {field} {text!r} (characters {a + 1}-{b}) "
-                        f"is not a Fortran {_FORMATS[field]} number") from None
+        raise DataError(
+            f"{path}: line {lineno} is not an OMNI2 record: {field} {text!r} (characters {a + 1}-{b}) "
+            f"is not a Fortran {_FORMATS[field]} number"
+        ) from None
     if k >= _NEAR_FILL_COUNTS[field]:
         return MISSING
     lo, hi = VALID_RANGE[field]
     if not lo * 10**d - 1e-9 <= k <= hi * 10**d + 1e-9:
         unit = _UNITS[field]
-        raise DataError(f"{path}: line {lineno}: {field} {text.strip()} {unit} is neither data nor fill; allowed "
-                        f"{lo:.10g}-{hi:.10g} {unit}, or the fill {_printed(_FILL_COUNTS[field], d)} (values >= "
-                        f"{_printed(_NEAR_FILL_COUNTS[field], d)} {unit} count as missing); the file is corrupt "
-                        "or not an OMNI2 hourly file")
+        raise DataError(
+            f"{path}: line {lineno}: {field} {text.strip()} {unit} is neither data nor fill; allowed "
+            f"{lo:.10g}-{hi:.10g} {unit}, or the fill {_printed(_FILL_COUNTS[field], d)} (values >= "
+            f"{_printed(_NEAR_FILL_COUNTS[field], d)} {unit} count as missing); the file is corrupt "
+            "or not an OMNI2 hourly file"
+        )
     return k
 
 
@@ -220,8 +242,10 @@ def _time_fields(path: Path, lineno: int, line: str) -> tuple[int, int, int]:
         a, b = _FIELDS[name]
         text = line[a:b]
         if not _INT_RE.fullmatch(text):
-            raise DataError(f"{path}: line {lineno} is not an OMNI2 record: {name} {text!r} (characters {a + 1}-{b}) "
-                            f"is not a Fortran {_FORMATS[name]} integer")
+            raise DataError(
+                f"{path}: line {lineno} is not an OMNI2 record: {name} {text!r} (characters {a + 1}-{b}) "
+                f"is not a Fortran {_FORMATS[name]} integer"
+            )
         out.append(int(text))
     y, d, h = out
     if not YEARS[0] <= y <= YEARS[1]:
@@ -244,8 +268,9 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise DataError(f"{path}: cannot be read ({exc.strerror or exc}); expected a NASA OMNI2 hourly file "
-                        "omni2_YYYY.dat") from None
+        raise DataError(
+            f"{path}: cannot be read ({exc.strerror or exc}); expected a NASA OMNI2 hourly file omni2_YYYY.dat"
+        ) from None
     names = ("year", "doy", "hour", "temperature", "density", "speed", "line")
     cols: dict[str, list[int]] = {name: [] for name in names}
     blank = 0  # the first blank line so far
@@ -254,19 +279,25 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
             raw = raw[:-1]
         bad = _NOT_PRINTABLE.search(raw)
         if bad:
-            raise DataError(f"{path}: line {lineno}, column {bad.start() + 1}: byte 0x{raw[bad.start()]:02x} is not "
-                            "printable ASCII; an OMNI2 file is ASCII text (is this a binary or non-UTF-8 file?)")
+            raise DataError(
+                f"{path}: line {lineno}, column {bad.start() + 1}: byte 0x{raw[bad.start()]:02x} is not "
+                "printable ASCII; an OMNI2 file is ASCII text (is this a binary or non-UTF-8 file?)"
+            )
         line = raw.decode("ascii")
         if not line.strip():
             blank = blank or lineno
             continue
         if blank:
-            raise DataError(f"{path}: line {blank} is blank; an OMNI2 file has one record a line, blank lines only "
-                            "at its end (a lost record?)")
+            raise DataError(
+                f"{path}: line {blank} is blank; an OMNI2 file has one record a line, blank lines only "
+                "at its end (a lost record?)"
+            )
         if len(line) != RECORD_LENGTH:
-            raise DataError(f"{path}: line {lineno} has {len(line)} characters; an OMNI2 record has {RECORD_LENGTH} "
-                            f"({'a column missing' if len(line) < RECORD_LENGTH else 'a column added'}: the fields "
-                            "would be read at shifted positions)")
+            raise DataError(
+                f"{path}: line {lineno} has {len(line)} characters; an OMNI2 record has {RECORD_LENGTH} "
+                f"({'a column missing' if len(line) < RECORD_LENGTH else 'a column added'}: the fields "
+                "would be read at shifted positions)"
+            )
         y, d, h = _time_fields(path, lineno, line)
         values = {f: _value_count(path, lineno, line, f) for f in _DECIMALS}
         for name, v in (("year", y), ("doy", d), ("hour", h), ("line", lineno), *values.items()):
@@ -277,14 +308,21 @@ def _parse_file(path: Path) -> tuple[np.ndarray, ...]:
     m = _FILE_YEAR.fullmatch(path.name)
     if m and np.any(out["year"] != int(m.group(1))):
         i = int(np.flatnonzero(out["year"] != int(m.group(1)))[0])
-        raise DataError(f"{path}: line {out['line'][i]}: year {out['year'][i]}, but the file is named for year "
-                        f"{m.group(1)}; every record of omni2_{m.group(1)}.dat must be of that year")
+        raise DataError(
+            f"{path}: line {out['line'][i]}: year {out['year'][i]}, but the file is named for year "
+            f"{m.group(1)}; every record of omni2_{m.group(1)}.dat must be of that year"
+        )
     years = ", ".join(str(y) for y in np.unique(out["year"]))
-    for what, ok in (("speed", out["speed"] != MISSING), ("density", out["density"] != MISSING),
-                     ("speed and density", (out["speed"] != MISSING) & (out["density"] != MISSING))):
+    for what, ok in (
+        ("speed", out["speed"] != MISSING),
+        ("density", out["density"] != MISSING),
+        ("speed and density", (out["speed"] != MISSING) & (out["density"] != MISSING)),
+    ):
         if not ok.any():
-            raise DataError(f"{path}: year {years} has no hour with a valid {what} (all {ok.size} records are fill); "
-                            "this year gives no solar wind: leave the file out, or get a complete copy from NASA")
+            raise DataError(
+                f"{path}: year {years} has no hour with a valid {what} (all {ok.size} records are fill); "
+                "this year gives no solar wind: leave the file out, or get a complete copy from NASA"
+            )
     return tuple(out[name] for name in names)
 
 
@@ -294,12 +332,15 @@ def _omni_files(paths) -> list[Path]:
         if p.is_dir():
             files = sorted(p.glob("omni2_*.dat"))
             if not files:
-                raise DataError(f"{p}: no omni2_*.dat files in this directory; expected NASA OMNI2 hourly files "
-                                "omni2_YYYY.dat")
+                raise DataError(
+                    f"{p}: no omni2_*.dat files in this directory; expected NASA OMNI2 hourly files omni2_YYYY.dat"
+                )
             return files
         if not p.exists() and p.suffix != ".dat":
-            raise DataError(f"{p}: folder does not exist; expected a folder of NASA OMNI2 hourly files "
-                            "omni2_YYYY.dat, or one such file")
+            raise DataError(
+                f"{p}: folder does not exist; expected a folder of NASA OMNI2 hourly files "
+                "omni2_YYYY.dat, or one such file"
+            )
         files = [p]
     else:
         files = [Path(f) for f in paths]
@@ -307,8 +348,9 @@ def _omni_files(paths) -> list[Path]:
             raise DataError("no OMNI files given; expected NASA OMNI2 hourly files omni2_YYYY.dat or a folder of them")
     for f in files:
         if not f.exists():
-            raise DataError(f"{f}: OMNI file not found; expected a NASA OMNI2 hourly file omni2_YYYY.dat "
-                            "or a folder of them")
+            raise DataError(
+                f"{f}: OMNI file not found; expected a NASA OMNI2 hourly file omni2_YYYY.dat or a folder of them"
+            )
     return files
 
 
@@ -330,26 +372,36 @@ def read_omni_counts(paths) -> OmniCounts:
     y, d, h, t, n, v, line = (np.concatenate([p[i] for p in parts]) for i in range(7))
     which = np.concatenate([np.full(p[0].size, k) for k, p in enumerate(parts)])
     y0 = int(y.min())
-    year_hours = {yy: (datetime(yy, 1, 1) - datetime(y0, 1, 1)).total_seconds() / 3600.0 for yy in map(int, np.unique(y))}
+    year_hours = {
+        yy: (datetime(yy, 1, 1) - datetime(y0, 1, 1)).total_seconds() / 3600.0 for yy in map(int, np.unique(y))
+    }
     abs_hours = np.array([year_hours[int(yy)] for yy in y]) + (d - 1) * 24.0 + h
     order = np.argsort(abs_hours, kind="stable")
     abs_hours = abs_hours[order]
     dup = np.flatnonzero(np.diff(abs_hours) <= 0)
     if dup.size:
         i, j = order[dup[0]], order[dup[0] + 1]
-        raise DataError(f"{files[which[i]]}: line {line[i]} and {files[which[j]]}: line {line[j]} are both "
-                        f"year {y[i]}, day {d[i]}, hour {h[i]}; each hour must appear once (the same year given twice?)")
+        raise DataError(
+            f"{files[which[i]]}: line {line[i]} and {files[which[j]]}: line {line[j]} are both "
+            f"year {y[i]}, day {d[i]}, hour {h[i]}; each hour must appear once (the same year given twice?)"
+        )
     first = datetime(y0, 1, 1) + timedelta(hours=float(abs_hours[0]))
     counts = {"temperature": t[order], "density": n[order], "speed": v[order]}
     return OmniCounts(first, abs_hours - abs_hours[0], counts, files)
 
 
-def _record_from_counts(start: datetime, hours: np.ndarray, counts: dict[str, np.ndarray], source: str,
-                        gaps: str) -> WindRecord:
+def _record_from_counts(
+    start: datetime, hours: np.ndarray, counts: dict[str, np.ndarray], source: str, gaps: str
+) -> WindRecord:
     _check_gaps(gaps)
-    record = WindRecord(start, hours, _si_from_counts(counts["density"], "density"),
-                        _si_from_counts(counts["speed"], "speed"), source,
-                        _si_from_counts(counts["temperature"], "temperature"))
+    record = WindRecord(
+        start,
+        hours,
+        _si_from_counts(counts["density"], "density"),
+        _si_from_counts(counts["speed"], "speed"),
+        source,
+        _si_from_counts(counts["temperature"], "temperature"),
+    )
     if gaps == "stack":
         return record.stacked()
     if gaps == "bridge":
@@ -403,26 +455,33 @@ def embedded_omni(gaps: str = "keep", path: str | Path | None = None) -> WindRec
     try:
         data = resource.read_bytes()
     except (FileNotFoundError, NotADirectoryError) as exc:
-        raise DataError(f"{resource}: the embedded OMNI2 record is missing (expected a file with sha256 "
-                        f"{EMBEDDED_SHA256}); reinstall esail_opt, or use the OMNI2 files with omni:DIR") from exc
+        raise DataError(
+            f"{resource}: the embedded OMNI2 record is missing (expected a file with sha256 "
+            f"{EMBEDDED_SHA256}); reinstall esail_opt, or use the OMNI2 files with omni:DIR"
+        ) from exc
     actual = hashlib.sha256(data).hexdigest()
     if actual != EMBEDDED_SHA256:
-        raise DataError(f"{resource}: checksum mismatch, sha256 {actual}, expected {EMBEDDED_SHA256}; the embedded "
-                        "OMNI2 record is corrupt or was changed (reinstall esail_opt, or regenerate it with "
-                        "scripts/derive_omni_record.py)")
+        raise DataError(
+            f"{resource}: checksum mismatch, sha256 {actual}, expected {EMBEDDED_SHA256}; the embedded "
+            "OMNI2 record is corrupt or was changed (reinstall esail_opt, or regenerate it with "
+            "scripts/derive_omni_record.py)"
+        )
     try:
         with np.load(io.BytesIO(data), allow_pickle=False) as npz:
             start = datetime.fromisoformat(str(npz["start"].item()))
             arrays = {name: npz[name] for name in EMBEDDED_ARRAYS}
     except (KeyError, ValueError, OSError) as exc:
-        raise DataError(f"{resource}: not an embedded OMNI2 record ({exc}); expected arrays start, "
-                        + ", ".join(EMBEDDED_ARRAYS)) from exc
+        raise DataError(
+            f"{resource}: not an embedded OMNI2 record ({exc}); expected arrays start, " + ", ".join(EMBEDDED_ARRAYS)
+        ) from exc
     counts = {}
     for name, (field, dtype) in EMBEDDED_ARRAYS.items():
         a = arrays[name]
         if a.dtype != dtype or a.ndim != 1 or a.size != arrays["speed_km_s"].size:
-            raise DataError(f"{resource}: array {name} is {a.dtype}[{a.shape}]; expected 1-d {np.dtype(dtype)} "
-                            f"of {arrays['speed_km_s'].size} hours")
+            raise DataError(
+                f"{resource}: array {name} is {a.dtype}[{a.shape}]; expected 1-d {np.dtype(dtype)} "
+                f"of {arrays['speed_km_s'].size} hours"
+            )
         c = a.astype(np.int64)
         c[a == np.iinfo(a.dtype).max] = MISSING  # the dtype was checked above
         counts[field] = c

@@ -68,8 +68,10 @@ def wind_statistics(record) -> dict:
         out["log_density_efold_hours"] = e_folding_hours(acf_n)
         out["log_density_acf_27d"] = float(acf_n[int(RECURRENCE_HOURS)])
     if constant:
-        out["undefined"] = (f"constant {' and '.join(constant)}: the correlation and the memory statistics of a "
-                            "series that does not vary are undefined")
+        out["undefined"] = (
+            f"constant {' and '.join(constant)}: the correlation and the memory statistics of a "
+            "series that does not vary are undefined"
+        )
     elif any(out[k] is None for k in ("speed_efold_hours", "log_density_efold_hours")):
         out["undefined"] = f"record shorter than {lag} hours: the memory statistics need a longer record"
     return out

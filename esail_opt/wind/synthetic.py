@@ -44,9 +44,15 @@ class SyntheticWind:
         """Fit the parameters to a record's moments, correlation, e-folding times and recurrence."""
         s = wind_statistics(record)
         return cls(
-            s["log_speed_mean"], s["log_speed_std"], s["log_density_mean"], s["log_density_std"],
-            s["corr_log_speed_log_density"], s["speed_efold_hours"], s["log_density_efold_hours"],
-            max(0.0, s["speed_acf_27d"]), max(0.0, s["log_density_acf_27d"]),
+            s["log_speed_mean"],
+            s["log_speed_std"],
+            s["log_density_mean"],
+            s["log_density_std"],
+            s["corr_log_speed_log_density"],
+            s["speed_efold_hours"],
+            s["log_density_efold_hours"],
+            max(0.0, s["speed_acf_27d"]),
+            max(0.0, s["log_density_acf_27d"]),
         )
 
     def innovation_correlation(self) -> float:
@@ -66,7 +72,10 @@ class SyntheticWind:
         e1 = rng.standard_normal(n)
         e2 = rho * e1 + math.sqrt(1.0 - rho**2) * rng.standard_normal(n)
         ys = []
-        for e, tau, beta in ((e1, self.speed_efold_hours, self.speed_recurrence), (e2, self.density_efold_hours, self.density_recurrence)):
+        for e, tau, beta in (
+            (e1, self.speed_efold_hours, self.speed_recurrence),
+            (e2, self.density_efold_hours, self.density_recurrence),
+        ):
             phi = math.exp(-1.0 / tau)
             eta = recursion(e, math.sqrt(1.0 - phi**2), phi)  # OU with unit variance
             y = recursion(eta, math.sqrt(1.0 - beta**2), beta, lag=period)  # seasonal AR, unit variance
@@ -76,9 +85,13 @@ class SyntheticWind:
         return WindRecord(start, np.arange(hours, dtype=float), density, speed, f"synthetic (seed {seed})")
 
 
-def nominal_wind(hours: int, density_m3: float = 3.4e6, speed_m_s: float = 421e3, start: datetime = datetime(2030, 1, 1)) -> WindRecord:
+def nominal_wind(
+    hours: int, density_m3: float = 3.4e6, speed_m_s: float = 421e3, start: datetime = datetime(2030, 1, 1)
+) -> WindRecord:
     """A constant wind (the T&J 2009 design wind by default) as a record."""
-    return WindRecord(start, np.arange(hours, dtype=float), np.full(hours, density_m3), np.full(hours, speed_m_s), "nominal")
+    return WindRecord(
+        start, np.arange(hours, dtype=float), np.full(hours, density_m3), np.full(hours, speed_m_s), "nominal"
+    )
 
 
 __all__ = ["SyntheticWind", "nominal_wind"]

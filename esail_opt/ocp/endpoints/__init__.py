@@ -45,11 +45,14 @@ def endpoint_kind(kind, role: str, frame: str, source: str) -> type[EndpointKind
     """The class of ``role.kind``; ProblemError naming what is allowed when it is unknown or does not fit."""
     cls = ENDPOINTS.get(kind) if isinstance(kind, str) else None
     if cls is None or role not in cls.roles:
-        raise ProblemError(f"{source}: {role}.kind = {kind!r} is not allowed; choose one of: {', '.join(kinds_for(role))}")
+        raise ProblemError(
+            f"{source}: {role}.kind = {kind!r} is not allowed; choose one of: {', '.join(kinds_for(role))}"
+        )
     if frame not in cls.frames:
         allowed = ", ".join(f"'{k}'" for k in kinds_for(role, frame))
-        raise ProblemError(f"{source}: {role}.kind = '{kind}' needs frame = '{cls.frames[0]}'; {frame} problems allow "
-                           f"{allowed}")
+        raise ProblemError(
+            f"{source}: {role}.kind = '{kind}' needs frame = '{cls.frames[0]}'; {frame} problems allow {allowed}"
+        )
     return cls
 
 

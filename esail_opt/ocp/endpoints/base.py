@@ -107,7 +107,9 @@ class EndpointKind:
     target_kind: ClassVar[str | None] = None  # the plan target kind it writes (arrivals)
     target_fields: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ())  # (required, optional)
     moving: ClassVar[bool] = False  # whether its state is a function of time (planets, small bodies)
-    uses_planet_ephemeris: ClassVar[bool] = False  # whether the problem's ephemeris (standish, de421, spk) must cover it
+    uses_planet_ephemeris: ClassVar[bool] = (
+        False  # whether the problem's ephemeris (standish, de421, spk) must cover it
+    )
     quantity_names: ClassVar[tuple[str, ...]] = ()  # the names :meth:`quantities` gives (objectives check them)
     rendezvous_statistics: ClassVar[bool] = True  # whether ensembles may grade its arrivals (distance, relative speed)
     template_kind: ClassVar[str] = "circular"  # the arrival kind of the planar template of a 3-D guess
@@ -252,6 +254,7 @@ class EndpointKind:
 
 # --- shared pieces of the kinds ----------------------------------------------------------------------
 
+
 def circular_state(radius_au: float, planar: bool) -> np.ndarray:
     """The canonical state on a circular ecliptic orbit at longitude 0 (planar: polar; 3-D: Cartesian)."""
     v = 1.0 / math.sqrt(radius_au)
@@ -284,5 +287,19 @@ def time_to_radius_days(state: np.ndarray, radius_m: float) -> float:
     return (radius_m - r) / radial_speed / DAY_S
 
 
-__all__ = ["ARRIVAL", "DEPARTURE", "PLANAR", "SPATIAL", "ArrivalMiss", "Boundary", "BoundaryContext", "EndpointKind",
-           "TargetBody", "canonical_state", "circular_state", "circular_velocity_miss", "si_state", "time_to_radius_days"]
+__all__ = [
+    "ARRIVAL",
+    "DEPARTURE",
+    "PLANAR",
+    "SPATIAL",
+    "ArrivalMiss",
+    "Boundary",
+    "BoundaryContext",
+    "EndpointKind",
+    "TargetBody",
+    "canonical_state",
+    "circular_state",
+    "circular_velocity_miss",
+    "si_state",
+    "time_to_radius_days",
+]

@@ -38,13 +38,30 @@ def _bodies() -> tuple:
     return _planets() + small_body_names()
 
 
-BODY = Key("body", TEXT, "a planet or a small body of the catalogue (lower case; esail-opt bodies lists them)",
-           required=True, choices=_bodies)
+BODY = Key(
+    "body",
+    TEXT,
+    "a planet or a small body of the catalogue (lower case; esail-opt bodies lists them)",
+    required=True,
+    choices=_bodies,
+)
 DEPARTURE_DATE = Key("date", DATE, "departure date (ISO); with window_days the first date of the window", required=True)
-C3 = Key("c3_km2_s2", FLOAT, "the launcher's characteristic energy: the departure's hyperbolic excess speed squared "
-         "relative to the planet, its direction free (absent: leave with the planet's velocity)", low=0.0, high=400.0)
-WINDOW = Key("window_days", FLOAT, "days after date in which the departure date is free (0: fixed)", default=0.0,
-             low=0.0, high=20000.0)
+C3 = Key(
+    "c3_km2_s2",
+    FLOAT,
+    "the launcher's characteristic energy: the departure's hyperbolic excess speed squared "
+    "relative to the planet, its direction free (absent: leave with the planet's velocity)",
+    low=0.0,
+    high=400.0,
+)
+WINDOW = Key(
+    "window_days",
+    FLOAT,
+    "days after date in which the departure date is free (0: fixed)",
+    default=0.0,
+    low=0.0,
+    high=20000.0,
+)
 
 
 class Planet(MovingBody):
@@ -62,7 +79,7 @@ class Planet(MovingBody):
     def c3(self) -> float | None:
         """The launcher's C3 in canonical units (speed squared), or None: no launcher."""
         v = self.values.get("c3_km2_s2") if self.role == "departure" else None
-        return None if v is None else float(v) * 1e6 / CANONICAL.speed_m_s ** 2
+        return None if v is None else float(v) * 1e6 / CANONICAL.speed_m_s**2
 
     def cache_key(self):
         return super().cache_key() + (self.c3 is not None,)
@@ -88,7 +105,7 @@ class Planet(MovingBody):
         if self.c3 is None:
             return {}
         v_inf = self.relative_speed_km_s(cartesian, t_tu)
-        return {"departure_v_inf_km_s": v_inf, "departure_c3_km2_s2": v_inf ** 2}
+        return {"departure_v_inf_km_s": v_inf, "departure_c3_km2_s2": v_inf**2}
 
     @classmethod
     def window_days(cls, values, role):
@@ -137,8 +154,17 @@ class Planet(MovingBody):
         if entry is None:
             return ("planet", self.name)
         el = entry.elements()
-        return ("small_body", self.name, el.semi_major_axis_m, el.eccentricity, el.inclination_rad, el.raan_rad,
-                el.argument_of_perihelion_rad, el.mean_anomaly_rad, el.epoch_jd)
+        return (
+            "small_body",
+            self.name,
+            el.semi_major_axis_m,
+            el.eccentricity,
+            el.inclination_rad,
+            el.raan_rad,
+            el.argument_of_perihelion_rad,
+            el.mean_anomaly_rad,
+            el.epoch_jd,
+        )
 
     def small_body_target(self) -> dict:
         """The elements fields (SI) of a small body's plan target."""
@@ -178,11 +204,16 @@ class Planet(MovingBody):
 
         if not isinstance(target["name"], str) or target["name"] not in PLANETS:
             check.bad("target.name", target["name"], f"allowed: {', '.join(PLANETS)}")
-        if "ephemeris" in target and (not isinstance(target["ephemeris"], str) or target["ephemeris"] not in EPHEMERIDES):
+        if "ephemeris" in target and (
+            not isinstance(target["ephemeris"], str) or target["ephemeris"] not in EPHEMERIDES
+        ):
             check.bad("target.ephemeris", target["ephemeris"], f"allowed: {', '.join(EPHEMERIDES)} (absent: standish)")
         if target.get("ephemeris") == "spk" and not (isinstance(target.get("kernel"), str) and target["kernel"]):
-            check.bad("target.kernel", target.get("kernel"), "the path of the SPK kernel the plan was made with "
-                      "(ephemeris = 'spk')")
+            check.bad(
+                "target.kernel",
+                target.get("kernel"),
+                "the path of the SPK kernel the plan was made with (ephemeris = 'spk')",
+            )
 
     @classmethod
     def target_state(cls, target, epoch_jd, t_s):

@@ -16,7 +16,14 @@ import math
 import casadi as ca
 import numpy as np
 
-from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary, BoundaryContext, TargetBody, circular_state, circular_velocity_miss
+from esail_opt.ocp.endpoints.base import (
+    ArrivalMiss,
+    Boundary,
+    BoundaryContext,
+    TargetBody,
+    circular_state,
+    circular_velocity_miss,
+)
 from esail_opt.ocp.endpoints.radius import RadiusEndpoint, radius_key
 from esail_opt.ocp.schema import DATE, Key
 from esail_opt.units import AU_M, MU_SUN_M3_S2
@@ -45,7 +52,9 @@ class CircularOrbit(RadiusEndpoint):
             x = ctx.x
             return Boundary.equal(ca.vertcat(x[0] - r1, x[2], x[3] - 1.0 / ca.sqrt(r1)))
         pos, vel = ctx.cartesian[0:3], ctx.cartesian[3:6]
-        return Boundary.equal(ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2]))
+        return Boundary.equal(
+            ca.vertcat(ca.sumsqr(pos) - r1**2, ca.dot(pos, vel), ca.sumsqr(vel) - 1.0 / r1, pos[2], vel[2])
+        )
 
     def label(self):
         planet = planet_for_radius(self.radius)
@@ -53,8 +62,10 @@ class CircularOrbit(RadiusEndpoint):
 
     @classmethod
     def target_text(cls, target):
-        return (f"target: circular orbit {target['radius_m'] / AU_M:.3f} au, phase free:\n"
-                "  miss = radius error and velocity error\n  against the circular velocity")
+        return (
+            f"target: circular orbit {target['radius_m'] / AU_M:.3f} au, phase free:\n"
+            "  miss = radius error and velocity error\n  against the circular velocity"
+        )
 
     @classmethod
     def measure_miss(cls, target, epoch_jd, t_s, state):

@@ -20,8 +20,14 @@ from esail_opt.ocp.schema import FLOAT, Key
 from esail_opt.units import AU_M
 
 RADIUS = radius_key("Sun distance to reach")
-MIN_SPEED = Key("min_speed_km_s", FLOAT, "the least heliocentric speed at that distance (absent: any)", low=0.0,
-                high=500.0, low_open=True)
+MIN_SPEED = Key(
+    "min_speed_km_s",
+    FLOAT,
+    "the least heliocentric speed at that distance (absent: any)",
+    low=0.0,
+    high=500.0,
+    low_open=True,
+)
 SPEED_KEY = "arrival_speed_km_s"
 
 
@@ -44,7 +50,7 @@ class SunDistance(RadiusEndpoint):
         return None if v is None else float(v) * 1e3 / CANONICAL.speed_m_s
 
     def data(self):
-        return np.concatenate([super().data(), [] if self.min_speed is None else [self.min_speed ** 2]])
+        return np.concatenate([super().data(), [] if self.min_speed is None else [self.min_speed**2]])
 
     def cache_key(self):
         return super().cache_key() + (self.min_speed is not None,)
@@ -77,8 +83,12 @@ class SunDistance(RadiusEndpoint):
         r = float(np.linalg.norm(state[:3]))
         speed = float(np.linalg.norm(state[3:]))
         shortfall = max(0.0, target["min_speed_m_s"] - speed) if "min_speed_m_s" in target else 0.0
-        return ArrivalMiss(abs(r - target["radius_m"]), shortfall, time_to_radius_days(state, target["radius_m"]),
-                           {SPEED_KEY: speed / 1e3})
+        return ArrivalMiss(
+            abs(r - target["radius_m"]),
+            shortfall,
+            time_to_radius_days(state, target["radius_m"]),
+            {SPEED_KEY: speed / 1e3},
+        )
 
     @classmethod
     def meets(cls, miss, tolerance):

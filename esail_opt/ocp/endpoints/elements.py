@@ -31,18 +31,30 @@ ELEMENT_KEYS = (
     Key("body", TEXT, "a name for the body (figures and plans)", default=""),
 )
 DEPARTURE_DATE = Key("date", DATE, "departure date (ISO); absent: the epoch of the elements")
-_ELEMENTS_SI = ("semi_major_axis_m", "eccentricity", "inclination_rad", "raan_rad", "argument_of_perihelion_rad",
-                "mean_anomaly_rad", "elements_epoch_jd")
+_ELEMENTS_SI = (
+    "semi_major_axis_m",
+    "eccentricity",
+    "inclination_rad",
+    "raan_rad",
+    "argument_of_perihelion_rad",
+    "mean_anomaly_rad",
+    "elements_epoch_jd",
+)
 EPOCH_RANGE_JD = (2086308.0, 2816788.0)  # about the years 1000 to 3000
 
 
 def elements_of(values) -> OrbitalElements:
     from esail_opt.astro.ephemeris import OrbitalElements, jd_from_iso
 
-    return OrbitalElements(values["semi_major_axis_au"] * AU_M, values["eccentricity"],
-                           math.radians(values["inclination_deg"]), math.radians(values["raan_deg"]),
-                           math.radians(values["argument_of_perihelion_deg"]), math.radians(values["mean_anomaly_deg"]),
-                           jd_from_iso(values["epoch"]))
+    return OrbitalElements(
+        values["semi_major_axis_au"] * AU_M,
+        values["eccentricity"],
+        math.radians(values["inclination_deg"]),
+        math.radians(values["raan_deg"]),
+        math.radians(values["argument_of_perihelion_deg"]),
+        math.radians(values["mean_anomaly_deg"]),
+        jd_from_iso(values["epoch"]),
+    )
 
 
 def elements_target(el) -> dict:
@@ -79,13 +91,25 @@ class SmallBody(MovingBody):
 
     def identity(self):
         el = elements_of(self.values)
-        return ("elements",) + tuple(float(getattr(el, f)) for f in ("semi_major_axis_m", "eccentricity", "inclination_rad",
-                                                                    "raan_rad", "argument_of_perihelion_rad",
-                                                                    "mean_anomaly_rad", "epoch_jd"))
+        return ("elements",) + tuple(
+            float(getattr(el, f))
+            for f in (
+                "semi_major_axis_m",
+                "eccentricity",
+                "inclination_rad",
+                "raan_rad",
+                "argument_of_perihelion_rad",
+                "mean_anomaly_rad",
+                "epoch_jd",
+            )
+        )
 
     def plan_target(self):
-        return {"kind": "elements", "name": self.values.get("body") or "small body",
-                **elements_target(elements_of(self.values))}
+        return {
+            "kind": "elements",
+            "name": self.values.get("body") or "small body",
+            **elements_target(elements_of(self.values)),
+        }
 
     def label(self):
         return str(self.values.get("body") or "target body").capitalize()
@@ -134,5 +158,8 @@ def check_elements(target, check) -> None:
     if not 0 <= values["eccentricity"] < 1:
         check.bad("target.eccentricity", target["eccentricity"], "0 <= e < 1 (an elliptic orbit)")
     if not EPOCH_RANGE_JD[0] <= values["elements_epoch_jd"] <= EPOCH_RANGE_JD[1]:
-        check.bad("target.elements_epoch_jd", target["elements_epoch_jd"],
-                  f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}]")
+        check.bad(
+            "target.elements_epoch_jd",
+            target["elements_epoch_jd"],
+            f"a Julian date in [{EPOCH_RANGE_JD[0]}, {EPOCH_RANGE_JD[1]}]",
+        )

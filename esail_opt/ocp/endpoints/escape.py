@@ -20,8 +20,15 @@ from esail_opt.ocp.endpoints.base import ArrivalMiss, Boundary, EndpointKind, ci
 from esail_opt.ocp.schema import FLOAT, Key
 from esail_opt.units import AU_M, MU_SUN_M3_S2
 
-V_INF = Key("v_inf_km_s", FLOAT, "the asymptotic speed to reach: the heliocentric hyperbolic excess speed",
-            required=True, low=0.0, high=200.0, low_open=True)
+V_INF = Key(
+    "v_inf_km_s",
+    FLOAT,
+    "the asymptotic speed to reach: the heliocentric hyperbolic excess speed",
+    required=True,
+    low=0.0,
+    high=200.0,
+    low_open=True,
+)
 V_INF_KEY = "asymptotic_speed_km_s"
 GUESS_RADIUS_AU = 5.0  # the outbound steering-law guess flies this far before the energy is checked
 
@@ -50,7 +57,7 @@ class Escape(EndpointKind):
         return float(self["v_inf_km_s"]) * 1e3 / CANONICAL.speed_m_s
 
     def data(self):
-        return np.array([self.v_inf ** 2])
+        return np.array([self.v_inf**2])
 
     def constraint(self, ctx):
         c = ctx.cartesian
@@ -58,7 +65,7 @@ class Escape(EndpointKind):
         return Boundary(energy - ctx.data[0], (0.0,), (ca.inf,))
 
     def guess_reached(self):
-        v2 = self.v_inf ** 2
+        v2 = self.v_inf**2
         return lambda c: float(np.dot(c[3:6], c[3:6]) - 2.0 / np.linalg.norm(c[0:3]) - v2)
 
     def guess_state(self, t_tu, radius_hint):
@@ -69,7 +76,10 @@ class Escape(EndpointKind):
 
     def report(self, cartesian, t_tu):
         si = np.concatenate([cartesian[:3] * CANONICAL.length_m, cartesian[3:6] * CANONICAL.speed_m_s])
-        return {V_INF_KEY: asymptotic_speed_m_s(si) / 1e3, "arrival_sun_distance_au": float(np.linalg.norm(si[:3])) / AU_M}
+        return {
+            V_INF_KEY: asymptotic_speed_m_s(si) / 1e3,
+            "arrival_sun_distance_au": float(np.linalg.norm(si[:3])) / AU_M,
+        }
 
     def plan_target(self):
         return {"kind": "escape", "v_inf_m_s": float(self["v_inf_km_s"]) * 1e3}

@@ -23,14 +23,22 @@ from esail_opt.ocp.endpoints.elements import SmallBody, check_elements, has_elem
 from esail_opt.ocp.endpoints.moving import ARRIVAL_DATE
 from esail_opt.ocp.schema import FLOAT, Key
 
-MAX_V_INF = Key("max_v_inf_km_s", FLOAT, "the largest arrival hyperbolic excess speed allowed (absent: any)",
-                low=0.0, high=200.0, low_open=True)
+MAX_V_INF = Key(
+    "max_v_inf_km_s",
+    FLOAT,
+    "the largest arrival hyperbolic excess speed allowed (absent: any)",
+    low=0.0,
+    high=200.0,
+    low_open=True,
+)
 V_INF_KEY = "arrival_v_inf_km_s"
 
 
 class Flyby(Planet):
     kind = "flyby"
-    summary = "fly by a planet or small body: its position at the arrival date, any velocity; reports the arrival v_inf (3-D)"
+    summary = (
+        "fly by a planet or small body: its position at the arrival date, any velocity; reports the arrival v_inf (3-D)"
+    )
     roles = ("arrival",)
     target_kind = "flyby"
     target_fields = (("name",), ("ephemeris", "kernel", "max_v_inf_m_s") + ELEMENTS_SI)
@@ -53,7 +61,7 @@ class Flyby(Planet):
         return super().cache_key() + (self.max_v_inf is not None,)
 
     def data(self):
-        bound = [] if self.max_v_inf is None else [self.max_v_inf ** 2]
+        bound = [] if self.max_v_inf is None else [self.max_v_inf**2]
         return np.concatenate([super().data(), bound])
 
     def _relative_velocity(self, ctx):
@@ -98,7 +106,9 @@ class Flyby(Planet):
 
     @classmethod
     def target_text(cls, target):
-        source = "catalogue elements" if has_elements(target) else target.get("kernel", target.get("ephemeris", "standish"))
+        source = (
+            "catalogue elements" if has_elements(target) else target.get("kernel", target.get("ephemeris", "standish"))
+        )
         return f"target: {target['name'].capitalize()}'s position at t_f (flyby)\n  ({source}; miss = position only)"
 
     @classmethod

@@ -41,13 +41,15 @@ class MovingBody(EndpointKind):
             raise ProblemError(f"{source}: arrival.date = {values['date']!r} needs a dated departure (departure.date)")
         if role == "arrival" and cls.rendezvous and problem.solver.coordinates != "cartesian":
             el = cls.orbit_elements(values)
-            if el is not None and outside_mee_box(el.eccentricity, el.inclination_rad, el.raan_rad,
-                                                  el.argument_of_perihelion_rad):
+            if el is not None and outside_mee_box(
+                el.eccentricity, el.inclination_rad, el.raan_rad, el.argument_of_perihelion_rad
+            ):
                 raise ProblemError(
                     f"{source}: a rendezvous with {cls.body_name(values)} (e = {el.eccentricity:.3f}, i = "
                     f"{math.degrees(el.inclination_rad):.1f} deg) ends outside the equinoctial coordinates' bounds "
                     f"(e cos, e sin <= {MEE_ECCENTRICITY_LIMIT}, tan(i/2) cos, sin <= {MEE_NODE_LIMIT}); fly by it "
-                    "(arrival.kind = 'flyby') or set solver.coordinates = 'cartesian'")
+                    "(arrival.kind = 'flyby') or set solver.coordinates = 'cartesian'"
+                )
 
     @classmethod
     def orbit_elements(cls, values):

@@ -37,8 +37,10 @@ class FixedState(EndpointKind):
     def check(cls, values, problem, role, source):
         r_au = math.sqrt(sum(c * c for c in values["position_au"]))
         if not MIN_RADIUS_AU <= r_au <= MAX_RADIUS_AU:
-            raise ProblemError(f"{source}: {role}.position_au = {list(values['position_au'])!r} is {r_au:.3g} au from "
-                               f"the Sun; allowed: {MIN_RADIUS_AU:g} to {MAX_RADIUS_AU:g} au")
+            raise ProblemError(
+                f"{source}: {role}.position_au = {list(values['position_au'])!r} is {r_au:.3g} au from "
+                f"the Sun; allowed: {MIN_RADIUS_AU:g} to {MAX_RADIUS_AU:g} au"
+            )
 
     def state(self) -> np.ndarray:
         pos = np.array(self["position_au"], dtype=float)

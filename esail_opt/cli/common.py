@@ -25,10 +25,17 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
-def add_parser(sub, name: str, help_text: str, examples: str, description: str | None = None) -> argparse.ArgumentParser:
+def add_parser(
+    sub, name: str, help_text: str, examples: str, description: str | None = None
+) -> argparse.ArgumentParser:
     """A subcommand parser with the shared formatter and an ``examples:`` epilog."""
-    return sub.add_parser(name, help=help_text, description=description or help_text[0].upper() + help_text[1:] + ".",
-                          epilog="examples:\n" + examples.strip("\n"), formatter_class=HelpFormatter)
+    return sub.add_parser(
+        name,
+        help=help_text,
+        description=description or help_text[0].upper() + help_text[1:] + ".",
+        epilog="examples:\n" + examples.strip("\n"),
+        formatter_class=HelpFormatter,
+    )
 
 
 def json_safe(value):
@@ -54,8 +61,8 @@ def print_json(value) -> None:
 
 
 def progress_enabled(args: argparse.Namespace) -> bool:
-    """A progress bar only on an interactive stderr, and never beside ``--json`` output."""
-    return not getattr(args, "json", False) and sys.stderr.isatty()
+    """Progress on stderr: a bar on a terminal (not beside ``--json`` output there), plain lines elsewhere."""
+    return not (getattr(args, "json", False) and sys.stderr.isatty())
 
 
 def plots():

@@ -38,8 +38,8 @@ from esail_opt.io_atomic import write_text_atomic
 from esail_opt.nav.arrival import TargetBody, arrival_body, classify, closest_approach, target_track
 from esail_opt.nav.checkpoint import VOLTAGE_KEYS, Checkpoint, ensemble_inputs
 from esail_opt.nav.flight import fly_ensemble, reference_flight, reference_speed
-from esail_opt.nav.modes import ResolvedMode, resolve_mode
 from esail_opt.nav.flight_kernel import compiler
+from esail_opt.nav.modes import ResolvedMode, resolve_mode
 from esail_opt.nav.parallel import run_chunks
 from esail_opt.nav.plan import NavigationPlan
 from esail_opt.nav.sizing import DEFAULT_SIZING, Sizing, sizing_summary
@@ -76,23 +76,54 @@ at 10 kV the voltage sits at V0 73 % of the thrust time (no authority left) and 
 """
 
 
-def _run_chunk(plan, sail, resolved: ResolvedMode, density, speed, reference, start_hours, body, seeds=None,
-               threads=None, closed_loop=None) -> dict:
+def _run_chunk(
+    plan,
+    sail,
+    resolved: ResolvedMode,
+    density,
+    speed,
+    reference,
+    start_hours,
+    body,
+    seeds=None,
+    threads=None,
+    closed_loop=None,
+) -> dict:
     """Fly one chunk of spacecraft; per spacecraft, the closest approach and what the mode did (plain lists)."""
     if resolved.mode.closed_loop:  # every spacecraft its own navigation noise, pointing errors and commands
         from esail_opt.nav.closed_loop import fly_closed_loop
 
         settings, navigation, truth, available = closed_loop
-        r = fly_closed_loop(plan, sail, density, speed, seeds, settings, navigation, start_hours=start_hours,
-                            record_available=available, truth=truth, body=body)
+        r = fly_closed_loop(
+            plan,
+            sail,
+            density,
+            speed,
+            seeds,
+            settings,
+            navigation,
+            start_hours=start_hours,
+            record_available=available,
+            truth=truth,
+            body=body,
+        )
         ca_ = closest_approach(r.flight, target_track(plan, r.flight.times_s), body)
         ca_.update(r.use)
         rows = {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
         rows["replans"] = [int(x) for x in r.replans]
         rows["replan_failures"] = [int(x) for x in r.replan_failures]
         return rows
-    flight = fly_ensemble(plan, sail, density, speed, resolved.flight_mode, reference, start_hours, threads,
-                          extend_days=resolved.extend_days)
+    flight = fly_ensemble(
+        plan,
+        sail,
+        density,
+        speed,
+        resolved.flight_mode,
+        reference,
+        start_hours,
+        threads,
+        extend_days=resolved.extend_days,
+    )
     ca_ = closest_approach(flight, target_track(plan, flight.times_s), body)
     ca_.update(flight.voltage_use())
     return {"start_hours": [int(h) for h in start_hours], **{k: [float(x) for x in v] for k, v in ca_.items()}}
@@ -103,13 +134,15 @@ def _fraction_within(d_km: np.ndarray, v_m_s: np.ndarray, radius_km: float, radi
 
 
 # the classic keys of Mars plans, kept beside the target's own (T&J 2009 count in Mars radii)
-_MARS_KEYS = {"fraction_within_1_target_radius_under_5_m_s": "fraction_within_1_mars_radius_under_5_m_s",
-              "fraction_within_10_target_radii_under_20_m_s": "fraction_within_10_mars_radii_under_20_m_s",
-              "fraction_within_70_target_radii_under_80_m_s": "fraction_within_70_mars_radii_under_80_m_s",
-              "fraction_within_70_target_radii": "fraction_within_70_mars_radii",
-              "median_distance_target_radii": "median_distance_mars_radii",
-              "median_min_distance_target_radii": "median_min_distance_mars_radii",
-              "fraction_min_distance_within_10_target_radii": "fraction_min_distance_within_10_mars_radii"}
+_MARS_KEYS = {
+    "fraction_within_1_target_radius_under_5_m_s": "fraction_within_1_mars_radius_under_5_m_s",
+    "fraction_within_10_target_radii_under_20_m_s": "fraction_within_10_mars_radii_under_20_m_s",
+    "fraction_within_70_target_radii_under_80_m_s": "fraction_within_70_mars_radii_under_80_m_s",
+    "fraction_within_70_target_radii": "fraction_within_70_mars_radii",
+    "median_distance_target_radii": "median_distance_mars_radii",
+    "median_min_distance_target_radii": "median_min_distance_mars_radii",
+    "fraction_min_distance_within_10_target_radii": "fraction_min_distance_within_10_mars_radii",
+}
 
 
 @dataclass
@@ -152,12 +185,20 @@ class EnsembleResult:
         replans = self.members.get("replans")
         failures = self.members.get("replan_failures")
         out = {
-            "mode": self.mode, "flight_mode": self.flight_mode or self.mode, "runs": self.runs, "seed": self.seed,
-            "wind": self.wind, "max_voltage_kv": self.max_voltage_kv, "margin": self.margin,
-            "sizing": self.sizing, "settings": self.settings,
-            "target_body": body.name, "target_radius_km": rk,
+            "mode": self.mode,
+            "flight_mode": self.flight_mode or self.mode,
+            "runs": self.runs,
+            "seed": self.seed,
+            "wind": self.wind,
+            "max_voltage_kv": self.max_voltage_kv,
+            "margin": self.margin,
+            "sizing": self.sizing,
+            "settings": self.settings,
+            "target_body": body.name,
+            "target_radius_km": rk,
             "classes": self.classes,
-            "median_distance_km": float(np.median(d)), "median_distance_target_radii": float(np.median(d) / rk),
+            "median_distance_km": float(np.median(d)),
+            "median_distance_target_radii": float(np.median(d) / rk),
             "median_relative_speed_m_s": float(np.median(v)),
             "fraction_within_70_target_radii": float(np.mean(d < 70 * rk)),
             "fraction_within_1_target_radius_under_5_m_s": _fraction_within(d, v, rk, 1, 5.0),
@@ -188,20 +229,39 @@ class EnsembleResult:
     def save(self, directory: str | Path) -> tuple[Path, Path]:
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
-        j = write_text_atomic(d / "ensemble.json", json.dumps({"summary": self.summary(), "members": self.members}, indent=1))
+        j = write_text_atomic(
+            d / "ensemble.json", json.dumps({"summary": self.summary(), "members": self.members}, indent=1)
+        )
         keys = list(self.members)
         rows = [",".join(keys)] + [",".join(repr(self.members[k][i]) for k in keys) for i in range(self.runs)]
         c = write_text_atomic(d / "ensemble.csv", "\n".join(rows) + "\n")
         return j, c
 
 
-def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode: str = "active", seed: int = 0,
-                 max_voltage_v: float = 40e3, margin: float | None = None, chunks: int | None = None,
-                 scheduler: str | None = None, workers: int | None = None, checkpoint: str | Path | None = None,
-                 body: TargetBody | None = None, progress: bool = False,
-                 replan_threshold_km: float = 1e4, *, reading: str | None = None, extend_days: float | None = None,
-                 sizing: Sizing | None = None, truth: TruthModel | None = None, navigation=None, guidance=None,
-                 target_radius_m: float | None = None) -> EnsembleResult:
+def run_ensemble(
+    plan: NavigationPlan,
+    record: WindRecord,
+    runs: int = 100,
+    mode: str = "active",
+    seed: int = 0,
+    max_voltage_v: float = 40e3,
+    margin: float | None = None,
+    chunks: int | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    checkpoint: str | Path | None = None,
+    body: TargetBody | None = None,
+    progress: bool = False,
+    replan_threshold_km: float = 1e4,
+    *,
+    reading: str | None = None,
+    extend_days: float | None = None,
+    sizing: Sizing | None = None,
+    truth: TruthModel | None = None,
+    navigation=None,
+    guidance=None,
+    target_radius_m: float | None = None,
+) -> EnsembleResult:
     """Fly ``runs`` spacecraft from random start hours of ``record`` (gaps must be stacked or bridged).
 
     Parameters
@@ -243,19 +303,30 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     resolved = resolve_mode(mode, reading, extend_days)
     closed = resolved.mode.closed_loop
     if not closed and any(x is not None for x in (truth, navigation, guidance)):
-        raise PhysicalRangeError(f"navigation mode {resolved.name!r}: truth, navigation and guidance settings are "
-                                 "options of the closed loop (mode 'closed-loop')")
+        raise PhysicalRangeError(
+            f"navigation mode {resolved.name!r}: truth, navigation and guidance settings are "
+            "options of the closed loop (mode 'closed-loop')"
+        )
     if margin is not None and sizing is not None:
         raise PhysicalRangeError(f"give the sail's margin ({margin!r}) or its sizing ({sizing.label}), not both")
     sizing = sizing or (DEFAULT_SIZING if margin is None else Sizing("design-margin", margin))
     if not target_class(plan.target).rendezvous_statistics:
-        raise EsailError(f"plan target kind {plan.target['kind']!r}: the ensembles grade rendezvous arrivals (distance "
-                         "and relative speed at the target); a flyby's or an escape's statistics (the miss at closest "
-                         "approach, the asymptotic speed) are not built yet")
+        raise EsailError(
+            f"plan target kind {plan.target['kind']!r}: the ensembles grade rendezvous arrivals (distance "
+            "and relative speed at the target); a flyby's or an escape's statistics (the miss at closest "
+            "approach, the asymptotic speed) are not built yet"
+        )
     if not np.all(np.isfinite(record.density_m3)) or not np.all(np.isfinite(record.speed_m_s)):
-        raise EsailError(f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))")
-    sail = sizing.sail(plan.sail["characteristic_acceleration_m_s2"], max_voltage_v, record.density_m3, record.speed_m_s,
-                       active=resolved.name != "passive")
+        raise EsailError(
+            f"wind record {record.source}: has gaps; stack or bridge them first (read_omni(..., gaps='stack'))"
+        )
+    sail = sizing.sail(
+        plan.sail["characteristic_acceleration_m_s2"],
+        max_voltage_v,
+        record.density_m3,
+        record.speed_m_s,
+        active=resolved.name != "passive",
+    )
     sized = {"rule": sizing.label, **sizing_summary(sail, record.density_m3, record.speed_m_s)}
     margin = sizing.number if sizing.kind == "design-margin" else sized["design_margin"]
     body = body or arrival_body(plan, target_radius_m)
@@ -290,9 +361,18 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     parts = np.array_split(np.arange(runs), chunks)
     ckpt = None
     if checkpoint:
-        inputs = ensemble_inputs(plan, record, mode=resolved.name, runs=runs, seed=seed, max_voltage_v=max_voltage_v,
-                                 margin=margin if sizing.kind == "design-margin" else None, chunks=chunks,
-                                 replan_threshold_km=replan_threshold_km, body=body)
+        inputs = ensemble_inputs(
+            plan,
+            record,
+            mode=resolved.name,
+            runs=runs,
+            seed=seed,
+            max_voltage_v=max_voltage_v,
+            margin=margin if sizing.kind == "design-margin" else None,
+            chunks=chunks,
+            replan_threshold_km=replan_threshold_km,
+            body=body,
+        )
         inputs.update(flight_mode=resolved.flight_mode, settings=settings, sizing=sized)
         ckpt = Checkpoint(checkpoint, inputs)
     results: dict[int, dict] = {}
@@ -306,10 +386,21 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
 
     def args_of(idx):
         s = starts[idx]
-        dens = np.stack([record.density_m3[h:h + n_hours] for h in s], axis=1)
-        spd = np.stack([record.speed_m_s[h:h + n_hours] for h in s], axis=1)
-        return (plan, sail, resolved, dens, spd, reference, s, body, [[int(seed), int(i)] for i in idx],
-                workers if threaded else 1, closed_loop)  # a pool or Dask worker: one thread
+        dens = np.stack([record.density_m3[h : h + n_hours] for h in s], axis=1)
+        spd = np.stack([record.speed_m_s[h : h + n_hours] for h in s], axis=1)
+        return (
+            plan,
+            sail,
+            resolved,
+            dens,
+            spd,
+            reference,
+            s,
+            body,
+            [[int(seed), int(i)] for i in idx],
+            workers if threaded else 1,
+            closed_loop,
+        )  # a pool or Dask worker: one thread
 
     def done(i, res):
         results[i] = res
@@ -322,8 +413,18 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
         return a
 
     try:
-        run_chunks(_run_chunk, [(i, args_of(idx)) for i, idx in todo], done, workers=1 if threaded else workers,
-                   scheduler=scheduler, progress=progress, desc="ensemble chunks", prepare=scatter)
+        run_chunks(
+            _run_chunk,
+            [(i, args_of(idx)) for i, idx in todo],
+            done,
+            workers=1 if threaded else workers,
+            scheduler=scheduler,
+            progress=progress,
+            desc="ensemble",
+            sizes={i: len(idx) for i, idx in todo},
+            unit="spacecraft",
+            prepare=scatter,
+        )
     finally:
         if ckpt:
             ckpt.close()  # the folder is free for the next run
@@ -331,8 +432,20 @@ def run_ensemble(plan: NavigationPlan, record: WindRecord, runs: int = 100, mode
     for i in range(chunks):
         for k, v in results[i].items():
             members.setdefault(k, []).extend(v)
-    return EnsembleResult(resolved.name, runs, seed, record.source, max_voltage_v / 1e3, margin, members,
-                          time.perf_counter() - t_wall, resolved.flight_mode, body, sized, settings)
+    return EnsembleResult(
+        resolved.name,
+        runs,
+        seed,
+        record.source,
+        max_voltage_v / 1e3,
+        margin,
+        members,
+        time.perf_counter() - t_wall,
+        resolved.flight_mode,
+        body,
+        sized,
+        settings,
+    )
 
 
 def _plain(settings) -> dict:

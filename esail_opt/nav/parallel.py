@@ -24,6 +24,7 @@ from typing import Callable, Iterable
 from esail_opt.errors import EsailError
 
 SCHEDULER_TIMEOUT_S = 5.0  # seconds to reach a Dask scheduler before giving up
+PLAIN_PROGRESS_INTERVAL_S = 5.0  # where stderr is not a terminal: one progress line at most this often
 PARENT_POLL_S = 1.0  # how often a local worker checks that the process that started it is alive
 
 
@@ -48,9 +49,19 @@ def _call(task):
     return i, fn(*args)
 
 
-def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object], None], *, workers: int = 1,
-               scheduler: str | None = None, progress: bool = False, desc: str = "chunks",
-               prepare: Callable | None = None, sizes: dict[int, int] | None = None, unit: str = "chunk") -> None:
+def run_chunks(
+    fn: Callable,
+    tasks: Iterable[tuple],
+    done: Callable[[int, object], None],
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    progress: bool = False,
+    desc: str = "chunks",
+    prepare: Callable | None = None,
+    sizes: dict[int, int] | None = None,
+    unit: str = "chunk",
+) -> None:
     """Run ``fn(*args)`` for each ``(i, args)`` of ``tasks``; ``done(i, result)`` as each finishes.
 
     ``prepare(client, args) -> args`` may move large arguments to the cluster first (Dask only).
@@ -70,8 +81,9 @@ def run_chunks(fn: Callable, tasks: Iterable[tuple], done: Callable[[int, object
                     done(futures[fut], fut.result())
                     bar.update(futures[fut])
         elif len(tasks) > 1 and workers > 1:
-            pool = multiprocessing.get_context("fork").Pool(min(workers, len(tasks)), initializer=_watch_parent,
-                                                            initargs=(os.getpid(),))
+            pool = multiprocessing.get_context("fork").Pool(
+                min(workers, len(tasks)), initializer=_watch_parent, initargs=(os.getpid(),)
+            )
             try:
                 for i, result in pool.imap_unordered(_call, [(i, fn, a) for i, a in tasks]):
                     done(i, result)
@@ -95,10 +107,15 @@ class dask_client:
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError as exc:
-            raise EsailError(f"scheduler = {scheduler!r}: Dask distributed is not installed ({exc}); install "
-                             "dask[distributed], or run without a scheduler (local processes)") from None
-        self.cluster = (LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-                        if scheduler == "dask-local" else None)
+            raise EsailError(
+                f"scheduler = {scheduler!r}: Dask distributed is not installed ({exc}); install "
+                "dask[distributed], or run without a scheduler (local processes)"
+            ) from None
+        self.cluster = (
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+            if scheduler == "dask-local"
+            else None
+        )
         self.client = cluster_client(Client, self.cluster if self.cluster else scheduler)
 
     def __enter__(self):
@@ -117,9 +134,11 @@ def cluster_client(client_class, address, timeout_s: float = SCHEDULER_TIMEOUT_S
     try:
         return client_class(address, timeout=f"{timeout_s}s")
     except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError (bad address) and Dask's own
-        raise EsailError(f"scheduler = {address!r}: no Dask scheduler answered within {timeout_s:g} s "
-                         f"({type(exc).__name__}: {exc}); start one there (dask scheduler), check the address "
-                         "(tcp://host:8786), or use 'dask-local' or no scheduler") from None
+        raise EsailError(
+            f"scheduler = {address!r}: no Dask scheduler answered within {timeout_s:g} s "
+            f"({type(exc).__name__}: {exc}); start one there (dask scheduler), check the address "
+            "(tcp://host:8786), or use 'dask-local' or no scheduler"
+        ) from None
 
 
 class _NoBar:
@@ -128,6 +147,35 @@ class _NoBar:
 
     def close(self):
         pass
+
+
+class PlainProgress:
+    """Progress as plain lines on ``stream`` (a log, a CI job): at most one every ``interval_s``, and the last.
+
+    A run that ends before the first interval prints nothing, so short commands stay quiet.
+    """
+
+    def __init__(self, total: int, desc: str, unit: str, stream=None, interval_s: float = PLAIN_PROGRESS_INTERVAL_S):
+        self.total, self.desc, self.unit, self.done = total, desc, unit, 0
+        self.stream = stream if stream is not None else sys.stderr
+        self.interval_s, self.t0 = interval_s, time.monotonic()
+        self.last, self.printed = self.t0, False
+
+    def update(self, n: int) -> None:
+        self.done += n
+        now = time.monotonic()
+        if now - self.last >= self.interval_s:
+            self._line(now)
+
+    def _line(self, now: float) -> None:
+        share = 100.0 * self.done / self.total if self.total else 100.0
+        print(f"esail-opt: {self.desc} {self.done}/{self.total} {self.unit} ({share:.0f} %), "
+              f"{now - self.t0:.0f} s", file=self.stream, flush=True)
+        self.last, self.printed = now, True
+
+    def close(self) -> None:
+        if self.printed:
+            self._line(time.monotonic())
 
 
 class _Weighted:
@@ -144,9 +192,12 @@ class _Weighted:
 
 
 def progress_bar(total: int, enabled: bool, desc: str = "chunks", unit: str = "chunk"):
-    """A tqdm bar on stderr when enabled (and tqdm is installed), else one that shows nothing."""
+    """Progress on stderr when enabled: a tqdm bar on a terminal (where tqdm is installed), plain lines
+    every few seconds elsewhere (:class:`PlainProgress`); when not enabled, nothing."""
     if not enabled:
         return _NoBar()
+    if not sys.stderr.isatty():
+        return PlainProgress(total, desc, unit)
     try:
         from tqdm import tqdm
     except ImportError:

@@ -26,7 +26,15 @@ def test_a_run_shorter_than_the_interval_prints_nothing():
 
 def test_run_chunks_reports_the_weight_of_each_task(capsys):
     results = {}
-    run_chunks(lambda x: x * 2, [(i, (i,)) for i in range(3)], results.__setitem__, workers=1, progress=True,
-               desc="ensemble", sizes={0: 5, 1: 5, 2: 2}, unit="spacecraft")
+    run_chunks(
+        lambda x: x * 2,
+        [(i, (i,)) for i in range(3)],
+        results.__setitem__,
+        workers=1,
+        progress=True,
+        desc="ensemble",
+        sizes={0: 5, 1: 5, 2: 2},
+        unit="spacecraft",
+    )
     assert results == {0: 0, 1: 2, 2: 4}
     assert capsys.readouterr().err == ""  # under a second: no line (pytest's stderr is not a terminal)

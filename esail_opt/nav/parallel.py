@@ -169,8 +169,11 @@ class PlainProgress:
 
     def _line(self, now: float) -> None:
         share = 100.0 * self.done / self.total if self.total else 100.0
-        print(f"esail-opt: {self.desc} {self.done}/{self.total} {self.unit} ({share:.0f} %), "
-              f"{now - self.t0:.0f} s", file=self.stream, flush=True)
+        print(
+            f"esail-opt: {self.desc} {self.done}/{self.total} {self.unit} ({share:.0f} %), {now - self.t0:.0f} s",
+            file=self.stream,
+            flush=True,
+        )
         self.last, self.printed = now, True
 
     def close(self) -> None:

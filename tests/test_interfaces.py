@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -35,8 +36,11 @@ def _cli(*args, timeout=600, cwd=None):
     )
 
 
+PROGRESS_LINE = re.compile(r"esail-opt: [a-z ]+ \d+/\d+ [a-z]+ \(\d+ %\), \d+ s$")  # a long run's progress
+
+
 def _one_line_error(res, code: int, *words: str) -> str:
-    lines = res.stderr.strip().splitlines()
+    lines = [ln for ln in res.stderr.strip().splitlines() if not PROGRESS_LINE.match(ln)]
     assert res.returncode == code, res.stderr + res.stdout
     assert len(lines) == 1 and lines[0].startswith("esail-opt: error: "), res.stderr
     assert "Traceback" not in res.stderr

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from esail_opt.errors import DataError, ProblemError
+from esail_opt.nav import parallel
 from esail_opt.nav.verify import solve_verified
 from esail_opt.ocp.problem import Problem
 from esail_opt.sweep import parse_grid, sweep
@@ -155,8 +156,14 @@ def test_a_launch_window_scan_finds_the_free_window_optimum(tmp_path):
     assert [p.name for p in paths] == ["sweep.png", "launch_window.png"]
 
 
-def test_the_progress_bar_counts_points_not_chains(earth_mars, capsys):
-    # two chains of 2 and 1 points: the bar ends at 3 points (tqdm writes its last state to stderr)
+def test_the_progress_counts_points_not_chains(earth_mars, capsys, monkeypatch):
+    # two chains of 2 and 1 points: the progress ends at 3 points; pytest's stderr is not a terminal, so it
+    # comes as plain lines (every line, with the interval set to 0)
+    monkeypatch.setattr(parallel, "PLAIN_PROGRESS_INTERVAL_S", 0.0)
     sweep(earth_mars, [parse_grid(f"{AC}=0.8:1.2:3")], workers=1, chain_length=2, progress=True)
-    err = capsys.readouterr().err
-    assert "sweep points" in err and "3/3" in err and ("point/s" in err or "s/point" in err), err[-500:]
+    lines = capsys.readouterr().err.splitlines()
+    assert [ln.split(" (")[0] for ln in lines if ln.startswith("esail-opt: sweep points")] == [
+        "esail-opt: sweep points 2/3 point",
+        "esail-opt: sweep points 3/3 point",
+        "esail-opt: sweep points 3/3 point",  # the closing line
+    ], lines

@@ -155,10 +155,11 @@ class PlainProgress:
     A run that ends before the first interval prints nothing, so short commands stay quiet.
     """
 
-    def __init__(self, total: int, desc: str, unit: str, stream=None, interval_s: float = PLAIN_PROGRESS_INTERVAL_S):
+    def __init__(self, total: int, desc: str, unit: str, stream=None, interval_s: float | None = None):
         self.total, self.desc, self.unit, self.done = total, desc, unit, 0
         self.stream = stream if stream is not None else sys.stderr
-        self.interval_s, self.t0 = interval_s, time.monotonic()
+        self.interval_s = PLAIN_PROGRESS_INTERVAL_S if interval_s is None else interval_s
+        self.t0 = time.monotonic()
         self.last, self.printed = self.t0, False
 
     def update(self, n: int) -> None:

@@ -342,6 +342,44 @@ def _processes_of(pid: int) -> list[int]:
     return [int(line.split()[0]) for line in out if "esail_opt.cli" in line and int(line.split()[0]) != pid]
 
 
+LONG_SOLVE = [  # a rendezvous whose cold IPOPT solves take minutes: a signal lands inside one of them
+    "solve",
+    "apophis_rendezvous",
+    "--set",
+    'arrival.body="hektor"',
+    "--set",
+    f"{AC}=2.0",
+    "--set",
+    "solver.segments=120",
+    "--json",
+]
+SIGNAL_AFTER_S = 6.0  # past the import and the NLP build: IPOPT is iterating
+SIGNAL_TO_EXIT_S = 20.0
+
+
+@pytest.mark.parametrize(
+    ("how", "code", "said"), [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")]
+)
+def test_a_signal_during_an_ipopt_solve_ends_the_command(how, code, said):
+    """CasADi stops IPOPT on a signal but reports a failed start; the search must not go on to the next start."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "esail_opt.cli", *LONG_SOLVE],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(SIGNAL_AFTER_S)
+    assert proc.poll() is None, "the solve ended before the signal: it no longer tests a signal inside IPOPT"
+    proc.send_signal(how)
+    try:
+        out, err = proc.communicate(timeout=SIGNAL_TO_EXIT_S)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"signal {how.name}: the command ran on for more than {SIGNAL_TO_EXIT_S} s")
+    assert proc.returncode == code and f"esail-opt: {said}" in err and out == ""
+
+
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_a_killed_sweep_leaves_no_worker_behind(tmp_path, how):
     before = set(_processes_of(-1))

@@ -30,6 +30,7 @@ from esail_opt.errors import SolveError
 from esail_opt.ocp.cutoff import BALLISTIC, COAST_KINDS, Cutoff, with_ballistic_tail
 from esail_opt.ocp.endpoints.base import BoundaryContext, EndpointKind
 from esail_opt.ocp.guess import Guess
+from esail_opt.ocp.interrupt import signals_delivered_after
 from esail_opt.ocp.ipopt_options import stdout_to_stderr
 from esail_opt.ocp.layout import NlpLayout
 from esail_opt.ocp.model import TransferModel
@@ -182,8 +183,9 @@ def solve_phases(
         assert multipliers is not None  # the dual mode is chosen only with multipliers
         args["lam_x0"], args["lam_g0"] = multipliers
     t0 = time.perf_counter()
-    with stdout_to_stderr(options.get("print_level", 0) > 0):  # IPOPT's printing never reaches stdout
-        sol = solver(**{k: ca.DM(v) for k, v in args.items()})
+    inputs = {k: ca.DM(v) for k, v in args.items()}
+    with stdout_to_stderr(options.get("print_level", 0) > 0), signals_delivered_after():  # Ctrl-C stops the command
+        sol = solver(**inputs)
     solve_seconds = time.perf_counter() - t0
     stats = solver.stats()
     status = stats.get("return_status", "unknown")

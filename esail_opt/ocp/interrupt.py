@@ -52,7 +52,7 @@ def signals_delivered_after() -> Iterator[None]:
         for s, handler in previous.items():
             if handler is not None:
                 signal.signal(s, handler)
-    for s in dict.fromkeys(caught):  # each signal once, in the order it came
-        signal.raise_signal(s)  # the program's own handler runs now (it may raise, as KeyboardInterrupt does)
+    for signum in dict.fromkeys(caught):  # each signal once, in the order it came
+        signal.raise_signal(signum)  # the program's own handler runs now (it may raise, as KeyboardInterrupt does)
     if aborted:  # the program's handlers returned, but the block did not finish: it has no result
         raise KeyboardInterrupt()

@@ -347,14 +347,20 @@ def test_every_mission_of_the_library_solves_and_verifies_through_the_command_li
         assert s["tf_days"] == pytest.approx(500.0, rel=1e-4) and s["characteristic_acceleration_mm_s2"] > 0.5
 
 
+BODY_SAILS = {  # bodies that apophis_rendezvous's 1 mm/s^2 sail does not verify within 5 minutes: the sail each needs
+    # Phaethon (q = 0.14 au, e = 0.89): at 2 mm/s^2 a verified 400.3 d rendezvous in about 15 s
+    "phaethon": ["sail.characteristic_acceleration_mm_s2=2.0", "solver.max_tf_days=8000"],
+}
+
+
 def _catalogue_cases():
     from esail_opt.astro.small_bodies import catalogue
 
     not_tried = {
         "halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
-        "phaethon": "q = 0.14 au, e = 0.89: no verified rendezvous within 5 minutes with this sail",
-        "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): no verified rendezvous within 5 minutes with this sail",
-        "chiron": "a centaur at 13.7 au: IPOPT finds it infeasible within solver.max_tf_days with this sail",
+        "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): not verified within 10 minutes, with a_c 1, 2 or 3 mm/s^2",
+        "chiron": "a centaur at 13.7 au: infeasible within 5000 d at 1 mm/s^2; not verified within 10 minutes at 2 "
+        "or 3 mm/s^2 with solver.max_tf_days = 15000",
     }
     for name in (
         "wild2",
@@ -372,10 +378,12 @@ def _catalogue_cases():
 @pytest.mark.parametrize("name", _catalogue_cases())
 def test_every_catalogued_body_is_a_verified_rendezvous_by_name(name):
     """apophis_rendezvous's sail and launch year (cone 35 deg, a_c = 1 mm/s^2 ~ 1/r, launch over 2030) with
-    arrival.body set to each catalogue name; the plan's target is that body's catalogue orbit."""
+    arrival.body set to each catalogue name, or the larger sail of BODY_SAILS that the body needs; the plan's
+    target is that body's catalogue orbit."""
     from esail_opt.astro.small_bodies import find_small_body
 
-    outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", [f'arrival.body="{name}"']))
+    overrides = [f'arrival.body="{name}"', *BODY_SAILS.get(name, [])]
+    outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", overrides))
     assert outcome.verified and outcome.plan.target["name"] == name
     el = find_small_body(name).elements()
     assert outcome.plan.target["semi_major_axis_m"] == pytest.approx(el.semi_major_axis_m, rel=1e-12)

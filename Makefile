@@ -28,7 +28,7 @@ demo: $(BIN)/.installed
 	$(BIN)/esail-opt run earth_mars --out $(OUT)/earth_mars
 
 test: $(BIN)/.installed-test
-	$(BIN)/python -m pytest -m "not slow" -q
+	$(BIN)/python -m pytest -m "not slow" -q --durations=15
 
 test-all: $(BIN)/.installed-test
 	$(BIN)/python -m pytest -q

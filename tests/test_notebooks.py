@@ -82,7 +82,8 @@ def cell_errors(nb) -> list[str]:
     ]
 
 
-SLOW_NOTEBOOKS = {"transfers", "trade_studies"}  # 40 s and more: in `make test-all` (and CI), not in `make test`
+# 40 s and more (observed_wind: 78 s in CI): in `make test-all` (and CI, which also executes them in `make docs`)
+SLOW_NOTEBOOKS = {"transfers", "trade_studies", "observed_wind"}
 
 
 @pytest.mark.notebook

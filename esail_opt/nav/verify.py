@@ -8,7 +8,11 @@ re-solves on a finer mesh, warm-started from the previous round, within a bound 
 segments. The next mesh is sized from the convergence order of the collocation: a miss m at N
 segments asks for N (m / tol)^(1/q) segments, q the order of the transcription (:func:`convergence_order`:
 Hermite-Simpson 4, Radau 2d - 1 for d points, at most 5), times a margin of 1.15 and at least 1.2 N,
-so that one refinement round is usually enough. The tolerance depends on the target:
+so that one refinement round is usually enough. From the second round on, q is the order the rounds
+showed when that is lower (:func:`observed_order`): where a control has a kink inside a segment (a
+thrust leaving its cone limit, a flat sail's pitch at a bound) the miss falls as N^-2 or slower, and
+sizing by the transcription's order would take several rounds, each a new NLP. The tolerance depends
+on the target:
 
 * a body, a state or a circular orbit: position miss <= ``solver.replay_tol_km`` (default 100 km)
   and velocity miss <= ``solver.replay_tol_m_s`` (default 0.1 m/s);
@@ -23,6 +27,7 @@ segments.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -43,6 +48,7 @@ MAX_SEGMENTS = 400
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 LOCAL_ERROR_SHARE = 0.1  # local refinement: each segment's state error at most this share of the tolerance
 MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not tried (the mesh would explode)
+MIN_OBSERVED_ORDER = 1.0  # a miss that fell more slowly than N^-1 is not taken as the rate of the next round
 
 
 @dataclass(frozen=True)
@@ -269,13 +275,39 @@ def convergence_order(problem: Problem) -> float:
     return make_transcription(problem.solver.transcription, problem.solver.radau_degree).order
 
 
-def next_segments(segments: int, tolerance: ReplayTolerance, result: ReplayResult, order: float = 4.0) -> int:
-    """The mesh size that should meet the tolerance, from the miss at ``segments`` and the convergence ``order``."""
+def miss_ratio(tolerance: ReplayTolerance, result: ReplayResult) -> float:
+    """How many tolerances the replayed arrival missed by (the arrival time, or the worse of position and velocity)."""
     if result.arrival_time_error_days is not None:
-        ratio = abs(result.arrival_time_error_days) / tolerance.arrival_days
-    else:
-        ratio = max(result.miss_position_km / tolerance.position_km, result.miss_velocity_m_s / tolerance.velocity_m_s)
-    growth = min(3.0, max(1.2, MARGIN * ratio ** (1.0 / order)))
+        return abs(result.arrival_time_error_days) / tolerance.arrival_days
+    return max(result.miss_position_km / tolerance.position_km, result.miss_velocity_m_s / tolerance.velocity_m_s)
+
+
+def observed_order(coarse: tuple[int, float], fine: tuple[int, float]) -> float | None:
+    """The order q at which the miss fell between two rounds, (segments, miss) each: m_c / m_f = (N_f / N_c)^q.
+
+    None when the finer round has no more segments or did not miss by less (no rate to read).
+    """
+    (n_coarse, m_coarse), (n_fine, m_fine) = coarse, fine
+    if n_fine <= n_coarse or not 0.0 < m_fine < m_coarse:
+        return None
+    return math.log(m_coarse / m_fine) / math.log(n_fine / n_coarse)
+
+
+def next_segments(
+    segments: int,
+    tolerance: ReplayTolerance,
+    result: ReplayResult,
+    order: float = 4.0,
+    observed: float | None = None,
+) -> int:
+    """The mesh size that should meet the tolerance, from the miss at ``segments`` and the convergence ``order``.
+
+    ``observed``: the order the previous rounds showed (:func:`observed_order`); when lower than ``order`` it is
+    used instead (not below :data:`MIN_OBSERVED_ORDER`).
+    """
+    if observed is not None:
+        order = min(order, max(MIN_OBSERVED_ORDER, observed))
+    growth = min(3.0, max(1.2, MARGIN * miss_ratio(tolerance, result) ** (1.0 / order)))
     return int(round(segments * growth))
 
 
@@ -325,6 +357,7 @@ def _refined(
 ) -> VerifiedSolve:
     """Replay ``solution``; while it misses, re-solve warm on a finer mesh (bounded rounds and segments)."""
     rounds: list[dict[str, Any]] = []
+    misses: list[tuple[int, float]] = []  # (segments, miss in tolerances) of each round, for the observed order
     while True:
         t0 = time.perf_counter()
         plan = plan_from_solution(solution)
@@ -343,11 +376,10 @@ def _refined(
         ok = tolerance.met_by(result)
         if ok or len(rounds) >= MAX_ROUNDS or segments >= MAX_SEGMENTS:
             break
-        problem = problem.with_overrides(
-            [
-                f"solver.segments={min(MAX_SEGMENTS, next_segments(segments, tolerance, result, convergence_order(problem)))}"
-            ]
-        )
+        misses.append((segments, miss_ratio(tolerance, result)))
+        rate = observed_order(*misses[-2:]) if len(misses) > 1 else None
+        finer_segments = next_segments(segments, tolerance, result, convergence_order(problem), rate)
+        problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, finer_segments)}"])
         try:
             finer = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
             if finer.tf_days > solution.tf_days * (1.0 + BASIN_LOSS):

@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -39,6 +40,27 @@ def test_a_coarse_mesh_is_refined_until_its_plan_replays_within_tolerance():
     # the first mesh missed by more than 100 tolerances (144,376 km), so both starts were tried and verified
     assert {st["start"].split(" ")[0] for st in s["starts"]} == {"refined", "cold"}
     assert all(st["verified"] for st in s["starts"])
+
+
+def test_a_miss_that_falls_at_second_order_sizes_the_next_mesh_from_that_order():
+    # a miss m = C N^-2 (a control kink inside a segment): from two rounds the next mesh meets the tolerance at once,
+    # where the transcription's order 5 would have asked for too few segments (and more rounds, each a new NLP)
+    tolerance = verify.ReplayTolerance(100.0, 0.1, 5.0)
+    miss_km = lambda n: 3.6e6 / n**2  # noqa: E731 (4000 km at 30 segments; the flat-sail Mars flyby missed by 6025)
+
+    def replayed(n):
+        return SimpleNamespace(arrival_time_error_days=None, miss_position_km=miss_km(n), miss_velocity_m_s=0.0)
+
+    coarse, fine = 30, 78
+    rate = verify.observed_order((coarse, miss_km(coarse) / 100.0), (fine, miss_km(fine) / 100.0))
+    assert rate == pytest.approx(2.0, rel=1e-9)
+    assert miss_km(verify.next_segments(fine, tolerance, replayed(fine), 5.0, rate)) <= 100.0
+    assert miss_km(verify.next_segments(fine, tolerance, replayed(fine), 5.0)) > 100.0  # the transcription's order
+    # a faster fall than the transcription's order is not trusted beyond it, and no fall gives no rate
+    assert verify.next_segments(fine, tolerance, replayed(fine), 5.0, 9.0) == verify.next_segments(
+        fine, tolerance, replayed(fine), 5.0
+    )
+    assert verify.observed_order((30, 5.0), (78, 6.0)) is None and verify.observed_order((78, 5.0), (78, 1.0)) is None
 
 
 def test_a_solution_that_cannot_be_verified_is_an_error_or_marked_unverified(monkeypatch):
@@ -118,6 +140,7 @@ def test_a_warm_start_folder_with_a_key_missing_is_a_clear_error(tmp_path):
             Solution.load(tmp_path)
 
 
+@pytest.mark.slow  # 16-29 s: a refinement round that leaves its basin, solved three ways
 def test_a_pitch_flip_inside_a_segment_is_not_the_optimum_kept():
     # a flat sail to 2 au with a 15 deg pitch limit: refined from 20 segments, the solve used to land on an optimum
     # (1614.7 d) whose pitch flips from one bound to the other inside a thrust arc, where refinement converges at

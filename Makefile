@@ -5,6 +5,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
+# pytest-xdist workers for the test targets: one per core (`make test TEST_WORKERS=0` runs in one process)
+TEST_WORKERS ?= auto
 
 .PHONY: demo test test-all bench docs notebooks lint clean
 
@@ -28,10 +30,10 @@ demo: $(BIN)/.installed
 	$(BIN)/esail-opt run earth_mars --out $(OUT)/earth_mars
 
 test: $(BIN)/.installed-test
-	$(BIN)/python -m pytest -m "not slow" -q --durations=15
+	$(BIN)/python -m pytest -m "not slow" -q -n $(TEST_WORKERS) --durations=15
 
 test-all: $(BIN)/.installed-test
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS)
 
 $(BIN)/.installed-bench: $(BIN)/.installed-test
 	PYTHONWARNINGS="ignore:Editable installation" $(BIN)/python -m pip install --quiet -e ".[test,bench]"

@@ -337,9 +337,14 @@ def test_a_killed_and_resumed_2d_sweep_gives_the_uninterrupted_table(tmp_path):
 # --- processes that clean up -----------------------------------------------------------------------------
 
 
-def _processes_of(pid: int) -> list[int]:
-    out = subprocess.run(["ps", "-eo", "pid,ppid,args"], capture_output=True, text=True).stdout.splitlines()[1:]
-    return [int(line.split()[0]) for line in out if "esail_opt.cli" in line and int(line.split()[0]) != pid]
+def _processes_of(marker: str) -> list[int]:
+    """Process ids whose command line holds ``marker``: the sweep's own out folder, which its forked workers share.
+
+    Matching the test's unique folder (not every ``esail_opt.cli``) keeps the count right when other tests run
+    commands at the same time (``pytest -n``); an orphaned worker keeps its command line, so it is still found.
+    """
+    out = subprocess.run(["ps", "-ww", "-eo", "pid,args"], capture_output=True, text=True).stdout.splitlines()[1:]
+    return [int(line.split()[0]) for line in out if marker in line and "esail_opt.cli" in line]
 
 
 LONG_SOLVE = [  # a rendezvous whose cold IPOPT solves take minutes: a signal lands inside one of them
@@ -357,8 +362,22 @@ SIGNAL_AFTER_S = 6.0  # past the import and the NLP build: IPOPT is iterating
 SIGNAL_TO_EXIT_S = 20.0
 
 
+def _as_from_a_terminal() -> None:
+    """Give the command SIGINT's default action, as a shell's foreground job has it.
+
+    A pytest-xdist worker ignores SIGINT, and a child inherits an ignored signal: Python then installs no
+    KeyboardInterrupt handler, and the command rightly goes on (as ``nohup`` or ``&`` would have it).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize(
-    ("how", "code", "said"), [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")]
+    ("how", "code", "said"),
+    [
+        (signal.SIGTERM, 143, "terminated"),
+        # the same recording and re-delivery as SIGTERM's, 7 s more: in make test-all
+        pytest.param(signal.SIGINT, 130, "interrupted", marks=pytest.mark.slow),
+    ],
 )
 def test_a_signal_during_an_ipopt_solve_ends_the_command(how, code, said):
     """CasADi stops IPOPT on a signal but reports a failed start; the search must not go on to the next start."""
@@ -367,6 +386,7 @@ def test_a_signal_during_an_ipopt_solve_ends_the_command(how, code, said):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_as_from_a_terminal,
     )
     time.sleep(SIGNAL_AFTER_S)
     assert proc.poll() is None, "the solve ended before the signal: it no longer tests a signal inside IPOPT"
@@ -382,7 +402,7 @@ def test_a_signal_during_an_ipopt_solve_ends_the_command(how, code, said):
 
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_a_killed_sweep_leaves_no_worker_behind(tmp_path, how):
-    before = set(_processes_of(-1))
+    out = str(tmp_path / "o")
     proc = subprocess.Popen(
         [
             sys.executable,
@@ -395,22 +415,22 @@ def test_a_killed_sweep_leaves_no_worker_behind(tmp_path, how):
             "--workers",
             "2",
             "--out",
-            str(tmp_path / "o"),
+            out,
         ],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
     )
     deadline = time.time() + 60
-    while len(set(_processes_of(-1)) - before) < 3 and time.time() < deadline:  # the command and its two workers
+    while len(_processes_of(out)) < 3 and time.time() < deadline:  # the command and its two workers
         time.sleep(0.2)
-    assert len(set(_processes_of(-1)) - before) >= 3
+    assert len(_processes_of(out)) >= 3
     proc.send_signal(how)
     proc.wait(timeout=30)
     deadline = time.time() + 10
-    while set(_processes_of(-1)) - before and time.time() < deadline:
+    while _processes_of(out) and time.time() < deadline:
         time.sleep(0.2)
-    assert not set(_processes_of(-1)) - before, "a worker outlived its sweep by more than 10 s"
+    assert not _processes_of(out), "a worker outlived its sweep by more than 10 s"
     if how == signal.SIGTERM:
         assert proc.returncode == 143 and "terminated (SIGTERM)" in proc.stderr.read()
     assert not (tmp_path / "o").exists() and not list(tmp_path.glob(".o.*"))

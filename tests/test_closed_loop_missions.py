@@ -131,6 +131,7 @@ def _fly(plan, record, truth, settings=GuidanceSettings(), n=4, seed=5):
     return ca, r
 
 
+@pytest.mark.slow  # 16 s: two closed-loop ensembles
 def test_an_uncalibrated_pointing_bias_costs_accuracy_and_the_accelerometer_trim_wins_it_back(plans, record):
     plan = plans["earth_mars"]
     biased = TruthModel(pointing_bias_deg=2.0, pointing_noise_deg=0.0, thrust_error_fraction=0.0)

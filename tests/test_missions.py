@@ -194,6 +194,9 @@ def test_an_asteroid_by_name_is_a_verified_3d_rendezvous_and_its_plan_carries_th
         'solver.search="single"',
         "departure.window_days=0.0",
         "solver.multistart=1",
+        # at this fixed date the Radau primary ends infeasible after some 600 iterations (about 6 s) before the
+        # other transcription verifies; Hermite-Simpson, the transcription that verifies, directly
+        'solver.transcription="hermite_simpson"',
     ]  # the suite's quick case
     outcome = solve_verified(Problem.from_file("problems/apophis_rendezvous.toml", fixed_date))
     assert outcome.verified

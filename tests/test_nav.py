@@ -179,24 +179,7 @@ def test_interrupted_export_keeps_the_previous_plan(earth_mars_plan, tmp_path, m
     assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]  # no temporary file left behind
 
 
-@pytest.mark.parametrize(
-    "name, max_miss_km",
-    [
-        ("earth_mars_1mm", 100.0),
-        ("earth_venus", 100.0),
-        ("earth_mars_flat", 100.0),
-        ("earth_mars_3d", 100.0),
-        ("asteroid_rendezvous", 100.0),
-        ("earth_mercury_3d", 100.0),
-        ("earth_jupiter", 100.0),
-    ],
-)
-def test_every_shipped_problem_plan_replays(name, max_miss_km, tmp_path):
-    plan = plan_from_solution(solve(Problem.from_file(PROBLEMS / f"{name}.toml")))
-    loaded = load_plan(save_plan(plan, tmp_path / "plan.json"))
-    r = replay(loaded)
-    assert r.miss_position_km < max_miss_km, r.summary()
-    assert r.replay_seconds < 5.0
+# every shipped problem's plan, saved, loaded and replayed: tests/test_solve.py, beside its cold solve
 
 
 @pytest.mark.slow

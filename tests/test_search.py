@@ -31,7 +31,10 @@ def earth_mars():
     return Problem.from_file(PROBLEMS / "earth_mars.toml")
 
 
-@pytest.mark.parametrize("transcription", ["radau", pytest.param("hermite_simpson", marks=pytest.mark.slow)])
+# 17 s and more each (a verified search of several starts): in make test-all; the default suite's search tests are
+# the summary's account below and the repair of a point from its neighbour
+@pytest.mark.slow
+@pytest.mark.parametrize("transcription", ["radau", "hermite_simpson"])
 def test_the_quoted_flat_sail_case_gives_the_better_optimum(earth_mars, transcription):
     o = solve_verified(earth_mars.with_overrides(FLAT_CASE + [f'solver.transcription="{transcription}"']))
     # not Radau's 1870.94-day local optimum of one descent: Hermite-Simpson's 1169.82 d, or better
@@ -59,6 +62,7 @@ def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):
     assert "optimality       single descent (solver.search = single): no other start tried" in text
 
 
+@pytest.mark.slow  # 16 s: three verified points of a narrow-cone sweep, a past defect's regression
 def test_a_sweep_over_the_acceleration_at_a_narrow_cone_is_monotone(earth_mars):
     from esail_opt.sweep import parse_grid, sweep
 

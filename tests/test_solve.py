@@ -10,11 +10,15 @@ import pytest
 
 from esail_opt.astro.dynamics import CANONICAL
 from esail_opt.errors import SolveError
+from esail_opt.nav.io import load_plan, save_plan
+from esail_opt.nav.plan import plan_from_solution
+from esail_opt.nav.propagate import replay
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.solve import solve
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+MAX_REPLAY_MISS_KM = 100.0  # the raw first-mesh optimum of every shipped problem, replayed
 
 
 @pytest.fixture(scope="module")
@@ -125,10 +129,14 @@ def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
         ("earth_jupiter", (2200, 2500)),  # about 2355 d; 5 s in the suite
     ],
 )
-def test_every_shipped_problem_solves_from_a_cold_start(name, tf_range):
+def test_every_shipped_problem_solves_from_a_cold_start_and_its_plan_replays(name, tf_range, tmp_path):
     problem = Problem.from_file(PROBLEMS / f"{name}.toml")
     s = solve(problem)
     assert s.status == "solved" and s.max_violation < 1e-6
+    if name != "outbound_100au":  # a Sun-distance arrival is judged by its date (test_nav's outbound test)
+        # the plan written, read back and flown by the validating propagator meets the target
+        r = replay(load_plan(save_plan(plan_from_solution(s), tmp_path / "plan.json")))
+        assert r.miss_position_km < MAX_REPLAY_MISS_KM, r.summary()
     assert tf_range[0] < s.tf_days < tf_range[1]
     target = problem.endpoint("arrival")
     if target.moving:

@@ -11,6 +11,7 @@ CasADi's ``vec``), so a block of shape (rows, cols) reads back as the same matri
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -34,8 +35,9 @@ class Block:
 class NlpLayout:
     """Blocks of one vector (decision variables, parameters or constraints) by name, in the order added."""
 
-    def __init__(self, prefix: str = "w"):
+    def __init__(self, prefix: str = "w", symbolic: Any = ca.SX):
         self.prefix = prefix
+        self.symbolic = symbolic  # the CasADi expression type of its symbols: ca.SX or ca.MX
         self.blocks: dict[str, Block] = {}
         self._symbols: list = []
         self._lower: list = []
@@ -50,14 +52,14 @@ class NlpLayout:
         self.size += block.size
         return block
 
-    def symbol(self, name: str, rows: int, cols: int = 1) -> ca.SX:
-        """A new block of symbols (a variable or a parameter) of shape (rows, cols)."""
+    def symbol(self, name: str, rows: int, cols: int = 1):
+        """A new block of symbols (a variable or a parameter) of shape (rows, cols), of the layout's type."""
         self._add(name, (rows, cols))
-        s = ca.SX.sym(f"{self.prefix}_{name}", rows, cols)
+        s = self.symbolic.sym(f"{self.prefix}_{name}", rows, cols)
         self._symbols.append(ca.vec(s))
         return s
 
-    def adopt(self, name: str, symbol: ca.SX) -> ca.SX:
+    def adopt(self, name: str, symbol):
         """A block of symbols made elsewhere (a transcription's state matrix), of their shape."""
         rows, cols = symbol.shape
         self._add(name, (int(rows), int(cols)))
@@ -72,9 +74,9 @@ class NlpLayout:
         self._lower.append(np.broadcast_to(np.asarray(lower, dtype=float), (block.size,)))
         self._upper.append(np.broadcast_to(np.asarray(upper, dtype=float), (block.size,)))
 
-    def vector(self) -> ca.SX:
+    def vector(self):
         """All blocks stacked in order."""
-        return ca.vertcat(*self._symbols) if self._symbols else ca.SX(0, 1)
+        return ca.vertcat(*self._symbols) if self._symbols else self.symbolic(0, 1)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of constraint blocks, in order."""

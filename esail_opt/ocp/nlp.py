@@ -11,8 +11,10 @@ phase is "relaxed" (throttle free in [0, 1], used to find the thrust/coast struc
 throttle) or "coast" (no thrust: a Kepler arc). The endpoints (:mod:`esail_opt.ocp.endpoints`) give
 their constraints and numbers, the objective (:mod:`esail_opt.ocp.objectives`) its cost.
 
-Built NLPs are kept in an :class:`~esail_opt.ocp.nlp_cache.NlpCache` by :func:`structure_key`, so
-refinement rounds, continuation, re-planning and sweeps re-solve a built solver with new numbers.
+Built NLPs are kept in an :class:`~esail_opt.ocp.nlp_cache.NlpCache` by :func:`structure_key` and the
+expression type they are built in (:func:`symbolic_form`: MX for a warm solve of a new structure, SX
+otherwise), so refinement rounds, continuation, re-planning and sweeps re-solve a built solver with new
+numbers.
 """
 
 from __future__ import annotations
@@ -146,9 +148,14 @@ def solve_phases(
     cutoff = Cutoff.of(model.problem)
     if cutoff is not None:  # the flight ends in a ballistic arc from the cut-off on
         phases = with_ballistic_tail(phases, cutoff, guess, model, TAIL_SEGMENTS)
+    cache = PROCESS_CACHE if cache is None else cache
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
-    built = (PROCESS_CACHE if cache is None else cache).get(
-        shape_key, lambda: _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window)
+    form = symbolic_form(cache, shape_key, warm)
+    built = cache.get(
+        shape_key + ((SYMBOLIC, form),),
+        lambda: _symbolic_nlp(
+            model, transcription, phases, departure, arrival, free_departure_window, SYMBOLIC_TYPES[form]
+        ),
     )
     w0, lbw, ubw, grids = _initial_values(model, transcription, phases, guess, free_departure_window, built.w)
     lbg, ubg = built.lbg.copy(), built.ubg.copy()
@@ -233,20 +240,20 @@ class _SymbolicNlp:
     w: NlpLayout  # decision variables
     p: NlpLayout  # parameters
     g: NlpLayout  # constraint blocks
-    f: ca.SX
+    f: ca.SX | ca.MX
     reference: Reference
     solvers: dict = field(default_factory=dict)  # (warm-start mode, options) -> nlpsol
 
     @property
-    def x(self) -> ca.SX:
+    def x(self) -> ca.SX | ca.MX:
         return self.w.vector()
 
     @property
-    def p_expr(self) -> ca.SX:
+    def p_expr(self) -> ca.SX | ca.MX:
         return self.p.vector()
 
     @property
-    def g_expr(self) -> ca.SX:
+    def g_expr(self) -> ca.SX | ca.MX:
         return self.g.vector()
 
     @property
@@ -281,6 +288,30 @@ def structure_key(
         ("max_tf_days", problem.solver.max_tf_days),
         Cutoff.key_of(problem),
     )
+
+
+# The expression type an NLP is built in. SX evaluates fastest, but IPOPT's derivative functions of an SX
+# NLP are slow to build, in proportion to its size: the 234-segment round of the flat-sail Mars flyby
+# (5,511 variables) builds in 3.06 s and iterates in 26 ms; in MX, where each phase's dynamics stay one
+# mapped call, it builds in 0.46 s and iterates in 46 ms (1.75x; 2.2x at 1,875 variables). Building in
+# MX pays for itself below about 130 iterations: a warm solve of a structure not built before (a
+# refinement round on a new mesh, tens of iterations). A cold solve (hundreds) and a structure solved
+# a second time (the points of a sweep, re-plans: built once, iterated many times) are built in SX.
+SYMBOLIC = "symbolic"
+SYMBOLIC_TYPES: dict[str, Any] = {"sx": ca.SX, "mx": ca.MX}
+
+
+def symbolic_form(cache: NlpCache, shape_key: tuple, warm: bool) -> str:
+    """``"sx"`` or ``"mx"``: the type the NLP of ``shape_key`` is solved in (see :data:`SYMBOLIC_TYPES`).
+
+    An SX build already in ``cache`` is used; a warm solve of a structure not built in either type is built
+    in MX; a cold solve, or the second solve of a structure, in SX.
+    """
+    if shape_key + ((SYMBOLIC, "sx"),) in cache:
+        return "sx"
+    if warm and shape_key + ((SYMBOLIC, "mx"),) not in cache:
+        return "mx"
+    return "sx"
 
 
 # IPOPT options of warm starts, by mode. "warm" (a converged solution of other numbers, e.g. twice
@@ -336,11 +367,14 @@ def _parameter_values(model, phases, departure, arrival, guess, built: _Symbolic
     return built.p.pack(values)
 
 
-def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departure_window) -> _SymbolicNlp:
-    """The NLP's expressions in its named decision variables and parameters, and its constraint blocks."""
+def _symbolic_nlp(
+    model, transcription, phases, departure, arrival, free_departure_window, symbolic: Any = ca.SX
+) -> _SymbolicNlp:
+    """The NLP's expressions in its named decision variables and parameters (of type ``symbolic``), and its
+    constraint blocks."""
     nx = model.nx
     tf_max = model.problem.solver.max_tf_days / CANONICAL.time_days
-    w, p, g = NlpLayout("w"), NlpLayout("p"), NlpLayout("g")
+    w, p, g = NlpLayout("w", symbolic), NlpLayout("p", symbolic), NlpLayout("g", symbolic)
     durations = w.symbol("durations", len(phases))
     t_dep = w.symbol("t_dep", 1) if free_departure_window > 0 else None
     scale, t_dep0, shift = p.symbol("thrust_scale", 1), p.symbol("t_dep0", 1), p.symbol("epoch_shift", 1)
@@ -357,7 +391,9 @@ def _symbolic_nlp(model, transcription, phases, departure, arrival, free_departu
         coast = ph.kind in COAST_KINDS
         f = model.dynamics(ph.coasting_relaxed, coast=coast, scaled=True)
         nu = 0 if coast else model.nu(ph.coasting_relaxed)
-        pv = transcription.transcribe(f, nx, nu, durations[i], ph.mesh, f"p{i}", mesh_symbols=meshes[i], extra=(scale,))
+        pv = transcription.transcribe(
+            f, nx, nu, durations[i], ph.mesh, f"p{i}", mesh_symbols=meshes[i], extra=(scale,), symbolic=symbolic
+        )
         w.adopt(f"x{i}", pv.states)
         if nu:
             w.adopt(f"u{i}", pv.controls)

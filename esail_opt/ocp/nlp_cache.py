@@ -4,7 +4,8 @@ Building a transfer's NLP and its IPOPT solver costs more than re-solving it; re
 continuation, sweeps and re-plans are the same NLP with other numbers. An :class:`NlpCache` keeps
 built NLPs by a key made of the key of every part that shapes the expressions (the model and law,
 the transcription, the phases and their segment counts, the endpoints, the objective: see
-:func:`esail_opt.ocp.nlp.structure_key`), least recently used dropped first. The solver functions
+:func:`esail_opt.ocp.nlp.structure_key`) and the expression type it is built in (SX or MX: see
+:func:`esail_opt.ocp.nlp.symbolic_form`), least recently used dropped first. The solver functions
 take a ``cache``; :data:`PROCESS_CACHE` is the one they use when given none. A sweep gives each
 chain a cache of its own, so its numbers do not depend on what the process solved before.
 """

@@ -20,7 +20,7 @@ ask the grid, so that a solution is interpolated exactly as the transcription im
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal
+from typing import Any, ClassVar, Literal
 
 import casadi as ca
 import numpy as np
@@ -55,11 +55,11 @@ def mesh_nodes(mesh) -> np.ndarray:
 class PhaseVariables:
     """Symbols of one transcribed phase and the normalized times of its points."""
 
-    states: ca.SX  # (nx, n_state_points)
-    controls: ca.SX  # (nu, n_control_points)
+    states: ca.SX | ca.MX  # (nx, n_state_points)
+    controls: ca.SX | ca.MX  # (nu, n_control_points)
     state_tau: np.ndarray  # normalized times in [0, 1]
     control_tau: np.ndarray
-    defects: ca.SX
+    defects: ca.SX | ca.MX
 
 
 @dataclass(frozen=True)
@@ -143,10 +143,20 @@ class Transcription:
         raise NotImplementedError
 
     def transcribe(
-        self, f: ca.Function, nx: int, nu: int, duration, mesh: np.ndarray, tag: str, mesh_symbols=None, extra=()
+        self,
+        f: ca.Function,
+        nx: int,
+        nu: int,
+        duration,
+        mesh: np.ndarray,
+        tag: str,
+        mesh_symbols=None,
+        extra=(),
+        symbolic: Any = ca.SX,
     ) -> PhaseVariables:
         """Variables and defects of one phase; ``mesh_symbols`` (n,) stand for the fractions in the defects when
-        given (the numeric ``mesh`` still places the points), ``extra`` are further inputs of ``f`` shared by every point."""
+        given (the numeric ``mesh`` still places the points), ``extra`` are further inputs of ``f`` shared by every point.
+        ``symbolic``: the type of the state and control symbols (ca.SX, or ca.MX, where ``f`` stays one mapped call)."""
         raise NotImplementedError
 
 
@@ -177,11 +187,11 @@ class HermiteSimpson(Transcription):
     def control_weights(self, s):
         return [(2 * s - 1) * (s - 1), 4 * s * (1 - s), s * (2 * s - 1)]  # the quadratic through s = 0, 1/2, 1
 
-    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=()):
+    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=(), symbolic=ca.SX):
         n = len(mesh)
         state_tau, control_tau = self.points(mesh)
-        x = ca.SX.sym(f"x_{tag}", nx, n + 1)
-        u = ca.SX.sym(f"u_{tag}", nu, 2 * n + 1)
+        x = symbolic.sym(f"x_{tag}", nx, n + 1)
+        u = symbolic.sym(f"u_{tag}", nu, 2 * n + 1)
         h = duration * (ca.DM(mesh).T if mesh_symbols is None else mesh_symbols.T)  # (1, n)
         f_nodes = f.map(n + 1)(x, u[:, 0::2], *extra)
         x_mid = 0.5 * (x[:, :-1] + x[:, 1:]) + ca.repmat(h, nx, 1) / 8.0 * (f_nodes[:, :-1] - f_nodes[:, 1:])
@@ -235,11 +245,11 @@ class Radau(Transcription):
             out.append(w)
         return out
 
-    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=()):
+    def transcribe(self, f, nx, nu, duration, mesh, tag, mesh_symbols=None, extra=(), symbolic=ca.SX):
         n, d = len(mesh), self.degree
         state_tau, control_tau = self.points(mesh)
-        x = ca.SX.sym(f"x_{tag}", nx, n * d + 1)
-        u = ca.SX.sym(f"u_{tag}", nu, n * d)
+        x = symbolic.sym(f"x_{tag}", nx, n * d + 1)
+        u = symbolic.sym(f"u_{tag}", nu, n * d)
         f_col = f.map(n * d)(x[:, 1:], u, *extra)
         dmat = ca.DM(self.derivative[:, 1:])  # (d+1, d)
         fractions = mesh if mesh_symbols is None else mesh_symbols

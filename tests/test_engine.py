@@ -26,3 +26,20 @@ def test_new_numbers_re_solve_the_built_nlp_and_reach_the_fresh_optimum():
     assert dual.tf_days < first.tf_days  # more thrust, from a little further out: sooner
     # starting from the neighbouring optimum (and its multipliers) is what the engine is for
     assert dual.iterations < primal.iterations < fresh.iterations
+
+
+def test_a_refinement_round_is_built_in_mx_once_and_in_sx_when_solved_again_with_the_same_optimum():
+    from esail_opt.ocp.nlp import SYMBOLIC
+
+    coarse = Problem.from_file(PROBLEMS / "earth_mars.toml")
+    finer = coarse.with_overrides([f"solver.segments={2 * coarse.solver.segments}"])
+    cache = NlpCache()
+    start = solve(coarse, cache=cache)
+    forms = lambda: sorted(k[-1][1] for k in cache.keys() if k[-1][0] == SYMBOLIC)  # noqa: E731
+    assert set(forms()) == {"sx"}  # cold solves: the relaxed structure-finding NLP and the phased one
+    in_mx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
+    assert forms().count("mx") == 1  # the new mesh, warm: quick to build
+    in_sx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
+    assert forms().count("mx") == 1 and forms().count("sx") == len(forms()) - 1 > 2  # solved again: built in SX
+    # the same NLP in either type: the same optimum and the same iterates
+    assert in_mx.tf_days == pytest.approx(in_sx.tf_days, abs=1e-7) and in_mx.iterations == in_sx.iterations

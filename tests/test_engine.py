@@ -39,7 +39,8 @@ def test_a_refinement_round_is_built_in_mx_once_and_in_sx_when_solved_again_with
     assert set(forms()) == {"sx"}  # cold solves: the relaxed structure-finding NLP and the phased one
     in_mx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
     assert forms().count("mx") == 1  # the new mesh, warm: quick to build
+    sx_builds = forms().count("sx")
     in_sx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
-    assert forms().count("mx") == 1 and forms().count("sx") == len(forms()) - 1 > 2  # solved again: built in SX
+    assert forms().count("mx") == 1 and forms().count("sx") == sx_builds + 1  # solved again: built in SX
     # the same NLP in either type: the same optimum and the same iterates
     assert in_mx.tf_days == pytest.approx(in_sx.tf_days, abs=1e-7) and in_mx.iterations == in_sx.iterations

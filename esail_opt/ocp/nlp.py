@@ -129,6 +129,7 @@ def solve_phases(
     max_iter: int | None = None,
     warm_mode: str = "warm",
     cache: NlpCache | None = None,
+    seeded: bool = False,
 ) -> NlpResult:
     """Solve the NLP of ``phases``, built once per structure; raises SolveError when IPOPT does not converge.
 
@@ -142,7 +143,10 @@ def solve_phases(
     ``warm_mode`` picks the options of a warm start (:data:`WARM_OPTIONS`: "warm" or "plain").
     ``max_iter`` caps IPOPT's iterations below the problem's (a warm start that does not converge
     quickly is no use to a caller that can start cold instead). ``cache``: where built NLPs are kept
-    (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`).
+    (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`). ``seeded``: the guess is a converged solve
+    of this transfer on another structure (the relaxed solve whose thrust/coast structure ``phases``
+    take, or a coarser mesh), so IPOPT needs few iterations: a structure not built before is built as a
+    warm start's is (:func:`symbolic_form`), while IPOPT's options stay those of a cold start.
     """
     t_build = time.perf_counter()
     cutoff = Cutoff.of(model.problem)
@@ -150,7 +154,7 @@ def solve_phases(
         phases = with_ballistic_tail(phases, cutoff, guess, model, TAIL_SEGMENTS)
     cache = PROCESS_CACHE if cache is None else cache
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
-    form = symbolic_form(cache, shape_key, warm)
+    form = symbolic_form(cache, shape_key, warm or seeded)
     built = cache.get(
         shape_key + ((SYMBOLIC, form),),
         lambda: _symbolic_nlp(
@@ -180,7 +184,7 @@ def solve_phases(
             "transfer",
             "ipopt",
             {"x": built.x, "f": built.f, "g": built.g_expr, "p": built.p_expr},
-            {"ipopt": options, "print_time": False, "show_eval_warnings": False},
+            {"ipopt": options, "print_time": False, "show_eval_warnings": False, **built.derivatives()},
         )
         built.solvers[solver_key] = solver
     p_value = _parameter_values(model, phases, departure, arrival, guess, built)
@@ -233,6 +237,10 @@ class Reference:
     epoch_jd: float
 
 
+# nlpsol's options that take a derivative function, and the names IPOPT's interface gives the ones it builds
+DERIVATIVE_FUNCTIONS = {"grad_f": "nlp_grad_f", "jac_g": "nlp_jac_g", "hess_lag": "nlp_hess_l"}
+
+
 @dataclass
 class _SymbolicNlp:
     """The expressions of one structure's NLP in its named variables and parameters, and its IPOPT solvers."""
@@ -255,6 +263,24 @@ class _SymbolicNlp:
     @property
     def g_expr(self) -> ca.SX | ca.MX:
         return self.g.vector()
+
+    def derivatives(self) -> dict[str, ca.Function]:
+        """The derivative functions of a solver built before for this NLP, as IPOPT's ``nlpsol`` options.
+
+        Every solver of one structure (IPOPT options differ between a cold start, a warm start and a
+        capped one) differentiates the same expressions; the first solver's gradient, constraint Jacobian
+        and Lagrangian Hessian serve the others, which then skip two thirds of their build (earth_mars,
+        30 segments: 0.067 s -> 0.021 s). Empty for the first solver; without the Hessian when the first
+        solver approximated it (``hessian_approximation = "limited-memory"``).
+        """
+        if not self.solvers:
+            return {}
+        first = next(iter(self.solvers.values()))
+        return {
+            option: first.get_function(name)
+            for option, name in DERIVATIVE_FUNCTIONS.items()
+            if first.has_function(name)
+        }
 
     @property
     def lbg(self) -> np.ndarray:
@@ -295,8 +321,10 @@ def structure_key(
 # (5,511 variables) builds in 3.06 s and iterates in 26 ms; in MX, where each phase's dynamics stay one
 # mapped call, it builds in 0.46 s and iterates in 46 ms (1.75x; 2.2x at 1,875 variables). Building in
 # MX pays for itself below about 130 iterations: a warm solve of a structure not built before (a
-# refinement round on a new mesh, tens of iterations). A cold solve (hundreds) and a structure solved
-# a second time (the points of a sweep, re-plans: built once, iterated many times) are built in SX.
+# refinement round on a new mesh, tens of iterations), or one seeded by a converged solve (the phased
+# solve after the relaxed one: 9-13 iterations; earth_mars_3d's 859-variable phased NLP builds in 0.105 s
+# in MX, 0.539 s in SX). A cold solve (hundreds) and a structure solved a second time (the points of a
+# sweep, re-plans: built once, iterated many times) are built in SX.
 SYMBOLIC = "symbolic"
 SYMBOLIC_TYPES: dict[str, Any] = {"sx": ca.SX, "mx": ca.MX}
 
@@ -304,8 +332,8 @@ SYMBOLIC_TYPES: dict[str, Any] = {"sx": ca.SX, "mx": ca.MX}
 def symbolic_form(cache: NlpCache, shape_key: tuple, warm: bool) -> str:
     """``"sx"`` or ``"mx"``: the type the NLP of ``shape_key`` is solved in (see :data:`SYMBOLIC_TYPES`).
 
-    An SX build already in ``cache`` is used; a warm solve of a structure not built in either type is built
-    in MX; a cold solve, or the second solve of a structure, in SX.
+    An SX build already in ``cache`` is used; a warm (or seeded: see :func:`solve_phases`) solve of a structure
+    not built in either type is built in MX; a cold solve, or the second solve of a structure, in SX.
     """
     if shape_key + ((SYMBOLIC, "sx"),) in cache:
         return "sx"

@@ -14,27 +14,18 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def test_new_numbers_re_solve_the_built_nlp_and_reach_the_fresh_optimum():
     cache = NlpCache()
     first = solve(Problem.from_file(PROBLEMS / "earth_mars.toml"), cache=cache)
-    structures = _structures(cache)
-    assert len(structures) == len(cache) >= 2  # the relaxed structure-finding NLP and the phased one
+    built = cache.builds
+    assert built == len(cache) >= 2  # the relaxed structure-finding NLP and the phased one
     moved = first.problem.with_overrides(["sail.characteristic_acceleration_mm_s2=0.505", "departure.radius_au=1.01"])
     primal = solve(moved, warm_start=first, cache=cache)
     dual = solve(moved, warm_start=first, warm_duals=True, cache=cache)
-    # a_c and the departure orbit are parameters: no new structure; the phased NLP, built in MX from its seed, is
-    # built once more in SX (solved a second time: see esail_opt.ocp.nlp.symbolic_form) and then re-used
-    assert _structures(cache) == structures and cache.builds <= len(structures) + 1 and cache.reuses >= 1
+    assert cache.builds == built and cache.reuses >= 2  # a_c and the departure orbit are parameters: nothing new built
     fresh = solve(moved, cache=NlpCache())
     assert primal.tf_days == pytest.approx(fresh.tf_days, abs=1e-4)
     assert dual.tf_days == pytest.approx(fresh.tf_days, abs=1e-4)
     assert dual.tf_days < first.tf_days  # more thrust, from a little further out: sooner
     # starting from the neighbouring optimum (and its multipliers) is what the engine is for
     assert dual.iterations < primal.iterations < fresh.iterations
-
-
-def _structures(cache: NlpCache) -> set:
-    """The structure keys of the NLPs in ``cache``, whichever expression type each was built in."""
-    from esail_opt.ocp.nlp import SYMBOLIC
-
-    return {k[:-1] for k in cache.keys() if k[-1][0] == SYMBOLIC}
 
 
 def test_a_refinement_round_is_built_in_mx_once_and_in_sx_when_solved_again_with_the_same_optimum():
@@ -45,14 +36,12 @@ def test_a_refinement_round_is_built_in_mx_once_and_in_sx_when_solved_again_with
     cache = NlpCache()
     start = solve(coarse, cache=cache)
     forms = lambda: sorted(k[-1][1] for k in cache.keys() if k[-1][0] == SYMBOLIC)  # noqa: E731
-    # a cold solve: the relaxed structure-finding NLP (a cold start, hundreds of iterations) in SX; the phased NLP,
-    # seeded by the relaxed optimum (ten-odd iterations), in MX
-    assert forms() == ["mx", "sx"]
+    assert set(forms()) == {"sx"}  # cold solves: the relaxed structure-finding NLP and the phased one
     in_mx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
-    assert forms().count("mx") == 2  # the new mesh, warm: quick to build
+    assert forms().count("mx") == 1  # the new mesh, warm: quick to build
     sx_builds = forms().count("sx")
     in_sx = solve(finer, warm_start=start, warm_mode="plain", cache=cache)
-    assert forms().count("mx") == 2 and forms().count("sx") == sx_builds + 1  # solved again: built in SX
+    assert forms().count("mx") == 1 and forms().count("sx") == sx_builds + 1  # solved again: built in SX
     # the same NLP in either type: the same optimum and the same iterates
     assert in_mx.tf_days == pytest.approx(in_sx.tf_days, abs=1e-7) and in_mx.iterations == in_sx.iterations
 

@@ -129,7 +129,6 @@ def solve_phases(
     max_iter: int | None = None,
     warm_mode: str = "warm",
     cache: NlpCache | None = None,
-    seeded: bool = False,
 ) -> NlpResult:
     """Solve the NLP of ``phases``, built once per structure; raises SolveError when IPOPT does not converge.
 
@@ -143,10 +142,7 @@ def solve_phases(
     ``warm_mode`` picks the options of a warm start (:data:`WARM_OPTIONS`: "warm" or "plain").
     ``max_iter`` caps IPOPT's iterations below the problem's (a warm start that does not converge
     quickly is no use to a caller that can start cold instead). ``cache``: where built NLPs are kept
-    (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`). ``seeded``: the guess is a converged solve
-    of this transfer on another structure (the relaxed solve whose thrust/coast structure ``phases``
-    take, or a coarser mesh), so IPOPT needs few iterations: a structure not built before is built as a
-    warm start's is (:func:`symbolic_form`), while IPOPT's options stay those of a cold start.
+    (default: :data:`~esail_opt.ocp.nlp_cache.PROCESS_CACHE`).
     """
     t_build = time.perf_counter()
     cutoff = Cutoff.of(model.problem)
@@ -154,7 +150,7 @@ def solve_phases(
         phases = with_ballistic_tail(phases, cutoff, guess, model, TAIL_SEGMENTS)
     cache = PROCESS_CACHE if cache is None else cache
     shape_key = structure_key(model, transcription, phases, departure, arrival, free_departure_window)
-    form = symbolic_form(cache, shape_key, warm or seeded)
+    form = symbolic_form(cache, shape_key, warm)
     built = cache.get(
         shape_key + ((SYMBOLIC, form),),
         lambda: _symbolic_nlp(
@@ -321,10 +317,11 @@ def structure_key(
 # (5,511 variables) builds in 3.06 s and iterates in 26 ms; in MX, where each phase's dynamics stay one
 # mapped call, it builds in 0.46 s and iterates in 46 ms (1.75x; 2.2x at 1,875 variables). Building in
 # MX pays for itself below about 130 iterations: a warm solve of a structure not built before (a
-# refinement round on a new mesh, tens of iterations), or one seeded by a converged solve (the phased
-# solve after the relaxed one: 9-13 iterations; earth_mars_3d's 859-variable phased NLP builds in 0.105 s
-# in MX, 0.539 s in SX). A cold solve (hundreds) and a structure solved a second time (the points of a
-# sweep, re-plans: built once, iterated many times) are built in SX.
+# refinement round on a new mesh, tens of iterations). A cold solve (hundreds) and a structure solved
+# a second time (the points of a sweep, re-plans: built once, iterated many times) are built in SX.
+# The phased solve seeded by the relaxed one (9-13 iterations for most transfers) would build faster in
+# MX too (earth_mars_3d's 859 variables: 0.105 s against 0.539 s), but its other rounding sent the quoted
+# flat-sail case of tests/test_search.py to its 1195.4-day local optimum instead of 1169.8 d: it stays SX.
 SYMBOLIC = "symbolic"
 SYMBOLIC_TYPES: dict[str, Any] = {"sx": ca.SX, "mx": ca.MX}
 
@@ -332,8 +329,8 @@ SYMBOLIC_TYPES: dict[str, Any] = {"sx": ca.SX, "mx": ca.MX}
 def symbolic_form(cache: NlpCache, shape_key: tuple, warm: bool) -> str:
     """``"sx"`` or ``"mx"``: the type the NLP of ``shape_key`` is solved in (see :data:`SYMBOLIC_TYPES`).
 
-    An SX build already in ``cache`` is used; a warm (or seeded: see :func:`solve_phases`) solve of a structure
-    not built in either type is built in MX; a cold solve, or the second solve of a structure, in SX.
+    An SX build already in ``cache`` is used; a warm solve of a structure not built in either type is built
+    in MX; a cold solve, or the second solve of a structure, in SX.
     """
     if shape_key + ((SYMBOLIC, "sx"),) in cache:
         return "sx"

@@ -80,7 +80,7 @@ def refine_phases(
         if sum(len(p.mesh) for p in specs) > MAX_REFINED_SEGMENTS:
             break  # the finest mesh allowed: keep this solution
         result = solve_phases(
-            model, transcription, specs, departure, arrival, guess_from_result(result), window, cache=cache, seeded=True
+            model, transcription, specs, departure, arrival, guess_from_result(result), window, cache=cache
         )
         totals["iterations"] += result.iterations
         totals["build_seconds"] += result.build_seconds
@@ -323,14 +323,7 @@ class _Run:
         return Structure(arcs, result, guess, self.transcription.name)
 
     def nlp(
-        self,
-        specs,
-        guess,
-        warm: bool,
-        multipliers=None,
-        warm_mode: str | None = None,
-        capped: bool = True,
-        seeded: bool = False,
+        self, specs, guess, warm: bool, multipliers=None, warm_mode: str | None = None, capped: bool = True
     ) -> NlpResult:
         result = solve_phases(
             self.model,
@@ -345,7 +338,6 @@ class _Run:
             max_iter=self.max_iter if capped else None,
             warm_mode=warm_mode or self.warm_mode,
             cache=self.cache,
-            seeded=seeded,
         )
         self.iterations += result.iterations
         self.build_seconds += result.build_seconds
@@ -394,8 +386,7 @@ class _Run:
                         )
                         for p in warm_start.phases
                     ]
-                # seeded by the relaxed solve (or the warm start): a few iterations from there
-                result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals, seeded=True)
+                result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals)
                 simplified = simplify_arcs(result)
                 if len(simplified) == len(result.phases):
                     break

@@ -42,6 +42,21 @@ def test_the_quoted_flat_sail_case_gives_the_better_optimum(earth_mars, transcri
     assert o.search["starts_tried"] >= 2 and o.search["other_transcription_agrees"] is True
 
 
+def test_a_followed_probe_whose_phased_solve_is_no_better_is_not_verified():
+    from esail_opt.nav.search import FOLLOW_FRACTION
+
+    # earth_jupiter: the relaxed solves lie 1.4 % below the phased optimum (2322.1 d, 2323.6 d against 2355.4 d), so
+    # the other transcription's probe promises more than its phased solve keeps
+    o = solve_verified(Problem.from_file(PROBLEMS / "earth_jupiter.toml"))
+    best = o.solution.tf_days
+    probe = next(s for s in o.starts if s["start"].startswith("other transcription"))
+    assert probe["followed"] and probe["relaxed_tf_days"] < best * (1.0 - FOLLOW_FRACTION)
+    # its phased t_f is no better than the primary's verified one, so it is recorded and neither verified nor carried
+    assert probe["phased_tf_days"] >= best * (1.0 - FOLLOW_FRACTION)
+    assert "tf_days" not in probe and "other_tf_days" not in probe and "verified" not in probe
+    assert o.verified and o.kept == "primary" and o.search["other_transcription_agrees"] is True
+
+
 def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):
     res = subprocess.run(
         [sys.executable, "-m", "esail_opt.cli", "solve", "earth_mars", "--json"],

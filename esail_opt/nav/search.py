@@ -12,8 +12,8 @@ phased optimum of the same basin). The search after the primary verified solve, 
 * ``"quick"`` (the default): a *probe*: a cold start in the problem's own transcription when the
   primary was warm-started (a sweep's neighbour), else the other transcription; a probe whose relaxed t_f is lower than
   the best verified t_f by more than :data:`FOLLOW_FRACTION` is followed: its structure is solved as
-  linked phases in the problem's transcription and verified by replay, and the better verified
-  optimum is kept. When the primary solve fails, the probes and a continuation from twice the
+  linked phases, and where that phased t_f is better by as much, verified by replay (and carried over to
+  the problem's transcription), and the better verified optimum is kept. When the primary solve fails, the probes and a continuation from twice the
   acceleration are tried before the transfer is called impossible;
 * ``"thorough"``: also partial-throttle arcs read with other pulse counts, a continuation from
   twice the acceleration, a wider cone, more departure dates (a free date), and basin hopping from the best verified solution (its trajectory with the
@@ -60,6 +60,8 @@ class Start:
     verified: bool | None = None
     followed: bool = False
     other_tf_days: float | None = None  # a structure of the other transcription, solved there first
+    # the followed structure's phased t_f on its first mesh, where it promised no better optimum (not verified)
+    phased_tf_days: float | None = None
     error: str | None = None
 
     def record(self) -> dict:
@@ -118,9 +120,15 @@ class Search:
         start.followed = True
         try:
             if variant is None:
-                self.offer(self.refine(self.problem, solve(self.problem, structure=structure, cache=self.cache)), start)
+                phased = solve(self.problem, structure=structure, cache=self.cache)
+                if self._no_gain(phased, start):
+                    return
+                self.offer(self.refine(self.problem, phased), start)
                 return
-            there = self.refine(variant, solve(variant, structure=structure, cache=self.cache))
+            phased = solve(variant, structure=structure, cache=self.cache)
+            if self._no_gain(phased, start):
+                return
+            there = self.refine(variant, phased)
             start.other_tf_days = there.solution.tf_days
             if self.best is None or not self.best.verified:  # the problem's transcription has not verified:
                 own = Start(f"{start.family}, verified in {variant.solver.transcription}", followed=True)
@@ -133,6 +141,22 @@ class Search:
             )
         except EsailError as exc:
             start.error = str(exc)
+
+    def _no_gain(self, phased, start: Start) -> bool:
+        """Whether a followed structure's phased solve, on its first mesh, is no better than the best verified
+        optimum by :data:`FOLLOW_FRACTION`: then it is recorded (``phased_tf_days``) and not verified.
+
+        A relaxed t_f lies below the phased optimum of its basin by a gap of the transfer's own (earth_jupiter:
+        2322.1 d relaxed, 2355.4 d verified), so a probe's relaxed t_f can promise what its phased solve does not
+        keep; the phased t_f moves little under mesh refinement (a round that moves it by more than
+        :data:`esail_opt.nav.verify.BASIN_LOSS` lengthens it), so a phased solve that is no better is not verified.
+        earth_jupiter's other-transcription probe (2323.6 d relaxed) was verified and carried over for 25 s of
+        its 36 s, to give 2355.43 d.
+        """
+        if self.best is None or not self.best.verified or phased.tf_days < self.best_tf * (1.0 - FOLLOW_FRACTION):
+            return False
+        start.phased_tf_days = phased.tf_days
+        return True
 
     def quick(self, warm_started: bool) -> None:
         """A warm-started solve (a sweep's neighbour, a refinement) is probed by a cold start in its own
@@ -252,8 +276,8 @@ class Search:
         """What the summary says of the search: starts, verified optima and their spread, the other transcription.
 
         The other transcription agrees when its probe promised no better optimum (its relaxed t_f not
-        below the best by more than :data:`FOLLOW_FRACTION`) or, followed, gave a t_f within
-        :data:`AGREEMENT_FRACTION` of the best.
+        below the best by more than :data:`FOLLOW_FRACTION`, or, followed, its phased t_f not: see
+        :meth:`_no_gain`) or, followed and verified, gave a t_f within :data:`AGREEMENT_FRACTION` of the best.
         """
         verified = [s.tf_days for s in self.starts if s.verified and s.tf_days is not None]
         other = [s for s in self.starts if s.family.startswith("other transcription") and s.relaxed_tf_days is not None]
@@ -276,6 +300,7 @@ class Search:
                 all(
                     (s.other_tf_days if s.other_tf_days is not None else float(s.relaxed_tf_days or 0.0))
                     >= best * (1.0 - (AGREEMENT_FRACTION if s.other_tf_days is not None else FOLLOW_FRACTION))
+                    or (s.phased_tf_days is not None and s.phased_tf_days >= best * (1.0 - FOLLOW_FRACTION))
                     for s in other
                 )
             )

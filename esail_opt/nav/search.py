@@ -12,9 +12,10 @@ phased optimum of the same basin). The search after the primary verified solve, 
 * ``"quick"`` (the default): a *probe*: a cold start in the problem's own transcription when the
   primary was warm-started (a sweep's neighbour), else the other transcription; a probe whose relaxed t_f is lower than
   the best verified t_f by more than :data:`FOLLOW_FRACTION` is followed: its structure is solved as
-  linked phases, and where that phased t_f is better by as much, verified by replay (and carried over to
-  the problem's transcription), and the better verified optimum is kept. When the primary solve fails, the probes and a continuation from twice the
-  acceleration are tried before the transfer is called impossible;
+  linked phases; where that phased t_f is better by as much, it is verified by replay (and carried
+  over to the problem's transcription), and the better verified optimum is kept. When the primary
+  solve fails, the probes and a continuation from twice the acceleration are tried before the
+  transfer is called impossible;
 * ``"thorough"``: also partial-throttle arcs read with other pulse counts, a continuation from
   twice the acceleration, a wider cone, more departure dates (a free date), and basin hopping from the best verified solution (its trajectory with the
   throttle reset, its flight time stretched and shrunk), until :data:`HOPS_WITHOUT_GAIN` hops in a
@@ -60,7 +61,7 @@ class Start:
     verified: bool | None = None
     followed: bool = False
     other_tf_days: float | None = None  # a structure of the other transcription, solved there first
-    # the followed structure's phased t_f on its first mesh, where it promised no better optimum (not verified)
+    # the followed structure's phased t_f, where that promised no better optimum (then not verified)
     phased_tf_days: float | None = None
     error: str | None = None
 
@@ -143,8 +144,9 @@ class Search:
             start.error = str(exc)
 
     def _no_gain(self, phased, start: Start) -> bool:
-        """Whether a followed structure's phased solve, on its first mesh, is no better than the best verified
-        optimum by :data:`FOLLOW_FRACTION`: then it is recorded (``phased_tf_days``) and not verified.
+        """Whether a followed structure's phased solve (before any refinement round of the replay) is no better
+        than the best verified optimum by :data:`FOLLOW_FRACTION`: then it is recorded (``phased_tf_days``) and
+        not verified.
 
         A relaxed t_f lies below the phased optimum of its basin by a gap of the transfer's own (earth_jupiter:
         2322.1 d relaxed, 2355.4 d verified), so a probe's relaxed t_f can promise what its phased solve does not

@@ -55,6 +55,11 @@ def test_a_followed_probe_whose_phased_solve_is_no_better_is_not_verified():
     assert probe["phased_tf_days"] >= best * (1.0 - FOLLOW_FRACTION)
     assert "tf_days" not in probe and "other_tf_days" not in probe and "verified" not in probe
     assert o.verified and o.kept == "primary" and o.search["other_transcription_agrees"] is True
+    # the summary line gives the phased t_f, not the relaxed one 1.4 % below what was kept
+    from esail_opt.cli.solve import optimality_line
+
+    assert o.search["other_transcription_phased_tf_days"] == probe["phased_tf_days"]
+    assert f"other transcription phased {probe['phased_tf_days']:.2f} d: agrees" in optimality_line(o.summary())
 
 
 def test_the_summary_says_how_far_the_search_went(earth_mars, tmp_path):

@@ -130,8 +130,13 @@ def optimality_line(s: dict) -> str:
     if "verified_tf_spread_days" in o:
         text += f" (t_f spread {o['verified_tf_spread_days']:.2f} d)"
     if "other_transcription_agrees" in o:
-        got = o.get("other_transcription_tf_days")
-        value = f"{got:.2f} d" if got is not None else f"relaxed {o['other_transcription_relaxed_tf_days']:.2f} d"
+        got, phased = o.get("other_transcription_tf_days"), o.get("other_transcription_phased_tf_days")
+        if got is not None:
+            value = f"{got:.2f} d"
+        elif phased is not None:
+            value = f"phased {phased:.2f} d"
+        else:
+            value = f"relaxed {o['other_transcription_relaxed_tf_days']:.2f} d"
         text += f"; other transcription {value}: {'agrees' if o['other_transcription_agrees'] else 'DISAGREES'}"
     return text
 

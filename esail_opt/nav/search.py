@@ -298,6 +298,9 @@ class Search:
             followed = [s.other_tf_days for s in other if s.other_tf_days is not None]
             if followed:
                 out["other_transcription_tf_days"] = min(followed)
+            phased = [s.phased_tf_days for s in other if s.phased_tf_days is not None]
+            if phased:  # followed to its phased solve, no better: the figure to compare with the kept t_f
+                out["other_transcription_phased_tf_days"] = min(phased)
             out["other_transcription_agrees"] = bool(
                 all(
                     (s.other_tf_days if s.other_tf_days is not None else float(s.relaxed_tf_days or 0.0))

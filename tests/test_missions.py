@@ -225,6 +225,18 @@ def test_a_rendezvous_beyond_the_coordinates_is_refused_by_name_and_a_flyby_is_n
     assert _problem(arrival__kind="body", arrival__body="halley", solver__coordinates="cartesian")
 
 
+def test_a_cartesian_3d_problem_gets_a_planar_template_in_polar_coordinates():
+    """The 3-D guess solves a planar template with the problem's solver settings; a planar problem has polar
+    coordinates only, so the template of a ``solver.coordinates = "cartesian"`` problem (the way the refusal
+    above points to) must not inherit them."""
+    from esail_opt.ocp.guess import planar_template_problem
+
+    problem = _problem(arrival__kind="body", arrival__body="halley", solver__coordinates="cartesian")
+    template = planar_template_problem(problem, 1.0, 17.8)
+    assert template.frame == "planar" and template.solver.coordinates == "auto"
+    assert template.solver.transcription == problem.solver.transcription
+
+
 def test_an_unknown_body_is_refused_naming_the_catalogue():
     with pytest.raises(ProblemError, match=r"arrival\.body = 'apophys'.*apophis"):
         _problem(arrival__body="apophys")

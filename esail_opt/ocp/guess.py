@@ -226,8 +226,8 @@ def planar_template_problem(problem, r_dep_au: float, r_arr_au: float):
         path=problem.path,
         coasting=problem.coasting,
         objective=ObjectiveSpec(kind="minimum_time"),
-        solver=dataclasses_replace(
-            problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40)
+        solver=dataclasses_replace(  # a planar problem has its polar coordinates only ("auto")
+            problem.solver, mesh_tol=0.0, multistart=1, segments=min(problem.solver.segments, 40), coordinates="auto"
         ),
         source=problem.source,
     )

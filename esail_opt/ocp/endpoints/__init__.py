@@ -18,6 +18,7 @@ from esail_opt.ocp.endpoints.distance import SunDistance
 from esail_opt.ocp.endpoints.elements import SmallBody
 from esail_opt.ocp.endpoints.escape import Escape
 from esail_opt.ocp.endpoints.flyby import Flyby
+from esail_opt.ocp.endpoints.kernel_body import KernelBody
 from esail_opt.ocp.endpoints.state import FixedState
 
 ENDPOINTS: dict[str, type[EndpointKind]] = {}
@@ -65,7 +66,7 @@ def target_class(target, source: str = "plan") -> type[EndpointKind]:
     return cls
 
 
-for _kind in (CircularOrbit, SunDistance, FixedState, Planet, SmallBody, Flyby, Escape):
+for _kind in (CircularOrbit, SunDistance, FixedState, Planet, SmallBody, KernelBody, Flyby, Escape):
     register_endpoint(_kind)
 
 __all__ = ["ENDPOINTS", "TARGETS", "EndpointKind", "endpoint_kind", "kinds_for", "register_endpoint", "target_class"]

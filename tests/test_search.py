@@ -163,17 +163,13 @@ def test_a_thorough_search_tries_every_family_and_keeps_the_quick_optimum(earth_
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect since 2026-12-20 (casadi 3.8.2, numpy 2.4.6; the code of 2026-12-18 "
-    "fails alike): earth_mars_3d departing in 2030-04-02 + 31 days converges from no start, so the scan's "
-    "later point falls back on a warm start of 1540.98 d and there is nothing for causality to repair",
-)
 def test_a_launch_window_scan_is_causal():
+    """Each point of a scan is the best departure within its month. Departing 2030-04-02..05-03 the template's
+    587-day flight is phased to Mars from no date (in 2026-12-20's code the point converged from no start and
+    the scan fell back on 1540.98 d); the guess that first coasts on Earth's orbit until Mars comes round
+    reaches Mars on 2032-08-15, and the month before, free to depart until 2030-04-02, arrives no later."""
+    from esail_opt.astro.ephemeris import jd_from_iso
     from esail_opt.sweep import parse_grid, sweep
-
-    # departing 2030-03-02 (a free date within a month), one descent reaches Mars only in 2034-04 (1495 d), while
-    # departing a month later arrives 2032-08-15: waiting for the later departure arrives sooner
     from esail_opt.sweep.monotone import SLACK_DAYS
 
     problem = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
@@ -181,6 +177,5 @@ def test_a_launch_window_scan_is_causal():
     first, later = result.rows
     assert first["verified"] and later["verified"]
     arrival = [result.plans[i]["epoch_jd"] + result.plans[i]["metadata"]["tf_days"] for i in (0, 1)]
-    assert arrival[0] <= arrival[1] + SLACK_DAYS
-    assert first["start"] == "waits for point 1 (causality)" and "causality:" in first["notes"][0]
-    assert first["departure_date"] >= "2030-04-02"  # it waits for the later departure
+    assert arrival[1] == pytest.approx(jd_from_iso("2032-08-15"), abs=2.0)
+    assert arrival[0] <= arrival[1] + SLACK_DAYS  # waiting for the later departure arrives no sooner

@@ -21,6 +21,11 @@ from esail_opt.ocp.model import TransferModel
 
 OUTBOUND = "outbound"  # the guess family of arrivals that reach a Sun distance (EndpointKind.guess)
 LIMIT_DIVE_MARGIN = 2e-3  # the dive to the minimum Sun distance turns this fraction above it (an interior start)
+# 3-D template guesses: when no departure date of the window phases the template's flight to the target
+# within this, a guess also waits on the departure's orbit until it does (to within the second figure)
+WAIT_MISMATCH_RAD = math.radians(30.0)
+WAITED_MISMATCH_RAD = math.radians(5.0)
+WAIT_SAMPLES = 24  # states of the guess along the wait
 
 
 @dataclass
@@ -286,20 +291,65 @@ def template_guesses(
             chosen.append(float(candidates[i]))
         if len(chosen) >= count:
             break
+    u = guess_planar.at(t_tpl, "u")
+    u3 = np.vstack([u[:2], np.zeros((1, u.shape[1])), u[2:]]) if model.n_attitude == 3 else u
     guesses = []
     for td in chosen:
         x0 = departure.guess_state(td, r_dep)
-        lon0 = _longitude(x0)
-        xt = arrival.guess_state(td + tf, r_arr)
-        s = t_tpl / tf
-        r, th, vr, vt = x_tpl
-        lon = lon0 + th
-        c, sn = np.cos(lon), np.sin(lon)
-        z = x0[2] + (xt[2] - x0[2]) * s
-        vz = np.full_like(s, (xt[5] - x0[5]) * 0.0 + (xt[2] - x0[2]) / tf)
-        states = model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz]))
-        u = guess_planar.at(t_tpl, "u")
-        n_att = model.n_attitude
-        u3 = np.vstack([u[:2], np.zeros((1, u.shape[1])), u[2:]]) if n_att == 3 else u
-        guesses.append(Guess(tf, td, t_tpl, states, u3))
+        guesses.append(Guess(tf, td, t_tpl, _template_flight(model, x0, arrival, td, r_arr, t_tpl, x_tpl), u3))
+    if arrival.moving and min(mismatch) > WAIT_MISMATCH_RAD:
+        # no date of the window is phased for the template: it is flown after coasting on the departure's orbit
+        # until the target comes round (the relaxed solve then finds how to spend that time better)
+        for td in chosen[:1]:
+            guesses.append(_after_waiting(model, departure, arrival, td, r_dep, r_arr, t_tpl, x_tpl, sweep, u3))
     return guesses
+
+
+def _template_flight(model, x0, arrival, td, r_arr, t_tpl, x_tpl) -> np.ndarray:
+    """The planar template's states (model coordinates) rotated to start at the Cartesian state ``x0``."""
+    tf = t_tpl[-1]
+    xt = arrival.guess_state(td + tf, r_arr)
+    s = t_tpl / tf
+    r, th, vr, vt = x_tpl
+    lon = _longitude(x0) + th
+    c, sn = np.cos(lon), np.sin(lon)
+    z = x0[2] + (xt[2] - x0[2]) * s
+    vz = np.full_like(s, (xt[2] - x0[2]) / tf)
+    return model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz]))
+
+
+def _after_waiting(model, departure, arrival, td, r_dep, r_arr, t_tpl, x_tpl, sweep, u_tpl) -> Guess:
+    """A guess that coasts on the departure's orbit for the wait that phases the template to the target, then
+    flies it: the wait is the first (to a day) within one synodic period whose phase mismatch is within
+    :data:`WAITED_MISMATCH_RAD`, else the best one."""
+    from esail_opt.astro.kepler import propagate
+
+    tf = float(t_tpl[-1])
+    x0 = departure.guess_state(td, r_dep)
+    r0 = float(np.linalg.norm(x0[:3]))
+    synodic = 2 * math.pi / max(abs(r0**-1.5 - r_arr**-1.5), 1e-6)  # canonical: mean motion r^-1.5
+    waits = np.arange(1.0, synodic * CANONICAL.time_days + 1.0) / CANONICAL.time_days
+    coasted = [np.concatenate(propagate(x0[:3], x0[3:], float(w), 1.0)) for w in waits]
+    miss = np.array(
+        [
+            abs(math.remainder(_longitude(arrival.state_at(td + w + tf)) - _longitude(x) - sweep, 2 * math.pi))
+            for w, x in zip(waits, coasted)
+        ]
+    )
+    k = int(np.argmax(miss <= WAITED_MISMATCH_RAD)) if (miss <= WAITED_MISMATCH_RAD).any() else int(np.argmin(miss))
+    wait = float(waits[k])
+    t_wait = np.linspace(0.0, wait, WAIT_SAMPLES, endpoint=False)
+    x_wait = np.column_stack([np.concatenate(propagate(x0[:3], x0[3:], float(t), 1.0)) for t in t_wait])
+    flight = _template_flight(model, coasted[k], arrival, td + wait, r_arr, t_tpl, x_tpl)
+    u_wait = np.repeat(u_tpl[:, :1], WAIT_SAMPLES, axis=1)
+    if model.is_thrust_vector:  # a coast: w = 0
+        u_wait[:] = 0.0
+    else:  # a sail normal followed by its throttle: throttle 0
+        u_wait[-1] = 0.0
+    return Guess(
+        wait + tf,
+        td,
+        np.concatenate([t_wait, wait + t_tpl]),
+        np.hstack([model.from_cartesian(x_wait), flight]),
+        np.hstack([u_wait, u_tpl]),
+    )

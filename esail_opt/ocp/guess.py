@@ -263,7 +263,9 @@ def template_guesses(
     The template (a :class:`~esail_opt.ocp.solution.Solution` of :func:`planar_template_problem`
     with :func:`template_radii`) gives the flight time, the longitude swept and the controls.
     Departure dates are chosen in the window where the target's longitude at arrival best matches
-    the swept longitude (the phasing of a rendezvous); ``count`` best-matching dates are returned.
+    the swept longitude (the phasing of a rendezvous); ``count`` best-matching dates are returned. When
+    even the best date misses by more than :data:`WAIT_MISMATCH_RAD`, one guess more waits on the
+    departure's orbit until the target comes round (:func:`_after_waiting`).
     """
     r_dep, r_arr = template_radii(model, departure, arrival)
     tu = CANONICAL.time_days
@@ -296,18 +298,16 @@ def template_guesses(
     guesses = []
     for td in chosen:
         x0 = departure.guess_state(td, r_dep)
-        guesses.append(Guess(tf, td, t_tpl, _template_flight(model, x0, arrival, td, r_arr, t_tpl, x_tpl), u3))
+        guesses.append(Guess(tf, td, t_tpl, _template_flight(model, x0, arrival, td, r_arr, tf, t_tpl, x_tpl), u3))
     if arrival.moving and min(mismatch) > WAIT_MISMATCH_RAD:
         # no date of the window is phased for the template: it is flown after coasting on the departure's orbit
         # until the target comes round (the relaxed solve then finds how to spend that time better)
-        for td in chosen[:1]:
-            guesses.append(_after_waiting(model, departure, arrival, td, r_dep, r_arr, t_tpl, x_tpl, sweep, u3))
+        guesses.append(_after_waiting(model, departure, arrival, chosen[0], r_dep, r_arr, tf, t_tpl, x_tpl, sweep, u3))
     return guesses
 
 
-def _template_flight(model, x0, arrival, td, r_arr, t_tpl, x_tpl) -> np.ndarray:
-    """The planar template's states (model coordinates) rotated to start at the Cartesian state ``x0``."""
-    tf = t_tpl[-1]
+def _template_flight(model, x0, arrival, td, r_arr, tf, t_tpl, x_tpl) -> np.ndarray:
+    """The planar template's states (model coordinates) rotated to start at the Cartesian state ``x0`` at ``td``."""
     xt = arrival.guess_state(td + tf, r_arr)
     s = t_tpl / tf
     r, th, vr, vt = x_tpl
@@ -318,13 +318,12 @@ def _template_flight(model, x0, arrival, td, r_arr, t_tpl, x_tpl) -> np.ndarray:
     return model.from_cartesian(np.vstack([r * c, r * sn, z, vr * c - vt * sn, vr * sn + vt * c, vz]))
 
 
-def _after_waiting(model, departure, arrival, td, r_dep, r_arr, t_tpl, x_tpl, sweep, u_tpl) -> Guess:
+def _after_waiting(model, departure, arrival, td, r_dep, r_arr, tf, t_tpl, x_tpl, sweep, u_tpl) -> Guess:
     """A guess that coasts on the departure's orbit for the wait that phases the template to the target, then
     flies it: the wait is the first (to a day) within one synodic period whose phase mismatch is within
     :data:`WAITED_MISMATCH_RAD`, else the best one."""
     from esail_opt.astro.kepler import propagate
 
-    tf = float(t_tpl[-1])
     x0 = departure.guess_state(td, r_dep)
     r0 = float(np.linalg.norm(x0[:3]))
     synodic = 2 * math.pi / max(abs(r0**-1.5 - r_arr**-1.5), 1e-6)  # canonical: mean motion r^-1.5
@@ -340,7 +339,7 @@ def _after_waiting(model, departure, arrival, td, r_dep, r_arr, t_tpl, x_tpl, sw
     wait = float(waits[k])
     t_wait = np.linspace(0.0, wait, WAIT_SAMPLES, endpoint=False)
     x_wait = np.column_stack([np.concatenate(propagate(x0[:3], x0[3:], float(t), 1.0)) for t in t_wait])
-    flight = _template_flight(model, coasted[k], arrival, td + wait, r_arr, t_tpl, x_tpl)
+    flight = _template_flight(model, coasted[k], arrival, td + wait, r_arr, tf, t_tpl, x_tpl)
     u_wait = np.repeat(u_tpl[:, :1], WAIT_SAMPLES, axis=1)
     if model.is_thrust_vector:  # a coast: w = 0
         u_wait[:] = 0.0

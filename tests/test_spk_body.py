@@ -169,3 +169,20 @@ def test_a_plan_whose_kernel_is_gone_or_whose_code_is_bad_says_which(kernel, tmp
     outside = {**gone, "kernel": str(kernel)}
     with pytest.raises(PlanError, match=r"is outside kernel = .* for NAIF 2099942"):
         KernelBody.target_state(outside, jd_from_iso("2040-01-01"), 0.0)
+
+
+def test_a_kernel_of_the_body_about_another_centre_than_the_sun_is_refused(tmp_path):
+    """A segment relative to the solar-system barycentre (NAIF 0) needs the Sun's segment too; without it the
+    body's heliocentric state cannot be formed, and the message says what kernel is needed."""
+    elements = find_small_body("apophis").elements()
+    jd = np.arange(jd_from_iso("2030-01-01"), jd_from_iso("2030-03-01"), 1.0)
+    states_km = np.array([np.concatenate(elements.state(d)) for d in jd]) / 1e3
+    et = (jd - J2000_JD) * DAY_S
+    path = tmp_path / "about_the_barycentre.bsp"
+    handle = spiceypy.spkopn(str(path), "esail_opt test", 0)
+    spiceypy.spkw13(handle, 2000433, 0, "ECLIPJ2000", et[0], et[-1], "eros", HERMITE_DEGREE, jd.size, states_km, et)
+    spiceypy.spkcls(handle)
+    with pytest.raises(
+        ProblemError, match=r"NAIF 2000433 does not reach the Sun \(NAIF 10\) in it .*relative to the Sun"
+    ):
+        _rendezvous(_spk_arrival(path) | {"naif_id": 2000433, "body": "eros"}, "barycentric")

@@ -61,6 +61,7 @@ def _cmd_bodies(args: argparse.Namespace) -> int:
             f"{keys['inclination_deg']:7.2f}  {keys['epoch'][:10]:10s}  {e.full_name}; {e.solution.split(' (')[0]}"
         )
     print('\nuse as departure.body or arrival.body (kind = "body" or "flyby"); --json gives elements and sources')
+    print('any other body: kind = "spk_body" with kernel (an SPK kernel of yours, e.g. from JPL Horizons) and naif_id')
     return 0
 
 

@@ -179,3 +179,22 @@ def test_a_launch_window_scan_is_causal():
     arrival = [result.plans[i]["epoch_jd"] + result.plans[i]["metadata"]["tf_days"] for i in (0, 1)]
     assert arrival[1] == pytest.approx(jd_from_iso("2032-08-15"), abs=2.0)
     assert arrival[0] <= arrival[1] + SLACK_DAYS  # waiting for the later departure arrives no sooner
+
+
+@pytest.mark.slow
+def test_a_launch_window_point_that_arrives_later_than_a_later_departure_waits_for_it():
+    """The causality repair: free to depart 2030-01-31..03-02, one descent reaches Mars only on 2034-01-17
+    (1447.8 d), while the month after arrives 2032-08-13; re-solved to wait for that departure (its window
+    widened to reach it, the later point's trajectory as the start), the earlier point arrives with it."""
+    from esail_opt.sweep import parse_grid, sweep
+    from esail_opt.sweep.monotone import SLACK_DAYS
+
+    problem = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
+    result = sweep(problem, [parse_grid("departure.date=2030-01-31,2030-03-02")], workers=1)
+    first, later = result.rows
+    assert first["verified"] and later["verified"]
+    arrival = [result.plans[i]["epoch_jd"] + result.plans[i]["metadata"]["tf_days"] for i in (0, 1)]
+    assert arrival[0] <= arrival[1] + SLACK_DAYS
+    assert first["start"] == "waits for point 1 (causality)"
+    assert first["notes"][0].startswith("causality: arrived 2034-")  # what the repair mended, said
+    assert first["departure_date"] >= later["departure_date"][:10] >= "2030-03-02"  # it waits for the later departure

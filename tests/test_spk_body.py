@@ -136,6 +136,8 @@ def test_a_relative_kernel_path_is_read_beside_the_problem_file(kernel, tmp_path
         ({"naif_id": 2000433}, rf"holds no segment of naif_id = 2000433; it holds NAIF {APOPHIS_NAIF}"),
         ({"naif_id": -3}, r"arrival\.naif_id = -3 is out of range; allowed: a body's NAIF code in \[1, "),
         ({"naif_id": 2.5}, r"arrival\.naif_id = 2\.5 must be an integer"),
+        ({"kernel": ""}, r"arrival\.kernel is empty; allowed: the path of an SPK kernel file"),
+        ({"kernel": "."}, r"arrival: kernel = '.*' is a folder; allowed: the path of an SPK kernel file"),
     ],
 )
 def test_bad_spk_body_settings_are_refused_by_name(kernel, changes, message):

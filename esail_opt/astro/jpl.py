@@ -307,7 +307,6 @@ def planet_position_spline(name: str, jd_start: float, jd_end: float, source: st
 
     The grid is aligned to the start of the source's coverage, so every span of a planet samples the same dates.
     """
-    import casadi as ca
 
     key = _check(name, [jd_start, jd_end], source)
     first, last = coverage_jd(key, source)
@@ -317,10 +316,29 @@ def planet_position_spline(name: str, jd_start: float, jd_end: float, source: st
     grid = first + h * np.arange(k0, k1 + 1)
     grid = grid[(grid >= first) & (grid <= last)]
     r, _ = planet_state(key, grid, source)
+    return position_interpolant(f"{key}_jpl", grid, r)
+
+
+def position_interpolant(name: str, grid_jd: np.ndarray, positions_m: np.ndarray):
+    """CasADi interpolant (days after J2000) -> position (m): a B-spline of degree :data:`SPLINE_DEGREE` through
+    positions (3, n) sampled at Julian dates ``grid_jd`` (the planets here, a kernel's small body in
+    :mod:`esail_opt.astro.spice_kernel`)."""
+    import casadi as ca
+
     # the spline's argument is days after J2000 (numbers of order 10^4, not 2.4e6: no loss of digits)
     return ca.interpolant(
-        f"{key}_jpl", "bspline", [grid - _J2000_JD], np.ravel(r.T, order="C"), {"degree": [SPLINE_DEGREE]}
+        name, "bspline", [grid_jd - _J2000_JD], np.ravel(positions_m.T, order="C"), {"degree": [SPLINE_DEGREE]}
     )
+
+
+def spline_state(name: str, position):
+    """CasADi Function jd -> (position m, velocity m/s) of a :func:`position_interpolant`: the velocity is the
+    position's time derivative, so the two agree to the last digit."""
+    import casadi as ca
+
+    jd = ca.SX.sym("jd")
+    r = position(jd - _J2000_JD)
+    return ca.Function(name, [jd], [r, ca.jacobian(r, jd) / DAY_S])
 
 
 def planet_state_expression(name: str, jd, span: tuple[float, float], source: str = DE421):
@@ -335,9 +353,4 @@ def planet_state_expression(name: str, jd, span: tuple[float, float], source: st
 
 @functools.lru_cache(maxsize=32)
 def _state_function(name: str, lo: float, hi: float, source: str = DE421):
-    import casadi as ca
-
-    f = planet_position_spline(name, lo, hi, source)
-    jd = ca.SX.sym("jd")
-    r = f(jd - _J2000_JD)
-    return ca.Function(f"{name}_jpl_state", [jd], [r, ca.jacobian(r, jd) / DAY_S])
+    return spline_state(f"{name}_jpl_state", planet_position_spline(name, lo, hi, source))

@@ -13,7 +13,7 @@ Two uses, one kernel:
 
 * :meth:`KernelBody.state` evaluates the kernel directly (the replay and plan checks);
 * :meth:`KernelBody.state_function` is a smooth CasADi expression of time for the optimizer, an
-  interpolating B-spline of degree :data:`SPLINE_DEGREE` through positions sampled every
+  interpolating B-spline (:func:`esail_opt.astro.jpl.position_interpolant`) through positions sampled every
   :meth:`KernelBody.spacing_days` (finer for bodies that pass close to the Sun), whose velocity is its
   time derivative, as for the planets of :mod:`esail_opt.astro.jpl`.
 """
@@ -35,7 +35,6 @@ INSTALL_HINT = "install esail_opt[spice] (spiceypy)"
 NAIF_SUN = 10
 FRAME = "ECLIPJ2000"
 J2000_JD = 2451545.0
-SPLINE_DEGREE = 5
 # sample spacing of the optimizer's spline: this at a perihelion of 1 au, scaled as the orbital period
 # there (q^1.5), within the bounds (Mercury's 0.31 au gives 0.34 days; the planets' tables use 0.5 to 4)
 SPACING_AT_1_AU_DAYS = 2.0
@@ -70,6 +69,8 @@ class KernelBody:
     def __init__(self, path: str, naif_id: int):
         sp = _spice()
         self.path, self.naif_id = str(path), int(naif_id)
+        if Path(self.path).is_dir():
+            raise ProblemError(f"kernel = {self.path!r} is a folder; allowed: the path of an SPK kernel file")
         if not Path(self.path).is_file():
             raise ProblemError(f"kernel = {self.path!r}: file not found")
         try:
@@ -162,7 +163,7 @@ class KernelBody:
 
 @functools.lru_cache(maxsize=16)
 def _spline(path: str, stamp: tuple, naif_id: int, jd_start: float, jd_end: float):
-    import casadi as ca
+    from esail_opt.astro.jpl import position_interpolant, spline_state
 
     body = kernel_body(path, naif_id)
     first, last = body.coverage_jd
@@ -172,13 +173,7 @@ def _spline(path: str, stamp: tuple, naif_id: int, jd_start: float, jd_end: floa
     grid = first + h * np.arange(k0, k1 + 1)
     grid = grid[(grid >= first) & (grid <= last)]
     r, _ = body.state(grid)
-    # the spline's argument is days after J2000 (numbers of order 10^4, not 2.4e6: no loss of digits)
-    position = ca.interpolant(
-        f"naif{naif_id}_spk", "bspline", [grid - J2000_JD], np.ravel(r.T, order="C"), {"degree": [SPLINE_DEGREE]}
-    )
-    jd = ca.SX.sym("jd")
-    p = position(jd - J2000_JD)
-    return ca.Function(f"naif{naif_id}_spk_state", [jd], [p, ca.jacobian(p, jd) / DAY_S])
+    return spline_state(f"naif{naif_id}_spk_state", position_interpolant(f"naif{naif_id}_spk", grid, r))
 
 
 def _stamp(path: str) -> tuple:

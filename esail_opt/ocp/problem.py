@@ -569,11 +569,9 @@ class Problem:
         """
         if self.ephemeris != "spk":
             return self.ephemeris
-        path = Path(self.ephemeris_kernel).expanduser()
-        if not path.is_absolute():
-            beside = Path(self.source).parent / path
-            path = beside if Path(self.source).is_file() and beside.is_file() else Path.cwd() / path
-        return str(path.resolve())
+        from esail_opt.ocp.endpoints.kernel_body import resolved_kernel
+
+        return resolved_kernel(self.ephemeris_kernel, self.source)
 
     # --- what the endpoints say -------------------------------------------------------------------------
     def endpoint_class(self, role: str):

@@ -71,8 +71,10 @@ class KernelBody(MovingBody):
         if not NAIF_ID_RANGE[0] <= values["naif_id"] <= NAIF_ID_RANGE[1]:
             raise ProblemError(
                 f"{source}: {role}.naif_id = {values['naif_id']!r} is out of range; allowed: a body's NAIF "
-                f"code in [{NAIF_ID_RANGE[0]}, {NAIF_ID_RANGE[1]}] (10 is the Sun, 0 the solar-system barycentre)"
+                f"code in [{NAIF_ID_RANGE[0]}, {NAIF_ID_RANGE[1]}] (0 is the solar-system barycentre)"
             )
+        if not values["kernel"].strip():
+            raise ProblemError(f"{source}: {role}.kernel is empty; allowed: the path of an SPK kernel file")
         kernel = resolved_kernel(values["kernel"], source)
         body = _reader(kernel, values["naif_id"], f"{source}: {role}")
         from esail_opt.astro.ephemeris import jd_from_iso

@@ -59,6 +59,7 @@ AVERAGING_SAMPLES = 25  # samples of the plan's thrust per segment for the refer
 NEWTON_ITERATIONS = 25
 NEWTON_TOLERANCE = 1e-4  # of the acceptance
 LINE_SEARCH_HALVINGS = 10
+PSEUDO_INVERSE_RCOND = 1e-12  # eigenvalues of the Newton matrix below this share of its largest are dropped
 ACCEPT_RADII = (
     0.1  # predicted arrival miss a re-solve must reach: this share of the target's radius (339 km at Mars) ...
 )
@@ -154,9 +155,11 @@ class Guidance:
 
     def miss_size(self, miss: np.ndarray) -> np.ndarray:
         """A miss (6, n, canonical) as one number per spacecraft: each part over its acceptance."""
-        km = np.linalg.norm(miss[:3], axis=0) * CANONICAL.length_m / 1e3
-        m_s = np.linalg.norm(miss[3:], axis=0) * CANONICAL.speed_m_s
-        return km / self.accept_km + m_s / self.accept_m_s
+        position = np.sqrt(np.einsum("an,an->n", miss[:3], miss[:3]))
+        velocity = np.sqrt(np.einsum("an,an->n", miss[3:], miss[3:]))
+        return position * (CANONICAL.length_m / 1e3 / self.accept_km) + velocity * (
+            CANONICAL.speed_m_s / self.accept_m_s
+        )
 
     def acceptable(self, miss: np.ndarray) -> np.ndarray:
         """Whether a predicted miss (6, n, canonical) is within the acceptance of a re-solve."""
@@ -228,7 +231,8 @@ class Guidance:
             e = np.clip(free, lo, top)
             return e, (free > lo) & (free < top), base[:, cols] + E @ e
 
-        lam = -np.linalg.pinv(arr.gram[j], rcond=1e-12, hermitian=True) @ base
+        outer = (E[:, None, :] * E[None, :, :]).reshape(36, 3 * k).T * weight  # (3k, 36): E_c E_c^T / h_c
+        lam = -_pseudo_inverse(arr.gram[j]) @ base
         everyone = np.arange(n)
         e, free, miss = solve_for(lam, everyone)
         size = self.miss_size(miss)
@@ -238,30 +242,35 @@ class Guidance:
             use = size_w < size
             lam, e = np.where(use, warm, lam), np.where(use, e_w, e)
             free, miss, size = np.where(use, free_w, free), np.where(use, miss_w, miss), np.where(use, size_w, size)
+        stuck = np.zeros(n, dtype=bool)  # no step along the Newton direction shrank the miss: the same again would not
         for _ in range(NEWTON_ITERATIONS):
-            todo = np.flatnonzero(size > NEWTON_TOLERANCE)  # only the spacecraft not yet converged
+            todo = np.flatnonzero((size > NEWTON_TOLERANCE) & ~stuck)  # only the spacecraft not yet converged
             if todo.size == 0:
                 break
-            J = (E[None] * (free[:, todo] * weight).T[:, None, :]) @ E.T  # (n, 6, 6): sum over the free components
-            step = -np.einsum("nab,bn->an", np.linalg.pinv(J, rcond=1e-12, hermitian=True), miss[:, todo])
+            J = np.einsum("cn,cq->nq", free[:, todo], outer).reshape(
+                todo.size, 6, 6
+            )  # sum of E_c E_c^T / h_c over the free components c
+            step = -np.einsum("nab,bn->an", _pseudo_inverse(J), miss[:, todo])
             alpha = np.ones(todo.size)
+            trying = np.arange(todo.size)  # of todo: the spacecraft whose step has not yet shrunk the miss
             for _ in range(LINE_SEARCH_HALVINGS):  # halve the step where it does not shrink the miss
-                e_t, free_t, miss_t = solve_for(lam[:, todo] + alpha * step, todo)
+                cols = todo[trying]
+                e_t, free_t, miss_t = solve_for(lam[:, cols] + alpha[trying] * step[:, trying], cols)
                 size_t = self.miss_size(miss_t)
-                better = size_t < size[todo]
-                if better.all():
+                better = size_t < size[cols]
+                sel, kept = cols[better], trying[better]
+                lam[:, sel] = lam[:, sel] + alpha[kept] * step[:, kept]
+                e[:, sel], free[:, sel], miss[:, sel], size[sel] = (
+                    e_t[:, better],
+                    free_t[:, better],
+                    miss_t[:, better],
+                    size_t[better],
+                )
+                trying = trying[~better]
+                if trying.size == 0:
                     break
-                alpha = np.where(better, alpha, 0.5 * alpha)
-            if not better.any():
-                break
-            sel = todo[better]
-            lam[:, sel] = lam[:, sel] + alpha[better] * step[:, better]
-            e[:, sel], free[:, sel], miss[:, sel], size[sel] = (
-                e_t[:, better],
-                free_t[:, better],
-                miss_t[:, better],
-                size_t[better],
-            )
+                alpha[trying] *= 0.5
+            stuck[todo[trying]] = True
         e = e.reshape(k, 3, n).transpose(1, 0, 2)
         W = self.reference_commands[:, j:a, None]
         w = self.project(W + np.einsum("kab,bkn->akn", self.frames[j:a], e), caps_k if caps_k is not None else None)
@@ -269,6 +278,15 @@ class Guidance:
         new[:, j:a] = w - W
         new[:, a:] = -self.reference_commands[:, a:, None]  # after the arrival: coasting with the target
         return new, base + np.einsum("kab,bkn->an", arr.to_arrival_from_command[j:], w - W), lam
+
+
+def _pseudo_inverse(J: np.ndarray) -> np.ndarray:
+    """Moore-Penrose inverse of symmetric matrices (..., 6, 6): eigenvalues below 1e-12 of the largest dropped."""
+    values, vectors = np.linalg.eigh(J)
+    largest = np.max(np.abs(values), axis=-1, keepdims=True)
+    keep = np.abs(values) > PSEUDO_INVERSE_RCOND * largest
+    inverse = np.divide(1.0, values, out=np.zeros_like(values), where=keep)
+    return (vectors * inverse[..., None, :]) @ np.swapaxes(vectors, -1, -2)
 
 
 def plan_pitch_rad(plan: NavigationPlan) -> float | None:

@@ -10,19 +10,20 @@ inconsistent, the values of ``docs/readings.md``), in addition to the notebook's
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-nbformat = pytest.importorskip("nbformat")
-nbclient = pytest.importorskip("nbclient")
-jupyter_client = pytest.importorskip("jupyter_client")
-pytest.importorskip("ipykernel")
-
-from jupyter_client.kernelspec import KernelSpecManager  # noqa: E402
+# the notebook stack is looked up, not imported, when the tests are collected: importing nbformat
+# builds its JSON-schema validators (seconds), which every pytest-xdist worker would pay for
+NOTEBOOK_STACK = ("nbformat", "nbclient", "jupyter_client", "ipykernel")
+missing = [name for name in NOTEBOOK_STACK if importlib.util.find_spec(name) is None]
+pytestmark = pytest.mark.skipif(bool(missing), reason=f"the notebook stack is not installed: {', '.join(missing)}")
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
@@ -32,8 +33,10 @@ TIMEOUT_S = 600
 
 
 @pytest.fixture(scope="module")
-def kernel_spec_manager(tmp_path_factory) -> KernelSpecManager:
+def kernel_spec_manager(tmp_path_factory) -> Any:
     """A kernelspec directory holding one kernel that runs ipykernel under ``sys.executable``."""
+    from jupyter_client.kernelspec import KernelSpecManager
+
     kernels = tmp_path_factory.mktemp("kernels")
     spec_dir = kernels / KERNEL_NAME
     spec_dir.mkdir()
@@ -48,8 +51,12 @@ def kernel_spec_manager(tmp_path_factory) -> KernelSpecManager:
     return ksm
 
 
-def execute_notebook(path: Path, cwd: Path, ksm: KernelSpecManager):
+def execute_notebook(path: Path, cwd: Path, ksm: Any):
     """Execute the notebook at ``path`` in ``cwd``; return the executed notebook (probe cell removed)."""
+    import jupyter_client
+    import nbclient
+    import nbformat
+
     nb = nbformat.read(path, as_version=4)
     probe = nbformat.v4.new_code_cell(f"import sys\nprint({PROBE_TAG!r} + sys.executable)")
     nb.cells.insert(0, probe)

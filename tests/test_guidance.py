@@ -117,6 +117,30 @@ def test_resolve_reaches_the_target_in_the_linear_model_and_keeps_the_limits(gui
     assert np.all(new[:, :j] == 0.0)  # the past is not re-planned
 
 
+def test_an_unreachable_spacecraft_gets_its_smallest_miss_and_leaves_the_others_as_if_alone(guidance):
+    """The re-solve is vectorized over the ensemble, each spacecraft with its own line search: one whose
+    miss the limits cannot null (2 million km off, 60 days before arrival) leaves the Newton loop with the
+    smallest miss it found, within the limits, and the spacecraft solved beside it get the commands they
+    get alone."""
+    j = guidance.arrivals[0].index - 60
+    dx = np.zeros((6, 3))
+    dx[0, 0] = 2e4 * 1e3 / CANONICAL.length_m  # reachable: 20,000 km radially off
+    dx[1, 1] = 2e6 * 1e3 / CANONICAL.length_m  # unreachable in 60 days
+    dx[4, 2] = 1.0 / CANONICAL.speed_m_s  # reachable: 1 m/s transverse
+    zeros = np.zeros((3, guidance.n_segments, 3))
+    together, miss, _ = guidance.resolve(j, dx, zeros)
+    ok = guidance.acceptable(miss)
+    assert ok[0] and ok[2] and not ok[1]
+    unbounded = guidance.predicted_miss(j, dx[:, 1:2], zeros[:, :, 1:2])  # the miss of the reference commands
+    assert guidance.miss_size(miss[:, 1:2])[0] < guidance.miss_size(unbounded)[0]  # it went as far as it could
+    w = guidance.reference_commands[:, :, None] + together
+    assert np.all(np.isfinite(w)) and np.allclose(guidance.project(w), w, atol=1e-12)
+    for i in (0, 2):
+        alone, miss_alone, _ = guidance.resolve(j, dx[:, i : i + 1], zeros[:, :, i : i + 1])
+        assert np.allclose(alone[:, :, 0], together[:, :, i], rtol=1e-9, atol=1e-12)
+        assert np.allclose(miss_alone[:, 0], miss[:, i], rtol=1e-6, atol=1e-15)
+
+
 def test_guidance_refuses_by_name_a_law_whose_control_it_cannot_re_solve(plan, monkeypatch):
     import dataclasses
 

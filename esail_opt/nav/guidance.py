@@ -59,7 +59,11 @@ AVERAGING_SAMPLES = 25  # samples of the plan's thrust per segment for the refer
 NEWTON_ITERATIONS = 25
 NEWTON_TOLERANCE = 1e-4  # of the acceptance
 LINE_SEARCH_HALVINGS = 10
-HALVINGS = 0.5 ** np.arange(1, LINE_SEARCH_HALVINGS)  # the shorter steps of the line search
+# the step lengths the line search tries, in batches evaluated at once: the full Newton step, then its
+# halvings (a batch costs one evaluation of all its lengths; most steps are taken in the first two)
+LINE_SEARCH_STAGES = tuple(
+    0.5 ** np.asarray(stage, dtype=float) for stage in ((0,), (1, 2, 3), tuple(range(4, LINE_SEARCH_HALVINGS)))
+)
 PSEUDO_INVERSE_RCOND = 1e-12  # eigenvalues of the Newton matrix below this share of its largest are dropped
 ACCEPT_RADII = (
     0.1  # predicted arrival miss a re-solve must reach: this share of the target's radius (339 km at Mars) ...
@@ -251,33 +255,29 @@ class Guidance:
             # the Newton matrix: the sum of E_c E_c^T / h_c over the free components c
             J = np.einsum("cn,cq->nq", free[:, todo], outer).reshape(todo.size, 6, 6)
             step = -np.einsum("nab,bn->an", _pseudo_inverse(J), miss[:, todo])
-            # the full step first; where it does not shrink the miss, all its halvings in one evaluation,
-            # of which the longest that does is taken
-            e_t, free_t, miss_t = solve_for(lam[:, todo] + step, todo)
-            size_t = self.miss_size(miss_t)
-            better = size_t < size[todo]
-            sel = todo[better]
-            lam[:, sel] += step[:, better]
-            e[:, sel], free[:, sel], miss[:, sel], size[sel] = (
-                e_t[:, better],
-                free_t[:, better],
-                miss_t[:, better],
-                size_t[better],
-            )
-            trying = np.flatnonzero(~better)  # of todo
-            if trying.size:
-                cols = np.tile(todo[trying], HALVINGS.size)  # halving-major
-                lam_t = lam[:, cols] + np.repeat(HALVINGS, trying.size) * np.tile(step[:, trying], HALVINGS.size)
+            # the full step first; where it does not shrink the miss, its halvings in a few batches (each
+            # one evaluation), of which the longest step that does is taken
+            trying = np.arange(todo.size)  # of todo: the spacecraft whose step has not yet shrunk the miss
+            for alphas in LINE_SEARCH_STAGES:
+                cols = np.tile(todo[trying], alphas.size)  # step-length-major
+                lam_t = lam[:, cols] + np.repeat(alphas, trying.size) * np.tile(step[:, trying], alphas.size)
                 e_t, free_t, miss_t = solve_for(lam_t, cols)
-                shrinks = (self.miss_size(miss_t) < size[cols]).reshape(HALVINGS.size, trying.size)
+                size_t = self.miss_size(miss_t)
+                shrinks = (size_t < size[cols]).reshape(alphas.size, trying.size)
                 first = np.argmax(shrinks, axis=0)
                 found = shrinks[first, np.arange(trying.size)]
                 pick = first[found] * trying.size + np.flatnonzero(found)
                 sel = todo[trying[found]]
                 lam[:, sel] = lam_t[:, pick]
-                e[:, sel], free[:, sel], miss[:, sel] = e_t[:, pick], free_t[:, pick], miss_t[:, pick]
-                size[sel] = self.miss_size(miss[:, sel])
+                e[:, sel], free[:, sel], miss[:, sel], size[sel] = (
+                    e_t[:, pick],
+                    free_t[:, pick],
+                    miss_t[:, pick],
+                    size_t[pick],
+                )
                 trying = trying[~found]
+                if trying.size == 0:
+                    break
             stuck[todo[trying]] = True
         e = e.reshape(k, 3, n).transpose(1, 0, 2)
         W = self.reference_commands[:, j:a, None]

@@ -48,6 +48,9 @@ MAX_SEGMENTS = 400
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 LOCAL_ERROR_SHARE = 0.1  # local refinement: each segment's state error at most this share of the tolerance
 MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not tried (the mesh would explode)
+# IPOPT iterations of a warm re-solve on a finer mesh: most take 10-60, one from a first mesh that missed by
+# 144,000 km 510; a Mars flyby's re-solve ran solver.max_iter (3000, 100 s) to fail
+REFINEMENT_MAX_ITER = 1000
 MIN_OBSERVED_ORDER = 1.0  # a miss that fell more slowly than N^-1 is not taken as the rate of the next round
 
 
@@ -381,13 +384,16 @@ def _refined(
         finer_segments = next_segments(segments, tolerance, result, convergence_order(problem), rate)
         problem = problem.with_overrides([f"solver.segments={min(MAX_SEGMENTS, finer_segments)}"])
         try:
-            finer = solve(problem, warm_start=solution, warm_mode="plain", cache=cache)  # the same numbers, finer mesh
+            # the same numbers on a finer mesh; a warm re-solve still going at the cap has lost its way
+            finer = solve(problem, warm_start=solution, warm_mode="plain", max_iter=REFINEMENT_MAX_ITER, cache=cache)
             if finer.tf_days > solution.tf_days * (1.0 + BASIN_LOSS):
                 # the re-solve left the coarser mesh's basin (short thrust pulses collapsed): from a small
                 # barrier, and from a cold start on this mesh, too; the better is kept
                 rounds[-1]["basin_lost_days"] = finer.tf_days - solution.tf_days
                 for again in (
-                    lambda p=problem, s=solution: solve(p, warm_start=s, warm_mode="warm", cache=cache),
+                    lambda p=problem, s=solution: solve(
+                        p, warm_start=s, warm_mode="warm", max_iter=REFINEMENT_MAX_ITER, cache=cache
+                    ),
                     lambda p=problem: solve(p, cache=cache),
                 ):
                     try:

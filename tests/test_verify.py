@@ -42,6 +42,20 @@ def test_a_coarse_mesh_is_refined_until_its_plan_replays_within_tolerance():
     assert all(st["verified"] for st in s["starts"])
 
 
+def test_a_warm_refinement_round_stops_at_its_iteration_cap_and_the_plan_is_left_unverified(monkeypatch):
+    # the first mesh misses by 144,376 km; its warm re-solve on the finer mesh needs 510 iterations, so a cap of
+    # 20 stops it there (not at solver.max_iter), and the round records why instead of claiming the coarse plan
+    from esail_opt.ocp.solve import solve
+
+    monkeypatch.setattr(verify, "REFINEMENT_MAX_ITER", 20)
+    problem = Problem.from_file(PROBLEMS / "earth_mars.toml", COARSE_VENUS + SINGLE)
+    tolerance = verify.ReplayTolerance.of(problem, None, None)
+    outcome = verify._refined(problem, tolerance, solve(problem))
+    assert not outcome.verified and outcome.replay.miss_position_km > 100.0
+    assert len(outcome.rounds) == 1
+    assert "Maximum_Iterations_Exceeded, 20 iterations" in outcome.rounds[0]["refinement_error"]
+
+
 def test_a_miss_that_falls_at_second_order_sizes_the_next_mesh_from_that_order():
     # a miss m = C N^-2 (a control kink inside a segment): from two rounds the next mesh meets the tolerance at once,
     # where the transcription's order 5 would have asked for too few segments (and more rounds, each a new NLP)

@@ -22,7 +22,8 @@ A solution that cannot be verified raises :class:`~esail_opt.errors.SolveError` 
 reached and what to try, unless the caller asks for it anyway (``require=False``): it is then
 returned marked ``verified = False``. Every summary carries ``verified``, ``replay_miss_position_km``
 and ``replay_miss_velocity_m_s``. Bounds: at most ``MAX_ROUNDS`` rounds and ``MAX_SEGMENTS``
-segments.
+segments, and ``REFINEMENT_MAX_ITER`` IPOPT iterations for each warm re-solve on a finer mesh (a round
+that fails there records its ``refinement_error`` and ends the refinement of that start).
 """
 
 from __future__ import annotations

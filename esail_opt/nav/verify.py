@@ -49,8 +49,8 @@ MAX_SEGMENTS = 400
 MARGIN = 1.15  # aim a little below the tolerance, so that one more round is enough
 LOCAL_ERROR_SHARE = 0.1  # local refinement: each segment's state error at most this share of the tolerance
 MIN_LOCAL_TOL = 1e-10  # canonical (15 m): below it local refinement is not tried (the mesh would explode)
-# IPOPT iterations of a warm re-solve on a finer mesh: most take 10-60, one from a first mesh that missed by
-# 144,000 km 510; a Mars flyby's re-solve ran solver.max_iter (3000, 100 s) to fail
+# IPOPT iterations of a warm re-solve on a finer mesh: at most 60 in the solve, mission, search and sweep
+# tests, 510 from a first mesh that missed by 144,000 km; a Mars flyby's ran solver.max_iter (3000, 100 s) to fail
 REFINEMENT_MAX_ITER = 1000
 MIN_OBSERVED_ORDER = 1.0  # a miss that fell more slowly than N^-1 is not taken as the rate of the next round
 

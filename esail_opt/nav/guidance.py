@@ -289,7 +289,7 @@ class Guidance:
 
 
 def _pseudo_inverse(J: np.ndarray) -> np.ndarray:
-    """Moore-Penrose inverse of symmetric matrices (..., 6, 6): eigenvalues below 1e-12 of the largest dropped."""
+    """Moore-Penrose inverse of symmetric matrices (..., 6, 6): eigenvalues below PSEUDO_INVERSE_RCOND of the largest dropped."""
     values, vectors = np.linalg.eigh(J)
     largest = np.max(np.abs(values), axis=-1, keepdims=True)
     keep = np.abs(values) > PSEUDO_INVERSE_RCOND * largest

@@ -96,15 +96,21 @@ def test_the_largest_v_inf_at_a_fixed_time_beats_the_minimum_time_flyby(free_fly
     assert "fixes the flight time" in s["optimality"]["reason"]
 
 
-def test_a_launcher_c3_is_used_up_to_its_limit_and_shortens_the_flight(free_flyby):
-    launched = solve_verified(_problem(departure__c3_km2_s2=9.0))
+CONE_SAIL = {"sail__law": "cone", "sail__max_cone_angle_deg": 35.0}
+
+
+def test_a_launcher_c3_is_used_up_to_its_limit_and_shortens_the_flight():
+    """The C3 belongs to the departure, whatever the law: flown with the cone model, whose refinement is quick (the
+    flat sail's pitch flip made this test's refinement take 40-55 s of the default suite; about 5 s here)."""
+    free = solve_verified(_problem(**CONE_SAIL))
+    launched = solve_verified(_problem(departure__c3_km2_s2=9.0, **CONE_SAIL))
     s = launched.summary()
     assert launched.verified
     ipopt_slack = launched.solution.problem.solver.tol * (CANONICAL.speed_m_s / 1e3) ** 2  # 1e-8 canonical, in km^2/s^2
     assert s["departure_c3_km2_s2"] <= 9.0 + ipopt_slack and s["departure_v_inf_km_s"] == pytest.approx(3.0, abs=0.01)
     _, v_earth = planet_state("earth", launched.plan.epoch_jd)  # the plan starts at the launch
     assert np.linalg.norm(np.asarray(launched.plan.departure_state)[3:] - v_earth) / 1e3 == pytest.approx(3.0, abs=0.01)
-    assert launched.solution.tf_days < free_flyby.solution.tf_days - 30.0
+    assert free.verified and launched.solution.tf_days < free.solution.tf_days - 30.0
 
 
 def test_sizing_earth_mars_for_its_own_time_gives_back_its_sail():

@@ -371,6 +371,10 @@ def test_every_mission_of_the_library_solves_and_verifies_through_the_command_li
 BODY_SAILS = {  # bodies that apophis_rendezvous's 1 mm/s^2 sail does not verify within 5 minutes: the sail each needs
     # Phaethon (q = 0.14 au, e = 0.89): at 2 mm/s^2 a verified 400.3 d rendezvous in about 15 s
     "phaethon": ["sail.characteristic_acceleration_mm_s2=2.0", "solver.max_tf_days=8000"],
+    # Hektor (a Jupiter trojan at 5.2 au, i = 18 deg): at 2 mm/s^2 a verified 2296.3 d rendezvous in 7-11 minutes
+    # beside another job on 2 cores (its 30-segment mesh misses by far more than the tolerance, so the final mesh of
+    # 362 segments is solved cold too; both give 2296.31 d); one descent: the search would add a solve of that size
+    "hektor": ["sail.characteristic_acceleration_mm_s2=2.0", "solver.max_tf_days=8000", 'solver.search="single"'],
 }
 
 
@@ -379,7 +383,6 @@ def _catalogue_cases():
 
     not_tried = {
         "halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
-        "hektor": "a Jupiter trojan (5.3 au, i = 18 deg): not verified within 10 minutes, with a_c 1, 2 or 3 mm/s^2",
         "chiron": "a centaur at 13.7 au: infeasible within 5000 d at 1 mm/s^2; not verified within 10 minutes at 2 "
         "or 3 mm/s^2 with solver.max_tf_days = 15000",
     }

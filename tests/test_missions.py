@@ -384,7 +384,7 @@ def _catalogue_cases():
     not_tried = {
         "halley": "refused by name: its retrograde orbit lies outside the equinoctial box (test above)",
         "chiron": "a centaur at 13.7 au: infeasible within 5000 d at 1 mm/s^2; not verified within 10 minutes at 2 "
-        "or 3 mm/s^2 with solver.max_tf_days = 15000",
+        "or 3 mm/s^2 with solver.max_tf_days = 15000, nor within 45 minutes at 3 mm/s^2 with one descent",
     }
     for name in (
         "wild2",

@@ -387,9 +387,11 @@ def _refined(
         try:
             # the same numbers on a finer mesh; a warm re-solve still going at the cap has lost its way
             finer = solve(problem, warm_start=solution, warm_mode="plain", max_iter=REFINEMENT_MAX_ITER, cache=cache)
-            if finer.tf_days > solution.tf_days * (1.0 + BASIN_LOSS):
+            basin_days = solution.tf_days * (1.0 + BASIN_LOSS)
+            if finer.tf_days > basin_days:
                 # the re-solve left the coarser mesh's basin (short thrust pulses collapsed): from a small
-                # barrier, and from a cold start on this mesh, too; the better is kept
+                # barrier, then from a cold start on this mesh; the better is kept, and the first to find
+                # the basin again ends the retries
                 rounds[-1]["basin_lost_days"] = finer.tf_days - solution.tf_days
                 for again in (
                     lambda p=problem, s=solution: solve(
@@ -402,6 +404,8 @@ def _refined(
                     except SolveError:
                         continue
                     finer = other if other.tf_days < finer.tf_days else finer
+                    if finer.tf_days <= basin_days:
+                        break
             solution = finer
         except SolveError as exc:
             rounds[-1]["refinement_error"] = str(exc)

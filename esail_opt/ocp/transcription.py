@@ -20,6 +20,7 @@ ask the grid, so that a solution is interpolated exactly as the transcription im
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, ClassVar, Literal
 
 import casadi as ca
@@ -211,8 +212,7 @@ class Radau(Transcription):
 
     def __init__(self, degree: int = 3):
         self.degree = degree
-        self.tau = radau_points(degree)
-        self.derivative = lagrange_derivative_matrix(np.concatenate([[0.0], self.tau]))
+        self.tau, self.derivative = _radau_constants(degree)
 
     @property
     def states_per_segment(self) -> int:  # type: ignore[override]
@@ -258,6 +258,17 @@ class Radau(Transcription):
             xk = x[:, k * d : k * d + d + 1]
             defects.append(ca.mtimes(xk, dmat) - duration * fractions[k] * f_col[:, k * d : (k + 1) * d])
         return PhaseVariables(x, u, state_tau, control_tau, ca.vec(ca.horzcat(*defects)))
+
+
+@lru_cache(maxsize=None)
+def _radau_constants(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """The Radau points of ``degree`` and the derivative matrix on [0, points], computed once per degree
+    (a solve makes its transcription dozens of times) and read-only, since every instance shares them."""
+    tau = radau_points(degree)
+    derivative = lagrange_derivative_matrix(np.concatenate([[0.0], tau]))
+    tau.setflags(write=False)
+    derivative.setflags(write=False)
+    return tau, derivative
 
 
 TRANSCRIPTIONS: dict[str, type[Transcription]] = {"hermite_simpson": HermiteSimpson, "radau": Radau}

@@ -167,3 +167,51 @@ def test_the_progress_counts_points_not_chains(earth_mars, capsys, monkeypatch):
         "esail-opt: sweep points 3/3 point",
         "esail-opt: sweep points 3/3 point",  # the closing line
     ], lines
+
+
+@pytest.mark.slow
+def test_a_scan_point_whose_wait_is_not_re_solved_flies_the_later_points_plan():
+    """Free to depart 2030-10-31..11-30, one descent reaches Mars on 2032-09-09 while departing 2031-01-31..03-02
+    arrives 2032-08-31 (measured). When the re-solve that waits for the later departure cannot converge (one
+    IPOPT iteration), the earlier point still waits: it flies the later point's verified plan."""
+    from esail_opt.nav.io import plan_to_dict
+    from esail_opt.sweep.monotone import SLACK_DAYS, repair_window
+    from esail_opt.sweep.table import ROW_KEYS, Table, row_of
+
+    base = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
+    axis = parse_grid("departure.date=2030-10-31,2031-01-31")
+    points = [base.with_overrides([f'departure.date="{d}"', "departure.window_days=30.0"]) for d in axis.values]
+    outcomes = [solve_verified(p) for p in points]
+    rows = [
+        {**dict.fromkeys(ROW_KEYS), **row_of(o), "index": i, "start": "cold", "notes": None}
+        for i, o in enumerate(outcomes)
+    ]
+    table = Table(
+        rows,
+        {str(i): plan_to_dict(o.plan) for i, o in enumerate(outcomes)},
+        {i: o.solution for i, o in enumerate(outcomes)},
+    )
+    arrival = [o.solution.departure_jd + o.solution.tf_days for o in outcomes]
+    assert arrival[0] > arrival[1] + 5.0  # the violation the repair is for
+    later = dict(rows[1])
+
+    def cannot_converge(i):
+        return points[i].with_overrides(["solver.max_iter=1", 'solver.search="single"'])
+
+    mended = repair_window(
+        axis, table, cannot_converge, lambda problem, guess: solve_verified(problem, guess=guess, require=False)
+    )
+    first = table.rows[0]
+    assert mended == 1 and first["verified"]
+    assert first["start"] == "flies point 1's plan (causality)"
+    assert (first["departure_date"], first["arrival_date"], first["tf_days"]) == (
+        later["departure_date"],
+        later["arrival_date"],
+        later["tf_days"],
+    )
+    assert table.plans["0"] == table.plans["1"]
+    assert table.solutions[0].departure_jd + table.solutions[0].tf_days <= arrival[1] + SLACK_DAYS
+    assert (
+        first["notes"][-1].startswith("causality: arrived 2032-09-")
+        and "waits and flies its plan" in first["notes"][-1]
+    )

@@ -10,8 +10,9 @@ departure: so the arrival date never comes later for an earlier departure (the s
 than :data:`SLACK_DAYS` (or that failed where such a neighbour verified), re-solves it with the
 neighbour's trajectory as the start of its relaxed solve (made exactly flyable: throttle scaled;
 in a scan, the departure moved to the later date and the window widened to reach it), and keeps the
-better verified optimum; the row's ``notes`` say what changed. What a repair cannot mend stays in
-the notes too.
+better verified optimum; the row's ``notes`` say what changed. A scan's point whose re-solve still
+arrives after the later departure's flies that point's plan instead (:func:`repair_window`), so a
+scan with a verified later point is always causal. What a repair cannot mend stays in the notes too.
 """
 
 from __future__ import annotations
@@ -137,7 +138,12 @@ def repair(axes, table, point_problem, solve_point) -> int:
 
 
 def repair_window(axis, table, point_problem, solve_point) -> int:
-    """Make a launch-window scan causal: a point arriving later than a later departure is re-solved to wait for it."""
+    """Make a launch-window scan causal: a point arriving later than a later departure is re-solved to wait for it.
+
+    Where that re-solve fails or still arrives later than the later point (a worse local optimum than the
+    start it was given), the point flies the later point's verified plan, which its window reaches.
+    Returns how many points were mended.
+    """
     from esail_opt.ocp.model import build_model
 
     rows, solutions = table.rows, table.solutions
@@ -160,20 +166,30 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
         # waiting longer than the later point would only trade a shorter flight for a later arrival
         problem = base.with_overrides([f"departure.window_days={wait!r}"])
         guess = shifted_departure(solutions[j].as_guess(build_model(problem)), solutions[j], problem.epoch_jd)
+        before = rows[i]["arrival_date"]
         try:
             outcome = solve_point(problem, guess)
         except EsailError as exc:
             table.note(i, f"causality: waiting for point {j} failed: {exc}")
-            continue
-        before = rows[i]["arrival_date"]
-        sooner = arrival(i) - (outcome.solution.departure_jd + outcome.solution.tf_days) > 1e-6
-        if table.adopt(
-            i,
-            outcome,
-            f"waits for point {j} (causality)",  # arrival dates, not t_f: a wait flies less
-            f"causality: arrived {before}, later than departing with point {j}; waits",
-            better=sooner,
-        ):
+        else:
+            sooner = arrival(i) - (outcome.solution.departure_jd + outcome.solution.tf_days) > 1e-6
+            if table.adopt(
+                i,
+                outcome,
+                f"waits for point {j} (causality)",  # arrival dates, not t_f: a wait flies less
+                f"causality: arrived {before}, later than departing with point {j}; waits",
+                better=sooner,
+            ):
+                improved += 1
+        if arrival(i) > arrival(j) + SLACK_DAYS:
+            # the re-solve found no flight that arrives with point j (or failed): point j's own verified
+            # flight is one of this point's (wait at the departure until its date), and arrives sooner
+            table.copy_point(
+                i,
+                j,
+                f"flies point {j}'s plan (causality)",
+                f"causality: arrived {before}, later than departing with point {j}; waits and flies its plan",
+            )
             improved += 1
     for pos, i in enumerate(order[:-1]):  # what no repair mended, said
         later = [k for k in order[pos + 1 :] if np.isfinite(arrival(k))]

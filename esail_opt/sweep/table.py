@@ -87,3 +87,18 @@ class Table:
         self.plans[str(index)] = plan_to_dict(outcome.plan)
         self.solutions[index] = outcome.solution
         return True
+
+    def copy_point(self, index: int, source: int, start: str, note: str) -> None:
+        """Give point ``index`` the verified flight of point ``source``: the same plan, departure and arrival.
+
+        A launch-window point may always wait at its departure for a later point's date and fly that
+        point's plan (its window reaches that date), so this flight is one of its own; the row's
+        ``notes`` say so.
+        """
+        row, other = self.rows[index], self.rows[source]
+        before = row["tf_days"]
+        kept = {k: row[k] for k in ("index", "seconds", "notes")}
+        row.update({k: v for k, v in other.items() if k in ROW_KEYS}, **kept, start=start)
+        self.note(index, f"{note}: t_f {'-' if before is None else f'{before:.6f}'} -> {other['tf_days']:.6f} d")
+        self.plans[str(index)] = self.plans[str(source)]
+        self.solutions[index] = self.solutions[source]

@@ -108,6 +108,41 @@ def test_mesh_refinement_meets_its_tolerance():
     assert s.nodes > 17
 
 
+@pytest.mark.parametrize("transcription", ["hermite_simpson", "radau"])
+def test_the_local_error_estimate_is_an_adaptive_integration_of_each_segment(transcription):
+    """The batched Runge-Kutta estimate of every segment's error against scipy's DOP853 (rtol 1e-12), segment by
+    segment, each with its own control polynomial: on a coarse mesh (errors near 1e-6) they agree to 1e-11."""
+    from scipy.integrate import solve_ivp
+
+    from esail_opt.ocp.mesh import segment_errors
+    from esail_opt.ocp.model import build_model
+    from esail_opt.ocp.nlp import PhaseResult
+    from esail_opt.ocp.transcription import make_transcription
+
+    p = Problem.from_file(
+        PROBLEMS / "earth_mars.toml", [f'solver.transcription="{transcription}"', "solver.segments=12"]
+    )
+    s = solve(p)
+    model, scheme = build_model(p), make_transcription(transcription)
+    for ph in s.phases:
+        duration = (ph.t_end_days - ph.t_start_days) / CANONICAL.time_days
+        pr = PhaseResult(ph.kind, ph.mesh, 0.0, duration, ph.state_tau, ph.control_tau, ph.states, ph.controls)
+        estimate = segment_errors(model, scheme, pr)
+        grid = scheme.grid(np.asarray(ph.mesh))
+        f = model.dynamics(False, coast=ph.kind == "coast")
+        for k in range(grid.segments):
+            i0, i1 = grid.state_columns(k)
+            points = ph.controls[:, grid.control_slice(k)] if ph.kind != "coast" else None
+
+            def rhs(t, x, span=duration * grid.mesh[k], points=points, f=f):
+                u = np.zeros(0) if points is None else points @ np.array(scheme.control_weights(t), dtype=float)
+                return span * np.array(f(x, u)).ravel()
+
+            end = solve_ivp(rhs, (0.0, 1.0), ph.states[:, i0], method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+            assert estimate[k] == pytest.approx(np.max(np.abs(end - ph.states[:, i1])), abs=1e-11)
+        assert estimate.max() > 1e-8  # a coarse mesh: errors large enough for the comparison to say something
+
+
 def test_infeasible_transfer_raises_solve_error_with_status_and_hint():
     p = Problem.from_file(
         PROBLEMS / "earth_mars.toml", ["sail.characteristic_acceleration_mm_s2=0.02", "solver.max_tf_days=400.0"]

@@ -1,8 +1,12 @@
 """Mesh refinement driven by a local error estimate.
 
-For every segment, the dynamics are integrated (scipy DOP853, tight tolerances) from the segment's
-first state with the transcription's own control interpolant; the difference from the collocated
-end state is the segment's error (canonical units, max norm). Segments above ``solver.mesh_tol`` are
+For every segment, the dynamics are integrated from the segment's first state with the segment's own
+control interpolant (the transcription's polynomial through its control points); the difference from
+the collocated end state is the segment's error (canonical units, max norm). All segments of a phase
+are integrated at once, by the classical Runge-Kutta method on a common number of steps per segment,
+doubled until two step counts agree within :data:`INTEGRATION_TOL` (the error of the finer one is then
+about a fifteenth of that): one vectorized evaluation of the dynamics per stage for the whole phase,
+instead of an adaptive integration per segment through Python. Segments above ``solver.mesh_tol`` are
 split into ceil((error / tol)^(1/4)) + 1 equal parts (the state error of both transcriptions falls
 at least as h^4) and the problem is re-solved warm, up to ``solver.mesh_iterations`` times.
 """
@@ -15,26 +19,52 @@ import numpy as np
 
 from esail_opt.ocp.cutoff import COAST_KINDS
 
+INTEGRATION_TOL = 1e-12  # canonical (0.15 m): two step counts agreeing this well end the doubling
+FIRST_STEPS = 8  # Runge-Kutta steps per segment of the first integration
+MAX_STEPS = 4096  # the doubling stops here (reached only by dynamics that are not smooth within a segment)
+
 
 def segment_errors(model, transcription, phase) -> np.ndarray:
     """Local state error of each segment of a solved phase (canonical units)."""
     coast = phase.kind in COAST_KINDS
-    f = model.dynamics(phase.kind == "relaxed", coast=coast)
     grid = transcription.grid(phase.mesh)
-    errors = np.zeros(grid.segments)
-    for k in range(grid.segments):
-        i0, i1 = grid.state_columns(k)
-        x0, x1 = phase.states[:, i0], phase.states[:, i1]
+    n = grid.segments
+    first = [grid.state_columns(k)[0] for k in range(n)]
+    last = [grid.state_columns(k)[1] for k in range(n)]
+    x0, x1 = phase.states[:, first], phase.states[:, last]
+    # dx/ds on segment k (local time s in [0, 1]) is its duration times the dynamics
+    span = phase.duration * np.asarray(grid.mesh, dtype=float)[None, :]
+    f = model.dynamics(phase.kind == "relaxed", coast=coast).map(n)
+    if coast:
+        points = np.zeros((n, 0, 0))
+    else:
+        points = np.stack([phase.controls[:, grid.control_slice(k)] for k in range(n)])  # (n, nu, m)
 
-        def rhs(tau, x):
-            u = np.zeros(0) if coast else grid.interpolate_controls(phase.controls, np.array([tau]))[:, 0]
-            return phase.duration * np.array(f(x, u)).ravel()
+    def rate(x: np.ndarray, s: float) -> np.ndarray:
+        weights = np.array([float(w) for w in transcription.control_weights(s)]) if not coast else np.zeros(0)
+        u = np.einsum("knm,m->nk", points, weights)
+        return span * np.asarray(f(x, u))
 
-        from scipy.integrate import solve_ivp  # imported where used: scipy is slow to import
+    def integrate(steps: int) -> np.ndarray:
+        x, h = x0.copy(), 1.0 / steps
+        for i in range(steps):
+            s = i * h
+            k1 = rate(x, s)
+            k2 = rate(x + 0.5 * h * k1, s + 0.5 * h)
+            k3 = rate(x + 0.5 * h * k2, s + 0.5 * h)
+            k4 = rate(x + h * k3, s + h)
+            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        return x
 
-        sol = solve_ivp(rhs, (grid.nodes[k], grid.nodes[k + 1]), x0, method="DOP853", rtol=1e-11, atol=1e-13)
-        errors[k] = float(np.max(np.abs(sol.y[:, -1] - x1)))
-    return errors
+    steps = FIRST_STEPS
+    coarse = integrate(steps)
+    while True:
+        steps *= 2
+        fine = integrate(steps)
+        if steps >= MAX_STEPS or not np.all(np.isfinite(fine)) or np.max(np.abs(fine - coarse)) <= INTEGRATION_TOL:
+            break
+        coarse = fine
+    return np.max(np.abs(fine - x1), axis=0)
 
 
 def refined_mesh(mesh: np.ndarray, errors: np.ndarray, tol: float) -> np.ndarray:

@@ -166,7 +166,7 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
         # waiting longer than the later point would only trade a shorter flight for a later arrival
         problem = base.with_overrides([f"departure.window_days={wait!r}"])
         guess = shifted_departure(solutions[j].as_guess(build_model(problem)), solutions[j], problem.epoch_jd)
-        before = rows[i]["arrival_date"]
+        before, mended = rows[i]["arrival_date"], False
         try:
             outcome = solve_point(problem, guess)
         except EsailError as exc:
@@ -180,7 +180,7 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
                 f"causality: arrived {before}, later than departing with point {j}; waits",
                 better=sooner,
             ):
-                improved += 1
+                mended = True
         if arrival(i) > arrival(j) + SLACK_DAYS:
             # the re-solve found no flight that arrives with point j (or failed): point j's own verified
             # flight is one of this point's (wait at the departure until its date), and arrives sooner
@@ -190,7 +190,8 @@ def repair_window(axis, table, point_problem, solve_point) -> int:
                 f"flies point {j}'s plan (causality)",
                 f"causality: arrived {before}, later than departing with point {j}; waits and flies its plan",
             )
-            improved += 1
+            mended = True
+        improved += mended
     for pos, i in enumerate(order[:-1]):  # what no repair mended, said
         later = [k for k in order[pos + 1 :] if np.isfinite(arrival(k))]
         if later and arrival(i) > min(arrival(k) for k in later) + SLACK_DAYS:

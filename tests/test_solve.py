@@ -111,7 +111,7 @@ def test_mesh_refinement_meets_its_tolerance():
 @pytest.mark.parametrize("transcription", ["hermite_simpson", "radau"])
 def test_the_local_error_estimate_is_an_adaptive_integration_of_each_segment(transcription):
     """The batched Runge-Kutta estimate of every segment's error against scipy's DOP853 (rtol 1e-12), segment by
-    segment, each with its own control polynomial: on a coarse mesh (errors near 1e-6) they agree to 1e-11."""
+    segment, each with its own control polynomial: on a coarse mesh (errors above 1e-8) they agree to 1e-11."""
     from scipy.integrate import solve_ivp
 
     from esail_opt.ocp.mesh import segment_errors

@@ -42,15 +42,11 @@ def test_the_quoted_flat_sail_case_gives_the_better_optimum(earth_mars, transcri
     assert o.search["starts_tried"] >= 2 and o.search["other_transcription_agrees"] is True
 
 
-def test_a_followed_probe_whose_phased_solve_is_no_better_is_not_verified(monkeypatch):
-    import esail_opt.ocp.solve as solve_module
+def test_a_followed_probe_whose_phased_solve_is_no_better_is_not_verified():
     from esail_opt.nav.search import FOLLOW_FRACTION
 
-    # earth_jupiter with every re-solve of a solved structure started cold (as before they were tried in other
-    # IPOPT modes): the primary solve loses its middle thrust arc and verifies at 2355.4 d, 1.4 % above the
-    # relaxed solves (2322.1 d, 2323.6 d), so the other transcription's probe promises more than its phased
-    # solve (which loses the arc too) keeps
-    monkeypatch.setattr(solve_module, "RESOLVE_MODES", ("cold",))
+    # earth_jupiter: the relaxed solves lie 1.4 % below the phased optimum (2322.1 d, 2323.6 d against 2355.4 d), so
+    # the other transcription's probe promises more than its phased solve keeps
     o = solve_verified(Problem.from_file(PROBLEMS / "earth_jupiter.toml"))
     best = o.solution.tf_days
     probe = next(s for s in o.starts if s["start"].startswith("other transcription"))

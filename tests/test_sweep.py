@@ -171,16 +171,15 @@ def test_the_progress_counts_points_not_chains(earth_mars, capsys, monkeypatch):
 
 @pytest.mark.slow
 def test_a_scan_point_whose_wait_is_not_re_solved_flies_the_later_points_plan():
-    """Free to depart 2030-01-31..03-02, the verified solve reaches Mars on 2034-01-17 (1447.8 d) while departing
-    2030-03-02..04-01 arrives 2032-08-13 (measured). When the re-solve that waits for the later departure cannot
-    converge (one IPOPT iteration), the earlier point still waits: it flies the later point's verified plan."""
-    from esail_opt.astro.ephemeris import iso_from_jd
+    """Free to depart 2030-10-31..11-30, one descent reaches Mars on 2032-09-09 while departing 2031-01-31..03-02
+    arrives 2032-08-31 (measured). When the re-solve that waits for the later departure cannot converge (one
+    IPOPT iteration), the earlier point still waits: it flies the later point's verified plan."""
     from esail_opt.nav.io import plan_to_dict
     from esail_opt.sweep.monotone import SLACK_DAYS, repair_window
     from esail_opt.sweep.table import ROW_KEYS, Table, row_of
 
     base = Problem.from_file(PROBLEMS / "earth_mars_3d.toml")
-    axis = parse_grid("departure.date=2030-01-31,2030-03-02")
+    axis = parse_grid("departure.date=2030-10-31,2031-01-31")
     points = [base.with_overrides([f'departure.date="{d}"', "departure.window_days=30.0"]) for d in axis.values]
     outcomes = [solve_verified(p) for p in points]
     rows = [
@@ -213,6 +212,6 @@ def test_a_scan_point_whose_wait_is_not_re_solved_flies_the_later_points_plan():
     assert table.plans["0"] == table.plans["1"]
     assert table.solutions[0].departure_jd + table.solutions[0].tf_days <= arrival[1] + SLACK_DAYS
     assert (
-        first["notes"][-1].startswith(f"causality: arrived {iso_from_jd(arrival[0])[:10]}, later than departing")
+        first["notes"][-1].startswith("causality: arrived 2032-09-")
         and "waits and flies its plan" in first["notes"][-1]
     )

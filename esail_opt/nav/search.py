@@ -149,12 +149,11 @@ class Search:
         not verified.
 
         A relaxed t_f lies below the phased optimum of its basin by a gap of the transfer's own (earth_jupiter:
-        2322.1 d relaxed, 2324.2 d phased), and a phased solve may lose a short arc of its structure on the way
-        (earth_jupiter's with its re-solves started cold: 2355.4 d), so a probe's relaxed t_f can promise what its
-        phased solve does not keep; the phased t_f moves little under mesh refinement (a round that moves it by
-        more than :data:`esail_opt.nav.verify.BASIN_LOSS` lengthens it), so a phased solve that is no better is not
-        verified. Before this check, such a probe of earth_jupiter (2323.6 d relaxed) was verified and carried over
-        for 25 s of the search's 36 s, to give 2355.43 d.
+        2322.1 d relaxed, 2355.4 d verified), so a probe's relaxed t_f can promise what its phased solve does not
+        keep; the phased t_f moves little under mesh refinement (a round that moves it by more than
+        :data:`esail_opt.nav.verify.BASIN_LOSS` lengthens it), so a phased solve that is no better is not verified.
+        earth_jupiter's other-transcription probe (2323.6 d relaxed) was verified and carried over for 25 s of
+        its 36 s, to give 2355.43 d.
         """
         if self.best is None or not self.best.verified or phased.tf_days < self.best_tf * (1.0 - FOLLOW_FRACTION):
             return False

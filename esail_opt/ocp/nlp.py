@@ -350,13 +350,9 @@ def symbolic_form(cache: NlpCache, shape_key: tuple, warm: bool) -> str:
 # "structure" is not a warm start: the cold relaxed-throttle solve that only finds the thrust/coast
 # structure. A monotone barrier from 1e-2 reaches the same optimum of every shipped problem as
 # IPOPT's adaptive default in fewer iterations (earth_mars 155 -> 62, earth_mars_3d 234 -> 124,
-# earth_jupiter 229 -> 154, earth_mercury_3d 290 -> 225; asteroid_rendezvous 150 -> 152). "monotone"
-# is the same barrier for a re-solve of a solved structure (a refined mesh, its collapsed phases
-# removed: esail_opt.ocp.solve.RESOLVE_MODES), where the adaptive barrier wandered from the optimum's
-# basin; "rescaled" is MUMPS without its scaling, a last retry there.
-MONOTONE_BARRIER: dict[str, float | str] = {"mu_strategy": "monotone", "mu_init": 1e-2}
-WARM_OPTIONS: dict[str, dict[str, float | str]] = {
-    "structure": MONOTONE_BARRIER,
+# earth_jupiter 229 -> 154, earth_mercury_3d 290 -> 225; asteroid_rendezvous 150 -> 152).
+WARM_OPTIONS = {
+    "structure": {"mu_strategy": "monotone", "mu_init": 1e-2},
     "warm": {
         "mu_init": 1e-6,
         "warm_start_init_point": "yes",
@@ -364,8 +360,6 @@ WARM_OPTIONS: dict[str, dict[str, float | str]] = {
         "warm_start_mult_bound_push": 1e-9,
     },
     "plain": {},
-    "rescaled": {"mumps_scaling": 0, "mumps_permuting_scaling": 0},
-    "monotone": MONOTONE_BARRIER,
     "dual": {
         "mu_strategy": "monotone",
         "mu_init": 1e-9,

@@ -139,33 +139,6 @@ def simplify_arcs(result: NlpResult, min_fraction: float = 1e-3) -> list[tuple[s
     return [tuple(a) for a in arcs]
 
 
-def surviving_phases(result: NlpResult, min_fraction: float = 1e-3) -> list[PhaseSpec]:
-    """The phases of a phased result without those that collapsed, on their own meshes (see :func:`simplify_arcs`).
-
-    Neighbours of one kind are merged into one phase whose mesh is theirs end to end, so that the result
-    itself, less its collapsed phases, is a point of the new NLP: a re-solve from it starts where the last
-    one ended instead of on a new mesh (from which earth_jupiter's 2324.2 d optimum was re-solved as
-    2355.4 d, its middle thrust arc gone).
-    """
-    total = sum(p.duration for p in result.phases)
-    kept: list[list] = []  # [kind, [(mesh, duration), ...]]
-    for p in result.phases:
-        if p.duration < min_fraction * total:
-            if kept:
-                kept[-1][1][-1] = (kept[-1][1][-1][0], kept[-1][1][-1][1] + max(p.duration, 0.0))
-            continue
-        if kept and kept[-1][0] == p.kind:
-            kept[-1][1].append((np.asarray(p.mesh, dtype=float), p.duration))
-        else:
-            kept.append([p.kind, [(np.asarray(p.mesh, dtype=float), p.duration)]])
-    specs = []
-    for kind, parts in kept:
-        duration = sum(d for _, d in parts)
-        mesh = np.concatenate([m * d for m, d in parts]) / duration
-        specs.append(PhaseSpec(kind, mesh / mesh.sum(), duration))
-    return specs
-
-
 def sundman_mesh(model, guess: Guess, t0: float, t1: float, n: int) -> np.ndarray:
     """Segment fractions of [t0, t1] evenly spaced in the regularized time s = int dt / r^SUNDMAN_POWER."""
     t = np.linspace(t0, t1, 40 * n + 1)

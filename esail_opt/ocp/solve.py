@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from esail_opt.ocp.mesh import refined_mesh, segment_errors
 from esail_opt.ocp.model import TransferModel, build_model
 from esail_opt.ocp.nlp import NlpResult, PhaseSpec, solve_phases
 from esail_opt.ocp.nlp_cache import NlpCache
-from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simplify_arcs, surviving_phases
+from esail_opt.ocp.phases import detect_arcs, phase_mesh, phases_from_arcs, simplify_arcs
 from esail_opt.ocp.problem import Problem
 from esail_opt.ocp.solution import Solution
 from esail_opt.ocp.transcription import Transcription, make_transcription
@@ -60,46 +60,8 @@ def _check_warm_start(problem: Problem, model, warm_start: Solution) -> None:
         )
 
 
-BASIN_LOSS = 0.002  # a re-solve of a solved structure whose t_f rises by more than this share left its basin
-# How a solved structure is re-solved (a refined mesh, its collapsed phases removed): IPOPT's modes
-# (esail_opt.ocp.nlp.WARM_OPTIONS, and "cold") tried in turn until one ends within BASIN_LOSS of the
-# solution it started from. A monotone barrier from 1e-2 first: IPOPT's adaptive barrier, from such a
-# point, wandered (earth_jupiter's refinement from 2324.2 d: 365 iterations to 2355.4 d, against 18 to
-# 2324.2 d); then a cold start (this mode's predecessor), a small barrier, and MUMPS without its scaling.
-RESOLVE_MODES = ("monotone", "cold", "warm", "rescaled")
+RESPACE_BASIN_LOSS = 0.002  # a Sundman re-spacing whose t_f rises by more than this share left its basin
 MAX_REFINED_SEGMENTS = 1000  # local refinement stops before a mesh grows beyond this many segments
-
-
-def _tf(result: NlpResult) -> float:
-    return sum(p.duration for p in result.phases)
-
-
-def resolved_in_basin(basin_tf: float, solve_in: Callable[[str], NlpResult]) -> NlpResult:
-    """A re-solve of a solved structure of flight time ``basin_tf`` (TU) that stays in its basin, if one does.
-
-    The re-solve starts from a point that is feasible, or nearly so, in its NLP, and should end within
-    :data:`BASIN_LOSS` of ``basin_tf``. Where it ends later, IPOPT left the basin (a short thrust arc
-    collapsed on the way: earth_jupiter's 2324.2 d optimum re-solved as 2355.4 d, its middle thrust arc
-    gone). ``solve_in(mode)`` is tried in each of :data:`RESOLVE_MODES` in turn until one ends within
-    :data:`BASIN_LOSS`; the shortest converged re-solve is returned, and where none converged the last
-    :class:`~esail_opt.errors.SolveError` is raised.
-    """
-    best: NlpResult | None = None
-    failure: SolveError | None = None
-    for mode in RESOLVE_MODES:
-        try:
-            other = solve_in(mode)
-        except SolveError as exc:
-            failure = exc
-            continue
-        if best is None or _tf(other) < _tf(best):
-            best = other
-        if _tf(best) <= basin_tf * (1.0 + BASIN_LOSS):
-            break
-    if best is None:
-        assert failure is not None  # every mode was tried
-        raise failure
-    return best
 
 
 def refine_phases(
@@ -117,17 +79,12 @@ def refine_phases(
         specs = [PhaseSpec(p.kind, refined_mesh(p.mesh, e, tol), p.duration) for p, e in zip(result.phases, errs)]
         if sum(len(p.mesh) for p in specs) > MAX_REFINED_SEGMENTS:
             break  # the finest mesh allowed: keep this solution
-        seed, coarse_tf = guess_from_result(result), _tf(result)
-
-        def counted(mode: str, specs=specs, seed=seed) -> NlpResult:
-            how = {"warm": False} if mode == "cold" else {"warm": True, "warm_mode": mode}
-            out = solve_phases(model, transcription, specs, departure, arrival, seed, window, cache=cache, **how)
-            totals["iterations"] += out.iterations
-            totals["build_seconds"] += out.build_seconds
-            totals["solve_seconds"] += out.solve_seconds
-            return out
-
-        result = resolved_in_basin(coarse_tf, counted)
+        result = solve_phases(
+            model, transcription, specs, departure, arrival, guess_from_result(result), window, cache=cache
+        )
+        totals["iterations"] += result.iterations
+        totals["build_seconds"] += result.build_seconds
+        totals["solve_seconds"] += result.solve_seconds
     return result, totals
 
 
@@ -387,24 +344,6 @@ class _Run:
         self.solve_seconds += result.solve_seconds
         return result
 
-    def _first_phases(self, arcs, seed: Guess, from_warm_start: bool) -> list[PhaseSpec]:
-        """The linked phases of ``arcs``: on new meshes, or on the warm start's own where its layout is the same."""
-        specs = phases_from_arcs(arcs, self.segments, self.model, seed)
-        warm_start = self.warm_start
-        if (
-            from_warm_start
-            and warm_start is not None
-            and _same_layout_within_one(specs, warm_start, self.model.problem.solver)
-        ):
-            # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
-            specs = [
-                PhaseSpec(
-                    p.kind, np.asarray(p.mesh, dtype=float), (p.t_end_days - p.t_start_days) / CANONICAL.time_days
-                )
-                for p in warm_start.phases
-            ]
-        return specs
-
     def solve_start(self, start) -> NlpResult:
         """From one start (a guess, or a found :class:`Structure`): the structure (relaxed solve), the linked
         phases, Sundman spacing, mesh refinement."""
@@ -431,28 +370,27 @@ class _Run:
             )
             arcs = detect_arcs(model, result) if self.relax else None
         if self.relax:
-            phased = False
             for _ in range(3):  # re-solve as linked phases until no phase collapses to zero length
                 seed = guess if result is None else guess_from_result(result)
-                if phased:  # the last phased result, less its collapsed phases, on its own meshes
-                    assert result is not None
-                    specs = surviving_phases(result)
-
-                    def in_mode(mode: str, specs=specs, seed=seed) -> NlpResult:
-                        return self.nlp(specs, seed, warm=mode != "cold", warm_mode=mode)
-
-                    result = resolved_in_basin(_tf(result), in_mode)
-                else:
-                    specs = self._first_phases(arcs, seed, result is None)
-                    duals = (
-                        warm_start.multipliers
-                        if (self.warm_duals and warm_start is not None and result is None)
-                        else None
-                    )
-                    result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals)
-                phased = True
-                if len(simplify_arcs(result)) == len(result.phases):
+                duals = (
+                    warm_start.multipliers if (self.warm_duals and warm_start is not None and result is None) else None
+                )
+                specs = phases_from_arcs(arcs, self.segments, model, seed)
+                if result is None and warm_start is not None and _same_layout_within_one(specs, warm_start, settings):
+                    # the warm start's own phase meshes: the same NLP structure, re-solved with new numbers
+                    specs = [
+                        PhaseSpec(
+                            p.kind,
+                            np.asarray(p.mesh, dtype=float),
+                            (p.t_end_days - p.t_start_days) / CANONICAL.time_days,
+                        )
+                        for p in warm_start.phases
+                    ]
+                result = self.nlp(specs, seed, warm=warm_start is not None, multipliers=duals)
+                simplified = simplify_arcs(result)
+                if len(simplified) == len(result.phases):
                     break
+                arcs = simplified
         assert result is not None  # a relaxed or phased solve ran
         if settings.mesh_spacing == "sundman":  # re-space the mesh on the solved trajectory, once
             seed = guess_from_result(result)
@@ -461,7 +399,10 @@ class _Run:
                 for p in result.phases
             ]
             spaced = self.nlp(specs, seed, warm=True, warm_mode="warm", capped=False)
-            if _tf(spaced) <= _tf(result) * (1.0 + BASIN_LOSS):  # else it left the basin: keep it unspaced
+            before, after = (sum(p.duration for p in r.phases) for r in (result, spaced))
+            if after <= before * (
+                1.0 + RESPACE_BASIN_LOSS
+            ):  # else the re-spaced solve left the basin: keep it unspaced
                 result = spaced
         if settings.mesh_tol > 0:
             result, extra = refine_phases(
